@@ -1,0 +1,28 @@
+"""The ``seat-occupant`` command: one sub-command per job, each from its own module."""
+
+import argparse
+import sys
+
+from seat_occupant_sim.cli import comfort_command, model_commands, replay_command
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Assemble the sub-commands; each module adds its own parsers."""
+    parser = argparse.ArgumentParser(
+        prog='seat-occupant',
+        description='Seated-occupant vibration model (Muksian & Nash 1974): '
+                    'sweeps, linear analysis, ride comfort and MCAP replay.')
+    subparsers = parser.add_subparsers(dest='command', required=True)
+    for module in (model_commands, comfort_command, replay_command):
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the console script; returns the process exit status."""
+    args = build_parser().parse_args(argv)
+    return int(args.func(args) or 0)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

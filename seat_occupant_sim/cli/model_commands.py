@@ -1,0 +1,5 @@
+"""Placeholder until this sub-command lands."""
+
+
+def register(subparsers):
+    """Add nothing yet."""

@@ -1,0 +1,93 @@
+"""Digital realisation of the weightings: one prewarped bilinear biquad per analogue section.
+
+Why per section: the bilinear transform maps one frequency exactly and compresses the
+others towards Nyquist. Prewarping each section at its own corner (f1 for the high pass,
+f2 for the low pass, f4 for the transition, √(f5·f6) for the step) keeps every corner where
+the standard puts it, so the error left is the small warp between corners. The result is a
+cascade of second-order sections run causally with ``scipy.signal.sosfilt``: the weighting
+is applied once, with the analogue phase (no zero-phase filtering, which would square |W|).
+"""
+
+import math
+
+import numpy as np
+from scipy import signal
+
+from seat_occupant_sim.comfort.weightings import analogue_sections, parameters
+
+#: The band-limiting low pass f2 must lie below this fraction of the sample rate.
+MIN_RATE_FACTOR = 2.5
+
+
+def minimum_sample_rate(name: str) -> float:
+    """Lowest sample rate (Hz) accepted for a weighting: MIN_RATE_FACTOR × its f2.
+
+    Below it the band-limiting low pass and the a-v transition crowd Nyquist and the
+    digital filter no longer follows the analogue definition (see docs/comfort.md).
+    """
+    return MIN_RATE_FACTOR * parameters(name).f2
+
+
+def check_sample_rate(name: str, fs: float) -> None:
+    """Refuse a sample rate that is not finite, not positive or too low for the weighting."""
+    if not (math.isfinite(fs) and fs > 0.0):
+        raise ValueError(f'sample rate must be a positive finite number of Hz, got {fs!r}')
+    f_min = minimum_sample_rate(name)
+    if fs < f_min:
+        raise ValueError(
+            f'sample rate {fs:g} Hz is too low for weighting {name}: it needs at least '
+            f'{f_min:g} Hz ({MIN_RATE_FACTOR:g} x its band limit f2 = '
+            f'{parameters(name).f2:g} Hz)')
+
+
+def _bilinear_prewarped(b: tuple[float, ...], a: tuple[float, ...], f_ref: float,
+                        fs: float) -> np.ndarray:
+    """One analogue section to a digital biquad [b0 b1 b2 1 a1 a2], exact at f_ref."""
+    w_ref = 2.0 * math.pi * f_ref
+    # s = c·(z−1)/(z+1) with c = ω_ref / tan(ω_ref / 2fs); scipy's bilinear uses c = 2·fs'.
+    c = w_ref / math.tan(w_ref / (2.0 * fs))
+    bz, az = signal.bilinear(b, a, fs=c / 2.0)
+    bz = np.concatenate([np.zeros(3 - len(bz)), bz]) if len(bz) < 3 else bz
+    az = np.concatenate([np.zeros(3 - len(az)), az]) if len(az) < 3 else az
+    return np.concatenate([bz, az]) / az[0]
+
+
+def design_sos(name: str, fs: float) -> np.ndarray:
+    """Second-order sections (scipy ``sos`` layout) realising weighting ``name`` at ``fs``."""
+    check_sample_rate(name, fs)
+    return np.vstack([_bilinear_prewarped(s.b, s.a, s.f_ref, fs)
+                      for s in analogue_sections(name)])
+
+
+def digital_response(name: str, fs: float, f_hz: np.ndarray) -> np.ndarray:
+    """Complex response of the digital weighting at the frequencies f_hz (Hz)."""
+    _, h = signal.sosfreqz(design_sos(name, fs), worN=np.asarray(f_hz, dtype=float), fs=fs)
+    return h
+
+
+class WeightingFilter:
+    """Streaming weighting: sample blocks in, weighted blocks out, state kept between calls.
+
+    Filtering the blocks one after another gives exactly the samples filtering their
+    concatenation gives (sosfilt carries the state ``zi``); the state starts at rest.
+    """
+
+    def __init__(self, name: str, fs: float) -> None:
+        self.name = name
+        self.fs = float(fs)
+        self.sos = design_sos(name, self.fs)
+        self._zi = np.zeros((self.sos.shape[0], 2))
+
+    def reset(self) -> None:
+        """Back to rest (zero input history)."""
+        self._zi[:] = 0.0
+
+    def process(self, block: np.ndarray) -> np.ndarray:
+        """Weight one block of samples (1-D); returns a new array of the same length."""
+        out, self._zi = signal.sosfilt(self.sos, np.asarray(block, dtype=float), zi=self._zi)
+        return out
+
+
+def weight(signal_in: np.ndarray, fs: float, name: str) -> np.ndarray:
+    """Weighted signal of a whole record (causal, starting at rest)."""
+    return WeightingFilter(name, fs).process(signal_in)

@@ -1,0 +1,1 @@
+"""Shared test helpers (processes, ROS graph utilities)."""
