@@ -1,5 +1,145 @@
-"""Placeholder until this sub-command lands."""
+"""``seat-occupant comfort``: ISO 2631-1 ride comfort of a seat record and the predicted occupant.
+
+Input is an MCAP log (the seat topic) or one column of a CSV time series; the report covers
+the seat and, unless ``--seat-only``, the head and torso the occupant model predicts for it.
+"""
+
+import argparse
+import csv
+from pathlib import Path
+import sys
+
+import numpy as np
+
+from seat_occupant_sim.comfort import minimum_sample_rate, WEIGHTINGS
+from seat_occupant_sim.comfort.occupant import run_occupant
+from seat_occupant_sim.comfort.report import comfort_report
+from seat_occupant_sim.comfort.series import to_uniform
+from seat_occupant_sim.model import load_config_file, model_from_options
+
+PROG = 'seat-occupant comfort'
 
 
-def register(subparsers):
-    """Add nothing yet."""
+class InputError(Exception):
+    """A problem with the user's input, reported as one line."""
+
+
+def register(subparsers) -> None:
+    """Add the ``comfort`` sub-command."""
+    parser = subparsers.add_parser(
+        'comfort', help='ISO 2631-1 ride comfort of a seat record and the predicted occupant',
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('log', nargs='?', type=Path, help='MCAP log with the seat topic')
+    parser.add_argument('--topic', help='seat topic in the log (default: the one seat topic)')
+    parser.add_argument('--axis', choices=('x', 'y', 'z', '-x', '-y', '-z'), default='z',
+                        help='seat acceleration axis read from the log, - to flip it '
+                             '(default z; write --axis=-z)')
+    parser.add_argument('--csv', type=Path, metavar='FILE',
+                        help='CSV file with a header row, instead of a log')
+    parser.add_argument('--column', metavar='NAME', help='CSV column of seat acceleration')
+    parser.add_argument('--rate', type=float, metavar='HZ', help='CSV sample rate, Hz')
+    parser.add_argument('--scale', type=float, default=1.0, metavar='K',
+                        help='multiply the CSV column by K to get m/s² (9.80665 for g)')
+    parser.add_argument('--weighting', default='Wk', metavar='W[,W...]',
+                        help=f'weighting(s), comma separated, of {", ".join(WEIGHTINGS)} '
+                             '(default Wk)')
+    parser.add_argument('--settle', type=float, default=0.0, metavar='S',
+                        help='leave the first S seconds out of the figures (filter start-up)')
+    parser.add_argument('--seat-only', action='store_true',
+                        help='report the seat only, without running the occupant model')
+    parser.add_argument('--config', type=Path, metavar='FILE',
+                        help='model YAML (ROS params file or plain) for the occupant')
+    parser.add_argument('--preset', metavar='NAME', help='model preset for the occupant')
+    parser.add_argument('--json', action='store_true', help='print the report as JSON')
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler: 0 on success, 2 with a one-line error on bad input."""
+    try:
+        weightings = _weightings(args.weighting)
+        chunks, fs, source, notes = _load_seat(args)
+        seat = to_uniform(*(np.concatenate(parts) for parts in zip(*chunks)), fs)
+        for weighting in weightings:
+            if seat.fs < minimum_sample_rate(weighting):
+                raise InputError(f'sample rate {seat.fs:g} Hz is too low for {weighting}: '
+                                 f'it needs at least {minimum_sample_rate(weighting):g} Hz')
+        if args.seat_only:
+            series, notes = {'seat': seat}, notes + seat.notes
+        else:
+            occupant = run_occupant(chunks, *_model(args), fs=fs)
+            series, notes = occupant.locations, notes + occupant.problems
+        report = comfort_report({name: (s.samples, s.fs) for name, s in series.items()},
+                                weightings, f'{source} at {seat.fs:.6g} Hz', args.settle,
+                                notes)
+    except (InputError, ValueError, OSError) as error:
+        print(f'{PROG}: error: {error}', file=sys.stderr)
+        return 2
+    print(report.to_json() if args.json else report.format_text())
+    return 0
+
+
+def _weightings(text: str) -> tuple[str, ...]:
+    names = tuple(name.strip() for name in text.split(',') if name.strip())
+    unknown = [name for name in names if name not in WEIGHTINGS]
+    if unknown or not names:
+        raise InputError(f'unknown weighting {", ".join(unknown) or repr(text)}; '
+                         f'choose from {", ".join(WEIGHTINGS)}')
+    return names
+
+
+Chunks = list[tuple[np.ndarray, np.ndarray]]
+
+
+def _load_seat(args: argparse.Namespace) -> tuple[Chunks, float | None, str, tuple[str, ...]]:
+    """Stamped seat acceleration chunks (ns, m/s²), the rate if known, source line, notes."""
+    if (args.log is None) == (args.csv is None):
+        raise InputError('give either an MCAP log or --csv FILE')
+    if args.csv is not None:
+        if args.column is None or args.rate is None:
+            raise InputError('--csv needs --column NAME and --rate HZ')
+        if args.topic is not None:
+            raise InputError('--topic is for an MCAP log, not --csv')
+        if not args.rate > 0.0:
+            raise InputError(f'--rate must be a positive number of Hz, got {args.rate:g}')
+        seat = args.scale * read_csv_column(args.csv, args.column)
+        stamps = np.rint(np.arange(seat.size) * (1e9 / args.rate)).astype(np.int64)
+        return [(stamps, seat)], args.rate, f'{args.csv} column {args.column!r}', ()
+    if args.column is not None or args.rate is not None or args.scale != 1.0:
+        raise InputError('--column, --rate and --scale are for --csv, not an MCAP log')
+    from seat_occupant_sim.bag import read_seat_motion   # mcap is loaded for logs only
+    log = read_seat_motion(args.log, topic=args.topic, axis=args.axis, remove_gravity=True)
+    chunks = list(log)
+    if not chunks:
+        raise InputError(f'{args.log} holds no seat samples')
+    gravity = ', gravity removed' if args.axis.lstrip('+-') == 'z' else ''
+    return (chunks, None, f'{args.log} topic {log.topic} ({args.axis} axis{gravity})',
+            tuple(log.problems))
+
+
+def read_csv_column(path: Path, column: str) -> np.ndarray:
+    """One numeric column of a comma-separated file with a header row."""
+    with open(path, newline='') as handle:
+        header = next(csv.reader(handle), None)
+    if not header:
+        raise InputError(f'{path} is empty')
+    names = [name.strip() for name in header]
+    if column not in names:
+        raise InputError(f'{path} has no column {column!r}; columns: {", ".join(names)}')
+    try:
+        values = np.loadtxt(path, delimiter=',', skiprows=1, usecols=names.index(column),
+                            ndmin=1, dtype=float)
+    except ValueError as error:
+        raise InputError(f'{path} column {column!r} is not all numbers ({error})') from None
+    if values.size == 0 or not np.all(np.isfinite(values)):
+        raise InputError(f'{path} column {column!r} is empty or holds NaN/inf values')
+    return values
+
+
+def _model(args: argparse.Namespace):
+    """(ModelParams, IntegrationParams) from --config / --preset, or the defaults."""
+    if args.config is not None and args.preset is not None:
+        raise InputError('give --config or --preset, not both')
+    if args.config is not None:
+        return load_config_file(args.config)
+    return model_from_options({} if args.preset is None else {'model.preset': args.preset})

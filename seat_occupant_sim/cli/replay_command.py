@@ -1,5 +1,167 @@
-"""Placeholder until this sub-command lands."""
+"""``seat-occupant replay``: a logged drive through the occupant model, offline or live."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES
+from seat_occupant_sim.bag.seat_log import SeatMotionError, SeatMotionLog
+
+DEFAULT_CLOCK_HZ = 100.0
 
 
-def register(subparsers):
-    """Add nothing yet."""
+def register(subparsers) -> None:
+    """Add the ``replay`` sub-command."""
+    parser = subparsers.add_parser(
+        'replay', help='run the model over the seat motion of an MCAP log (offline or live)',
+        description='Offline (default): run the occupant model over the seat motion of LOG as '
+                    'fast as the machine allows, print a summary and, with --out, write the '
+                    'input and the occupant topics to a new MCAP in log time. --live: publish '
+                    'the log into ROS at the recorded pace, for a node with use_sim_time.')
+    parser.add_argument('log', type=Path, metavar='LOG.mcap')
+    parser.add_argument('--topic', help='seat-motion topic (sensor_msgs/Imu or '
+                        'geometry_msgs/AccelStamped); default: /seat/imu, '
+                        '/occupant/seat_input or the only such topic')
+    parser.add_argument('--out', type=Path, metavar='OUT.mcap',
+                        help='offline: write input and occupant topics here (never over LOG)')
+    parser.add_argument('--overwrite', action='store_true', help='replace an existing OUT')
+    pace = parser.add_mutually_exclusive_group()
+    pace.add_argument('--speed', type=float, metavar='X',
+                      help='--live: play X times the recorded pace (default 1)')
+    pace.add_argument('--max', action='store_true',
+                      help='as fast as possible (what offline always does)')
+    parser.add_argument('--live', action='store_true', help='publish into ROS instead')
+    parser.add_argument('--clock', type=float, nargs='?', const=DEFAULT_CLOCK_HZ, metavar='HZ',
+                        help=f'--live: publish /clock in log time (default {DEFAULT_CLOCK_HZ:g}'
+                             ' Hz when given without a rate)')
+    parser.add_argument('--publish', choices=('seat', 'all'), default='seat',
+                        help='--live: only the seat-motion topic (default) or every topic')
+    parser.add_argument('--axis', default='z', help="vertical axis of the seat motion: x, y or "
+                        "z, '-' in front if the sensor is mounted upside down (default z)")
+    parser.add_argument('--keep-gravity', action='store_true',
+                        help='the log is gravity-free already (default: subtract 9.80665 '
+                             'from z)')
+    parser.add_argument('--time-source', choices=('header', 'log'), default='header',
+                        help='stamp samples by header stamp (default) or by log time')
+    model = parser.add_mutually_exclusive_group()
+    model.add_argument('--config', type=Path, help='node YAML or model YAML with model: and '
+                       'integration: sections')
+    model.add_argument('--preset', help='model preset name (config/presets)')
+    parser.add_argument('--json', action='store_true', help='print the summary as JSON')
+    parser.add_argument('--no-progress', action='store_true', help='no progress bar')
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler: exit 0 when the log was replayed (problems are reported, not fatal)."""
+    try:
+        if args.live:
+            return _live(args)
+        if args.speed is not None:
+            raise _Usage('--speed applies to --live; offline replay always runs at full speed')
+        return _offline(args)
+    except _Usage as err:
+        print(f'seat-occupant replay: {err}', file=sys.stderr)
+        return 2
+    except SeatMotionError as err:
+        print(f'seat-occupant replay: {err}', file=sys.stderr)
+        return 2
+    except (FileExistsError, ValueError, OSError) as err:
+        print(f'seat-occupant replay: {err}', file=sys.stderr)
+        return 1
+
+
+class _Usage(Exception):
+    pass
+
+
+def _offline(args: argparse.Namespace) -> int:
+    from seat_occupant_sim.bag.replay import ReplayOptions, run_replay
+    from seat_occupant_sim.model import load_config_file, model_from_options
+
+    if args.clock is not None or args.publish != 'seat':
+        raise _Usage('--clock and --publish apply to --live')
+    if args.config is not None:
+        params, integration = load_config_file(args.config)
+    else:
+        params, integration = model_from_options(
+            {'model.preset': args.preset} if args.preset else {})
+    bar = _progress_bar(args)
+    try:
+        summary = run_replay(
+            args.log, params, integration, topic=args.topic, axis=args.axis,
+            remove_gravity=not args.keep_gravity, time_source=args.time_source,
+            options=ReplayOptions(out=args.out, overwrite=args.overwrite),
+            progress=bar.update_to if bar else None)
+    finally:
+        if bar:
+            bar.close()
+    print(json.dumps(summary.to_dict(), indent=2) if args.json else summary.format_text())
+    return 0
+
+
+def _live(args: argparse.Namespace) -> int:
+    from seat_occupant_sim.ros.bag_player import play
+
+    if args.out is not None:
+        raise _Usage('--out applies to offline replay')
+    chosen = None
+    if args.publish == 'seat':                      # raises at once if the summary shows
+        chosen = SeatMotionLog(args.log, args.topic).topic    # no seat motion to publish
+        if chosen is None and args.topic:           # no summary: known while streaming
+            chosen = args.topic if args.topic.startswith('/') else '/' + args.topic
+
+    def select(name: str, type_name: str) -> bool:
+        if args.publish == 'all':
+            return True
+        return name == chosen if chosen else type_name in SEAT_TYPES
+
+    speed = None if args.max else (args.speed or 1.0)
+    stats, problems = play(str(args.log), select=select, speed=speed, clock_rate_hz=args.clock,
+                           report=lambda line: print(line, file=sys.stderr))
+    result = {'log': str(args.log), 'published': stats.published,
+              'clock_ticks': stats.clock_ticks, 'speed': speed,
+              'log_duration_s': ((stats.last_log_time - stats.first_log_time) * 1e-9
+                                 if stats.first_log_time is not None else 0.0),
+              'worst_lateness_s': stats.behind_s, 'problems': problems}
+    if args.json:
+        print(json.dumps(result, indent=2))
+    else:
+        counts = ', '.join(f'{n} {c}' for n, c in stats.published.items()) or 'nothing'
+        print(f'published {counts} over {result["log_duration_s"]:.3f} s of log'
+              + (f', {stats.clock_ticks} /clock ticks' if args.clock else '')
+              + f'; worst lateness {stats.behind_s * 1e3:.1f} ms')
+        for problem in problems:
+            print(f'problem: {problem}')
+    return 0 if stats.published else 2
+
+
+def _progress_bar(args: argparse.Namespace):
+    """A tqdm bar in log seconds on stderr (only on a terminal, and not with --no-progress)."""
+    if args.no_progress or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    total = _log_duration(args.log)
+
+    class Bar(tqdm):
+        def update_to(self, done_s: float) -> None:
+            self.update(max(0.0, done_s - self.n))
+
+    return Bar(total=total, unit='s', unit_scale=False, desc='replay', file=sys.stderr,
+               bar_format='{l_bar}{bar}| {n:.1f}/{total:.1f} s of log [{elapsed}<{remaining}]'
+               if total else None)
+
+
+def _log_duration(path: Path) -> float | None:
+    """Log duration from the summary statistics, if the file has them."""
+    from mcap.reader import make_reader
+    try:
+        with open(path, 'rb') as stream:
+            stats = make_reader(stream).get_summary().statistics
+        return (stats.message_end_time - stats.message_start_time) * 1e-9
+    except Exception:  # no summary: the bar runs without a total
+        return None

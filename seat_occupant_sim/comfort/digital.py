@@ -13,7 +13,8 @@ import math
 import numpy as np
 from scipy import signal
 
-from seat_occupant_sim.comfort.weightings import analogue_sections, parameters
+from seat_occupant_sim.comfort.weightings import (analogue_sections, EVALUATION_BANDS,
+                                                  parameters, weighting_magnitude)
 
 #: The band-limiting low pass f2 must lie below this fraction of the sample rate.
 MIN_RATE_FACTOR = 2.5
@@ -46,9 +47,7 @@ def _bilinear_prewarped(b: tuple[float, ...], a: tuple[float, ...], f_ref: float
     w_ref = 2.0 * math.pi * f_ref
     # s = c·(z−1)/(z+1) with c = ω_ref / tan(ω_ref / 2fs); scipy's bilinear uses c = 2·fs'.
     c = w_ref / math.tan(w_ref / (2.0 * fs))
-    bz, az = signal.bilinear(b, a, fs=c / 2.0)
-    bz = np.concatenate([np.zeros(3 - len(bz)), bz]) if len(bz) < 3 else bz
-    az = np.concatenate([np.zeros(3 - len(az)), az]) if len(az) < 3 else az
+    bz, az = signal.bilinear(b, a, fs=c / 2.0)   # both of length 3: a(s) is quadratic
     return np.concatenate([bz, az]) / az[0]
 
 
@@ -65,26 +64,41 @@ def digital_response(name: str, fs: float, f_hz: np.ndarray) -> np.ndarray:
     return h
 
 
+def filter_error(name: str, fs: float) -> tuple[float, tuple[float, float]]:
+    """Largest relative deviation of the digital |W| from the analogue one, and its band.
+
+    The band is the weighting's evaluation band (EVALUATION_BANDS), which lies below
+    0.4·fs at every accepted rate; the deviation is taken on 200 log-spaced frequencies.
+    """
+    low, high = EVALUATION_BANDS[parameters(name).name]
+    f = np.geomspace(low, high, 200)
+    error = np.abs(np.abs(digital_response(name, fs, f)) / weighting_magnitude(name, f) - 1.0)
+    return float(error.max()), (low, high)
+
+
 class WeightingFilter:
     """Streaming weighting: sample blocks in, weighted blocks out, state kept between calls.
 
     Filtering the blocks one after another gives exactly the samples filtering their
     concatenation gives (sosfilt carries the state ``zi``); the state starts at rest.
+    Blocks are 1-D, or (n, channels) with time along axis 0 when ``channels`` is given.
     """
 
-    def __init__(self, name: str, fs: float) -> None:
+    def __init__(self, name: str, fs: float, channels: int | None = None) -> None:
         self.name = name
         self.fs = float(fs)
         self.sos = design_sos(name, self.fs)
-        self._zi = np.zeros((self.sos.shape[0], 2))
+        shape = (self.sos.shape[0], 2) if channels is None else (self.sos.shape[0], 2, channels)
+        self._zi = np.zeros(shape)
 
     def reset(self) -> None:
         """Back to rest (zero input history)."""
         self._zi[:] = 0.0
 
     def process(self, block: np.ndarray) -> np.ndarray:
-        """Weight one block of samples (1-D); returns a new array of the same length."""
-        out, self._zi = signal.sosfilt(self.sos, np.asarray(block, dtype=float), zi=self._zi)
+        """Weight one block of samples; returns a new array of the same shape."""
+        out, self._zi = signal.sosfilt(self.sos, np.asarray(block, dtype=float), axis=0,
+                                       zi=self._zi)
         return out
 
 

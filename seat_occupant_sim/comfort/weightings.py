@@ -59,6 +59,11 @@ PARAMETERS: dict[str, WeightingParameters] = {p.name: p for p in (
 
 WEIGHTINGS: tuple[str, ...] = tuple(PARAMETERS)
 
+#: Frequency range (Hz) each weighting is evaluated over: 0.5-80 Hz for health, comfort and
+#: perception (ISO 2631-1 clause 1), 0.1-0.5 Hz for motion sickness (Wf).
+EVALUATION_BANDS: dict[str, tuple[float, float]] = {
+    name: ((0.1, 0.5) if name == 'Wf' else (0.5, 80.0)) for name in PARAMETERS}
+
 
 def parameters(name: str) -> WeightingParameters:
     """Parameters of a weighting by name; ValueError names the known ones."""

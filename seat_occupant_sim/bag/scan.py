@@ -1,0 +1,226 @@
+"""Front-to-back MCAP reading that survives damage and streams in flat memory.
+
+Logs come from crashed recorders (no summary, last chunk cut off), full disks and flaky
+storage. mcap's readers stop at the first bad byte or need the summary, so this scan frames
+the records itself and uses mcap's parsers for schemas, channels and the header: a truncated
+file yields every complete record before the cut, a chunk whose CRC or compression is damaged
+is skipped with a note and the scan goes on, and only the current chunk is held in memory.
+Messages come out in file order, as rosbag2's default (file-order) read gives them.
+
+Messages are handed out a chunk at a time as record offsets into the decompressed chunk, for
+numpy to gather fields from (``message_table``): at 1 kHz an object per message costs several
+microseconds, more than the model itself.
+"""
+
+from __future__ import annotations
+
+import io
+import struct
+import zlib
+from collections.abc import Container, Iterator
+from pathlib import Path
+from typing import Callable, NamedTuple
+
+import numpy as np
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import Channel, Header, Schema
+
+MAGIC = b'\x89MCAP0\r\n'
+_RECORD = struct.Struct('<BQ')                 # opcode, record length
+_RECORD_CHANNEL = struct.Struct('<BQH')        # ... and a message record's channel id
+_CHUNK_HEAD = struct.Struct('<QQQI')           # start, end, uncompressed size, crc
+_U32 = struct.Struct('<I')
+_U64 = struct.Struct('<Q')
+PAYLOAD_START = 31                             # opcode 1, length 8, channel 2, seq 4, times 16
+
+
+class MessageBatch(NamedTuple):
+    """Message records of the wanted channels in one chunk, in file order."""
+
+    buffer: bytes                # decompressed chunk records (or one top-level record)
+    offsets: np.ndarray          # int64 start of each message record in ``buffer``
+    file_offset: int             # where the chunk starts in the file (for messages)
+
+
+class MessageTable(NamedTuple):
+    """Fields of the records of a MessageBatch, one array entry per message."""
+
+    channel_id: np.ndarray
+    log_time: np.ndarray
+    publish_time: np.ndarray
+    payload_start: np.ndarray    # into the batch buffer
+    payload_size: np.ndarray
+
+
+class McapScan:
+    """Scan an MCAP file, collecting schemas, channels and problems on the way.
+
+    ``problems`` gets one plain sentence per thing that was wrong (truncation, damaged
+    chunks); ``finalised`` says whether the footer was reached; ``on_channel`` (if set) is called
+    for every new channel before any of its messages, so a caller can add it to ``wanted``.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.header: Header | None = None
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, Channel] = {}
+        self.problems: list[str] = []
+        self.finalised = False
+        self.bad_chunks = 0
+        self.on_channel: Callable[[Channel], None] | None = None
+
+    def batches(self, wanted: Container[int]) -> Iterator[MessageBatch]:
+        """Message records of channels in ``wanted`` (consulted as the scan goes), chunk by
+        chunk; raises OSError if the file cannot be read."""
+        with open(self.path, 'rb') as stream:
+            if stream.read(len(MAGIC)) != MAGIC:
+                self.problems.append(f'{self.path.name} is not an MCAP file (bad magic bytes)')
+                return
+            yield from self._records(stream, wanted)
+
+    def _records(self, stream: io.BufferedReader, wanted: Container[int]
+                 ) -> Iterator[MessageBatch]:
+        while True:
+            start = stream.tell()
+            head = stream.read(_RECORD.size)
+            if len(head) < _RECORD.size:
+                self._truncated(start, 'record header', complete=not head)
+                return
+            opcode, length = _RECORD.unpack(head)
+            body = stream.read(length)
+            if len(body) < length:
+                self._truncated(start, f'{_opcode_name(opcode)} record', complete=False)
+                return
+            if opcode == Opcode.CHUNK:
+                batch = self._chunk(body, start, wanted)
+            elif opcode == Opcode.MESSAGE:
+                batch = self._walk(head + body, start, wanted)
+            else:
+                batch = None
+                if opcode in (Opcode.SCHEMA, Opcode.CHANNEL):
+                    self._definition(opcode, body)
+                elif opcode == Opcode.HEADER:
+                    self.header = Header.read(ReadDataStream(io.BytesIO(body)))
+                elif opcode == Opcode.FOOTER:
+                    self.finalised = True
+                    return
+            if batch is not None and len(batch.offsets):
+                yield batch
+
+    def _truncated(self, offset: int, what: str, complete: bool) -> None:
+        if complete:
+            reason = 'ends without a summary (the recording was not finalised, e.g. killed)'
+        else:
+            reason = f'is cut off inside a {what} at byte {offset}'
+        self.problems.append(f'{self.path.name} {reason}; read every complete record before it')
+
+    def _definition(self, opcode: int, body: bytes) -> None:
+        stream = ReadDataStream(io.BytesIO(body))
+        if opcode == Opcode.SCHEMA:
+            schema = Schema.read(stream)
+            self.schemas.setdefault(schema.id, schema)
+        else:
+            channel = Channel.read(stream)
+            if channel.id not in self.channels:
+                self.channels[channel.id] = channel
+                if self.on_channel:
+                    self.on_channel(channel)
+
+    def _chunk(self, body: bytes, offset: int, wanted: Container[int]) -> MessageBatch | None:
+        try:
+            data = _chunk_data(body)
+        except ValueError as err:
+            self.bad_chunks += 1
+            self.problems.append(f'skipped a damaged chunk at byte {offset}: {err}')
+            return None
+        return self._walk(data, offset, wanted)
+
+    def _walk(self, data: bytes, offset: int, wanted: Container[int]) -> MessageBatch:
+        """Offsets of wanted message records; schema and channel records parsed on the way."""
+        pos, end, found = 0, len(data), []
+        unpack, keep = _RECORD_CHANNEL.unpack_from, found.append
+        while pos < end:
+            if end - pos >= _RECORD_CHANNEL.size:
+                opcode, length, channel = unpack(data, pos)
+            elif end - pos >= _RECORD.size:
+                (opcode, length), channel = _RECORD.unpack_from(data, pos), -1
+            else:
+                break
+            stop = pos + _RECORD.size + length
+            if stop > end:
+                break
+            if opcode == Opcode.MESSAGE:
+                if channel in wanted and length >= PAYLOAD_START - _RECORD.size:
+                    keep(pos)
+            elif opcode in (Opcode.SCHEMA, Opcode.CHANNEL):
+                self._definition(opcode, data[pos + _RECORD.size:stop])
+            pos = stop
+        if pos != end:
+            self.bad_chunks += 1
+            self.problems.append(f'the chunk at byte {offset} has a malformed record; '
+                                 'kept the messages before it')
+        return MessageBatch(data, np.array(found, dtype=np.int64), offset)
+
+
+def message_table(batch: MessageBatch) -> MessageTable:
+    """Record fields of every message in a batch, gathered with numpy."""
+    buf = np.frombuffer(batch.buffer, np.uint8)
+    off = batch.offsets
+    length = gather(buf, off + 1, '<u8').astype(np.int64)
+    start = off + PAYLOAD_START
+    return MessageTable(gather(buf, off + 9, '<u2').astype(np.int64),
+                        gather(buf, off + 15, '<u8').astype(np.int64),
+                        gather(buf, off + 23, '<u8').astype(np.int64),
+                        start, off + 9 + length - start)
+
+
+def gather(buf: np.ndarray, positions: np.ndarray, dtype: str) -> np.ndarray:
+    """Values of ``dtype`` at arbitrary (unaligned) byte positions of a uint8 buffer."""
+    size = np.dtype(dtype).itemsize
+    return buf[positions[:, None] + np.arange(size)].view(dtype).reshape(-1)
+
+
+def _chunk_data(body: bytes) -> bytes:
+    """Decompressed, CRC-checked records of a chunk record body; ValueError if damaged."""
+    try:
+        _, _, size, crc = _CHUNK_HEAD.unpack_from(body, 0)
+        pos = _CHUNK_HEAD.size
+        (name_length,) = _U32.unpack_from(body, pos)
+        compression = body[pos + 4:pos + 4 + name_length].decode()
+        pos += 4 + name_length
+        (data_length,) = _U64.unpack_from(body, pos)
+        compressed = body[pos + 8:pos + 8 + data_length]
+    except (struct.error, UnicodeDecodeError) as err:
+        raise ValueError(f'unreadable chunk header ({err})') from None
+    if len(compressed) != data_length:
+        raise ValueError('chunk data shorter than its header says')
+    data = _decompress(compression, compressed, size)
+    if len(data) != size:
+        raise ValueError(f'decompressed to {len(data)} bytes, the header says {size}')
+    if crc and zlib.crc32(data) != crc:
+        raise ValueError('CRC mismatch')
+    return data
+
+
+def _decompress(compression: str, data: bytes, size: int) -> bytes:
+    try:
+        if compression == '':
+            return data
+        if compression == 'zstd':
+            import zstandard
+            return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+        if compression == 'lz4':
+            import lz4.frame
+            return lz4.frame.decompress(data)
+    except Exception as err:  # each codec raises its own error type on damaged input
+        raise ValueError(f'{compression} data is damaged ({err})') from None
+    raise ValueError(f'unsupported compression {compression!r}')
+
+
+def _opcode_name(opcode: int) -> str:
+    try:
+        return Opcode(opcode).name.lower()
+    except ValueError:
+        return f'unknown (opcode {opcode:#x})'

@@ -1,0 +1,367 @@
+"""Seat motion from a logged drive: any rosbag2 MCAP with sensor_msgs/Imu or
+geometry_msgs/AccelStamped, streamed in blocks, damaged logs read as far as they go.
+
+Irregularities are counted and described in ``problems`` rather than raised, because a log with
+a few bad samples is still worth replaying: duplicated and backwards stamps are dropped (the
+model cannot step back in time), non-finite and undecodable samples are dropped, gaps are
+reported and left to the sample stream downstream, damaged chunks are skipped. Only a log with
+nothing to replay (missing topic, unsupported type, unreadable file) raises SeatMotionError.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from mcap.reader import make_reader
+from mcap.records import Channel, Schema
+
+from seat_occupant_sim.bag.scan import McapScan, MessageBatch, message_table
+from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES, decode_seat, undecodable_reason
+
+GRAVITY = 9.80665                     # standard gravity, m/s^2 (what a level IMU reads at rest)
+PREFERRED_TOPICS = ('/seat/imu', '/occupant/seat_input')
+GAP_FACTOR = 3.0                      # an interval this many nominal periods long is a gap
+_AXES = {'x': 0, 'y': 1, 'z': 2}
+_EXAMPLES = 3                         # irregularities described one by one before only counting
+_NOMINAL_INTERVALS = 16               # intervals whose median is the nominal sample period
+
+
+class SeatMotionError(ValueError):
+    """The log holds no seat motion that can be replayed; the message says why."""
+
+
+@dataclass
+class SeatBlock:
+    """Consecutive accepted samples: stamps, seat acceleration (m/s^2), log times and, when
+    asked for, each message's CDR bytes (to copy the input into another file)."""
+
+    t_ns: np.ndarray
+    accel: np.ndarray
+    log_time_ns: np.ndarray
+    payloads: list[bytes] | None = None
+
+
+@dataclass
+class SeatLogStats:
+    """Counts of what the last pass read, accepted and dropped."""
+
+    messages: int = 0
+    samples: int = 0
+    duplicates: int = 0
+    backwards: int = 0
+    non_finite: int = 0
+    undecodable: int = 0
+    gaps: int = 0
+    largest_gap_s: float = 0.0
+    nominal_period_s: float | None = None
+    first_t_ns: int | None = None
+    last_t_ns: int | None = None
+    raw_mean: float | None = None     # mean of the first block before gravity removal
+    examples: dict[str, list[str]] = field(default_factory=dict)
+
+    @property
+    def duration_s(self) -> float:
+        if self.first_t_ns is None or self.last_t_ns is None:
+            return 0.0
+        return (self.last_t_ns - self.first_t_ns) * 1e-9
+
+
+class SeatMotionLog:
+    """Iterate ``(t_ns, accel)`` blocks of the seat motion in a log (see read_seat_motion).
+
+    Each iteration reads the file again and refreshes ``problems``, ``stats`` and
+    ``finalised``. Gravity is removed from the z axis only.
+    """
+
+    def __init__(self, path: str | Path, topic: str | None = None, axis: str = 'z',
+                 remove_gravity: bool = True, *, time_source: str = 'header',
+                 block_size: int = 8192) -> None:
+        self.path = Path(path)
+        sign, axis_name = (-1.0, axis[1:]) if axis.startswith('-') else (1.0, axis.lstrip('+'))
+        if axis_name not in _AXES:
+            raise ValueError(f"axis must be x, y or z, optionally with '-', got {axis!r}")
+        if time_source not in ('header', 'log'):
+            raise ValueError(f"time_source must be 'header' or 'log', got {time_source!r}")
+        if block_size < 1:
+            raise ValueError('block_size must be positive')
+        self.axis, self.sign, self.component = axis, sign, _AXES[axis_name]
+        self.gravity = GRAVITY if remove_gravity and axis_name == 'z' else 0.0
+        self.remove_gravity, self.time_source, self.block_size = (
+            remove_gravity, time_source, block_size)
+        self.requested = _absolute(topic) if topic else None
+        self.problems: list[str] = []
+        self.stats = SeatLogStats()
+        self.topic: str | None = None
+        self.type_name: str | None = None
+        self.channel: Channel | None = None       # the chosen channel (metadata: QoS, hash)
+        self.schema: Schema | None = None
+        self.finalised = False
+        self._schemas: dict[int, Schema] = {}
+        self._note: str | None = None
+        if not self.path.is_file():
+            raise SeatMotionError(f'{self.path}: no such file')
+        self._summary = self._channels_from_summary()
+        if self._summary is not None:
+            self._choose(self._summary, final=True)
+
+    def __iter__(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        for block in self.blocks():
+            yield block.t_ns, block.accel
+
+    def blocks(self, keep_payloads: bool = False) -> Iterator[SeatBlock]:
+        """Accepted samples in blocks of ``block_size`` (the last may be shorter); raises
+        SeatMotionError at the end if the log held no replayable seat motion."""
+        self.problems, self.stats = [], SeatLogStats()
+        scan = McapScan(self.path)
+        wanted: set[int] = set()
+        if self._summary is not None and self.topic is not None:
+            wanted.add(next(c.id for c in self._summary if c.topic == self.topic))
+        seen: list[Channel] = []
+
+        def on_channel(channel: Channel) -> None:
+            seen.append(channel)
+            if not wanted and self._summary is None:
+                self._schemas = scan.schemas
+                chosen = self._choose(seen, final=False)
+                if chosen is not None:
+                    wanted.add(chosen)
+
+        scan.on_channel = on_channel
+        samples = _Samples(self, keep_payloads)
+        try:
+            for batch in scan.batches(wanted):
+                yield from samples.add(batch)
+        except OSError as err:
+            raise SeatMotionError(f'{self.path}: cannot read ({err.strerror})') from err
+        yield from samples.flush()
+        self.finalised = scan.finalised
+        if self._summary is None:
+            self._schemas = scan.schemas
+            try:
+                self._choose(seen, final=True)    # raises naming the topics that were found
+            except SeatMotionError as err:
+                raise SeatMotionError('; '.join([str(err)] + scan.problems)) from None
+        self.problems = scan.problems + samples.describe()
+        if self.stats.samples == 0:
+            raise SeatMotionError(f'{self.path}: topic {self.topic} holds no usable samples'
+                                  + (': ' + '; '.join(self.problems) if self.problems else ''))
+
+    def _channels_from_summary(self) -> list[Channel] | None:
+        """Channels from the summary, if the file was finalised (cheap: seeks to the end)."""
+        try:
+            with open(self.path, 'rb') as stream:
+                summary = make_reader(stream).get_summary()
+        except Exception:  # no or damaged summary (mcap raises several types): scan instead
+            return None
+        if summary is None:
+            return None
+        self._schemas = dict(summary.schemas)
+        return list(summary.channels.values())
+
+    def _choose(self, channels: list[Channel], final: bool) -> int | None:
+        """Pick the seat channel; when ``final``, raise SeatMotionError naming what exists."""
+        def type_of(channel: Channel) -> str:
+            schema = self._schemas.get(channel.schema_id)
+            return schema.name if schema else '(no schema)'
+
+        def usable(channel: Channel) -> bool:
+            return type_of(channel) in SEAT_TYPES and channel.message_encoding == 'cdr'
+
+        listing = ', '.join(f'{c.topic} ({type_of(c)})' for c in channels) or 'none'
+        wanted_types = ' or '.join(SEAT_TYPES)
+        if self.requested:
+            match = [c for c in channels if c.topic == self.requested]
+            if not match:
+                if final:
+                    raise SeatMotionError(f'{self.path}: no topic {self.requested}; topics in '
+                                          f'the log: {listing}')
+                return None
+            if not usable(match[0]):
+                if final:
+                    raise SeatMotionError(
+                        f'{self.path}: topic {self.requested} is {type_of(match[0])} '
+                        f'({match[0].message_encoding}); seat motion must be CDR {wanted_types}')
+                return None
+            return self._take(match[0], type_of(match[0]))
+        candidates = [c for c in channels if usable(c)]
+        if not candidates:
+            if final:
+                raise SeatMotionError(f'{self.path}: no {wanted_types} topic; topics in the '
+                                      f'log: {listing}')
+            return None
+        if self.topic is None:
+            candidates.sort(key=lambda c: (PREFERRED_TOPICS.index(c.topic) if c.topic in
+                                           PREFERRED_TOPICS else len(PREFERRED_TOPICS)))
+        else:                       # already streaming one: keep it, only note the others
+            candidates.sort(key=lambda c: c.topic != self.topic)
+        if len(candidates) > 1 and final:
+            others = ', '.join(c.topic for c in candidates[1:])
+            self._note = (f'several seat-motion topics: replayed {candidates[0].topic} '
+                          f'(also {others}; choose with --topic)')
+        return self._take(candidates[0], type_of(candidates[0]))
+
+    def _take(self, channel: Channel, type_name: str) -> int:
+        self.channel, self.topic, self.type_name = channel, channel.topic, type_name
+        self.schema = self._schemas.get(channel.schema_id)
+        return channel.id
+
+
+class _Samples:
+    """Checks one channel's decoded samples and re-blocks them (vectorised per chunk)."""
+
+    def __init__(self, log: SeatMotionLog, keep_payloads: bool) -> None:
+        self.log, self.stats = log, log.stats
+        self.keep_payloads = keep_payloads
+        self.use_log_time: bool | None = None if log.time_source == 'header' else True
+        self.last_t = np.iinfo(np.int64).min
+        self.intervals: list[int] = []
+        self.notes: list[str] = []
+        self.pending: list[SeatBlock] = []
+        self.pending_count = 0
+
+    def add(self, batch: MessageBatch) -> Iterator[SeatBlock]:
+        log, stats = self.log, self.stats
+        table = message_table(batch)
+        stamp, value, ok = decode_seat(batch.buffer, table.payload_start, table.payload_size,
+                                       log.type_name, log.component)
+        stats.messages += len(ok)
+        self._undecodable(batch, table, ok)
+        if self.use_log_time is None and ok.any():
+            self.use_log_time = bool(stamp[np.argmax(ok)] == 0)
+            if self.use_log_time:
+                self.notes.append('header stamps are zero: used the log (receive) times')
+        t = table.log_time if self.use_log_time else stamp
+        value = log.sign * value
+        finite = np.isfinite(value)
+        self._count('non_finite', ok & ~finite, t, lambda i: f'{value[i]} at {self._at(t[i])}')
+        rows = np.flatnonzero(ok & finite)
+        accepted = rows[self._in_order(t[rows])]
+        if not len(accepted):
+            return
+        times = t[accepted]
+        self._gaps(times)
+        if stats.first_t_ns is None:
+            stats.first_t_ns = int(times[0])
+        stats.last_t_ns = int(times[-1])
+        self.last_t = times[-1]
+        stats.samples += len(accepted)
+        payloads = None
+        if self.keep_payloads:
+            buf = batch.buffer
+            payloads = [buf[s:s + n] for s, n in zip(table.payload_start[accepted].tolist(),
+                                                     table.payload_size[accepted].tolist())]
+        self.pending.append(SeatBlock(times, value[accepted] - log.gravity,
+                                      table.log_time[accepted], payloads))
+        self.pending_count += len(accepted)
+        while self.pending_count >= log.block_size:
+            yield self._take(log.block_size)
+
+    def flush(self) -> Iterator[SeatBlock]:
+        if self.pending_count:
+            yield self._take(self.pending_count)
+
+    def _take(self, count: int) -> SeatBlock:
+        """The first ``count`` pending samples as one block."""
+        blocks = self.pending
+        t = np.concatenate([b.t_ns for b in blocks])
+        a = np.concatenate([b.accel for b in blocks])
+        lt = np.concatenate([b.log_time_ns for b in blocks])
+        payloads = None
+        if self.keep_payloads:
+            payloads = [p for b in blocks for p in b.payloads]
+        rest = len(t) - count
+        self.pending = [SeatBlock(t[count:], a[count:], lt[count:],
+                                  payloads[count:] if payloads is not None else None)] \
+            if rest else []
+        self.pending_count = rest
+        if self.stats.raw_mean is None:
+            self.stats.raw_mean = float(np.mean(a[:count])) + self.log.gravity
+        return SeatBlock(t[:count], a[:count], lt[:count],
+                         payloads[:count] if payloads is not None else None)
+
+    def _in_order(self, t: np.ndarray) -> np.ndarray:
+        """Mask of samples later than every earlier one (duplicates and backwards dropped)."""
+        if not len(t):
+            return np.zeros(0, bool)
+        before = np.maximum.accumulate(np.concatenate(([self.last_t], t[:-1])))
+        self._count('duplicates', t == before, t, lambda i: f'stamp {self._at(t[i])} repeated')
+        self._count('backwards', t < before, t,
+                    lambda i: f'{self._at(t[i])} after {self._at(before[i])}')
+        return t > before
+
+    def _gaps(self, times: np.ndarray) -> None:
+        stats = self.stats
+        previous = np.concatenate(([self.last_t], times[:-1])) if stats.first_t_ns is not None \
+            else np.concatenate(([times[0]], times[:-1]))
+        intervals = times - previous
+        if stats.nominal_period_s is None:
+            self.intervals.extend(intervals[intervals > 0][:_NOMINAL_INTERVALS].tolist())
+            if len(self.intervals) < _NOMINAL_INTERVALS:
+                return
+            stats.nominal_period_s = float(np.median(self.intervals)) * 1e-9
+        gap = intervals * 1e-9 > GAP_FACTOR * stats.nominal_period_s
+        if gap.any():
+            stats.largest_gap_s = max(stats.largest_gap_s, float(intervals[gap].max()) * 1e-9)
+        self._count('gaps', gap, times,
+                    lambda i: f'{intervals[i] * 1e-9:.4g} s before {self._at(times[i])}')
+
+    def _undecodable(self, batch: MessageBatch, table, ok: np.ndarray) -> None:
+        bad = ~ok
+        self._count('undecodable', bad, table.log_time, lambda i: undecodable_reason(
+            batch.buffer, int(table.payload_start[i]), int(table.payload_size[i])))
+
+    def _count(self, kind: str, mask: np.ndarray, t: np.ndarray, describe) -> None:
+        count = int(np.count_nonzero(mask))
+        if not count:
+            return
+        setattr(self.stats, kind, getattr(self.stats, kind) + count)
+        examples = self.stats.examples.setdefault(kind, [])
+        for i in np.flatnonzero(mask)[:_EXAMPLES - len(examples)]:
+            examples.append(describe(int(i)))
+
+    def _at(self, t_ns: int) -> str:
+        origin = self.stats.first_t_ns
+        return f't={(int(t_ns) - (origin if origin is not None else int(t_ns))) * 1e-9:.4f} s'
+
+    def describe(self) -> list[str]:
+        """One sentence per kind of irregularity, with the first few examples."""
+        stats = self.stats
+        out = ([self.log._note] if self.log._note else []) + self.notes
+        labels = {'duplicates': 'duplicated stamps dropped',
+                  'backwards': 'stamps going backwards dropped',
+                  'non_finite': 'non-finite samples dropped',
+                  'undecodable': 'undecodable messages skipped',
+                  'gaps': f'gaps longer than {GAP_FACTOR:g} sample periods'}
+        for kind, label in labels.items():
+            count = getattr(stats, kind)
+            if count:
+                out.append(f'{count} {label} (e.g. ' + '; '.join(stats.examples[kind]) + ')')
+        return out + self._gravity_hint()
+
+    def _gravity_hint(self) -> list[str]:
+        mean, log = self.stats.raw_mean, self.log
+        if mean is None or log.component != 2:
+            return []
+        if log.remove_gravity and abs(mean) < 0.5 * GRAVITY:
+            return [f'the seat acceleration averages {mean:.3g} m/s^2 before gravity removal: '
+                    'the log seems gravity-free already (replay it keeping gravity)']
+        if not log.remove_gravity and abs(mean - GRAVITY) < 0.25 * GRAVITY:
+            return [f'the seat acceleration averages {mean:.3g} m/s^2: the log seems to include '
+                    'gravity (replay it removing gravity)']
+        return []
+
+
+def read_seat_motion(path: str | Path, topic: str | None = None, axis: str = 'z',
+                     remove_gravity: bool = True, **options) -> SeatMotionLog:
+    """Open a log's seat motion for streaming. ``topic=None`` picks the seat-motion topic
+    (/seat/imu, then /occupant/seat_input, then any Imu/AccelStamped). Raises SeatMotionError
+    at once when the summary already shows there is nothing to replay, otherwise while
+    iterating; ``options``: time_source ('header' | 'log'), block_size."""
+    return SeatMotionLog(path, topic, axis, remove_gravity, **options)
+
+
+def _absolute(topic: str) -> str:
+    return topic if topic.startswith('/') else '/' + topic

@@ -1,0 +1,475 @@
+"""An MCAP writer whose files have the shape rosbag2's MCAP storage (Jazzy) gives them.
+
+What ``ros2 bag info/play`` and Foxglove rely on, and this writer reproduces: profile ``ros2``;
+one schema per type, encoding ``ros2msg``, the concatenated ``.msg`` text (definitions.py);
+channels with message encoding ``cdr`` and metadata ``offered_qos_profiles`` (version-9 YAML)
+and ``topic_type_hash``; messages with log (receive) and publish times; a ``rosbag2`` metadata
+record holding ``serialized_metadata`` (the bag's metadata.yaml) and ``ROS_DISTRO``; a summary
+with schemas, channels, statistics, chunk and metadata indexes and summary offsets.
+
+Every record except a message goes through mcap's own record classes. Message records are
+framed here: ``mcap.writer.Writer.add_message`` costs ~5 us a message, which alone would hold
+an offline replay of a 1 kHz log (input copy plus occupant state) to ~100x real time, while
+``write_rows`` frames a whole block of rows with numpy. Schemas and channels are written at top
+level as soon as they are added, so even a file cut off in its first chunk names its topics.
+
+The file is unbuffered: each chunk reaches the kernel when it is finished, so a process killed
+with -9 leaves a file readable up to its last complete chunk. Chunk CRCs are kept so readers can
+tell a damaged chunk from a good one.
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+import zlib
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
+from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Metadata,
+                          MetadataIndex, Schema, Statistics, SummaryOffset)
+
+from seat_occupant_sim.bag.definitions import DefinitionSource, MessageDefinition, full_type_name
+from seat_occupant_sim.bag.qos import QosProfile, dump_profiles
+
+MAGIC = b'\x89MCAP0\r\n'
+COMPRESSIONS = ('none', 'lz4', 'zstd')
+DEFAULT_CHUNK_SIZE = 768 * 1024          # the mcap C++ library's default, which rosbag2 uses
+DEFAULT_COMPRESSION = 'zstd'
+METADATA_VERSION = 9                     # rosbag2 Jazzy
+LIBRARY = 'seat_occupant_sim (rosbag2 storage_mcap layout, mcap-python records)'
+_MESSAGE_HEAD = struct.Struct('<BQHIQQ')  # opcode, length, channel, sequence, log, publish
+_HEAD_DTYPE = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
+                        ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
+_INDEX_HEAD = struct.Struct('<BQHI')      # opcode, length, channel, records length
+
+
+@dataclass
+class _Topic:
+    channel_id: int
+    name: str
+    type_name: str
+    qos_profiles: tuple[QosProfile, ...]
+    type_hash: str
+    count: int = 0
+
+
+class _UnbufferedFile:
+    """Write-through file (nothing to lose in user space on a crash); loops on short writes."""
+
+    def __init__(self, path: Path, overwrite: bool) -> None:
+        flags = os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if overwrite else os.O_EXCL)
+        self._fd = os.open(path, flags, 0o644)
+        self.position = 0
+
+    def write(self, data: bytes) -> None:
+        view = memoryview(data)
+        while view:
+            written = os.write(self._fd, view)
+            view = view[written:]
+            self.position += written
+
+    def close(self) -> None:
+        if self._fd >= 0:
+            os.close(self._fd)
+            self._fd = -1
+
+
+class _Chunk:
+    """The open chunk: record bytes, per-channel (log time, offset) index, time range."""
+
+    def __init__(self) -> None:
+        self.parts: list[bytes] = []
+        self.size = 0
+        self.count = 0
+        self.start = 2 ** 64 - 1
+        self.end = 0
+        self.times: dict[int, list[int]] = defaultdict(list)          # single messages
+        self.offsets: dict[int, list[int]] = defaultdict(list)
+        self.row_times: dict[int, list[np.ndarray]] = defaultdict(list)  # write_rows blocks
+        self.row_offsets: dict[int, list[np.ndarray]] = defaultdict(list)
+
+    def index(self, channel_id: int) -> tuple[np.ndarray, np.ndarray]:
+        """(log times, offsets) of one channel's messages in this chunk."""
+        times = self.row_times[channel_id] + [np.array(self.times[channel_id], np.int64)]
+        offsets = self.row_offsets[channel_id] + [np.array(self.offsets[channel_id], np.int64)]
+        return np.concatenate(times), np.concatenate(offsets)
+
+
+class Ros2McapWriter:
+    """Write serialized CDR messages into a rosbag2-shaped MCAP file.
+
+    ``add_topic`` once per topic, then ``write`` (one message) or ``write_rows`` (a block of
+    rows, one message per topic per row), ``close`` to finalise. Times are int nanoseconds.
+    Refuses to overwrite an existing file unless ``overwrite=True``. OSError from the disk
+    propagates; the file then stays readable up to its last complete chunk.
+    """
+
+    def __init__(self, path: str | os.PathLike, *, chunk_size: int = DEFAULT_CHUNK_SIZE,
+                 compression: str = DEFAULT_COMPRESSION, overwrite: bool = False,
+                 definitions: DefinitionSource | None = None,
+                 custom_data: dict[str, str] | None = None) -> None:
+        if compression not in COMPRESSIONS:
+            raise ValueError(f'compression must be one of {COMPRESSIONS}, got {compression!r}')
+        if chunk_size < 1024:
+            raise ValueError(f'chunk_size must be at least 1024 bytes, got {chunk_size}')
+        self.path = Path(path)
+        self.chunk_size = int(chunk_size)
+        self.compression = compression
+        self._compress = _compressor(compression)
+        self._definitions = definitions or DefinitionSource()
+        self.custom_data = dict(custom_data or {})     # stored in the rosbag2 metadata
+        self._schemas: dict[str, Schema] = {}
+        self._texts: dict[str, str] = {}
+        self._channels: list[Channel] = []
+        self._topics: dict[str, _Topic] = {}
+        self._by_channel: dict[int, _Topic] = {}
+        self._encoders: dict[str, Any] = {}
+        self._chunk = _Chunk()
+        self._chunk_indexes: list[ChunkIndex] = []
+        self._metadata_indexes: list[MetadataIndex] = []
+        self._start = 2 ** 64 - 1
+        self._end = 0
+        self.message_count = 0
+        self.closed = False
+        self._file = _UnbufferedFile(self.path, overwrite)
+        self._file.write(MAGIC)
+        self._emit(Header(profile='ros2', library=LIBRARY))
+
+    @property
+    def bytes_written(self) -> int:
+        """Bytes handed to the kernel so far (the open chunk is not among them)."""
+        return self._file.position
+
+    @property
+    def topics(self) -> dict[str, int]:
+        """Registered topic name -> channel id."""
+        return {name: t.channel_id for name, t in self._topics.items()}
+
+    def add_topic(self, topic: str, type_name: str, *,
+                  qos_profiles: Sequence[QosProfile] = (QosProfile(),),
+                  definition: MessageDefinition | None = None) -> int:
+        """Register a topic (and its type's schema on first use); returns the channel id.
+
+        ``definition`` overrides the ``.msg`` lookup, e.g. to copy a schema from another log.
+        """
+        name = _absolute(topic)
+        if name in self._topics:
+            raise ValueError(f'topic {name} is already registered')
+        type_name = full_type_name(type_name)
+        definition = definition or self._definitions.get(type_name)
+        if type_name not in self._schemas:
+            schema = Schema(id=len(self._schemas) + 1, name=type_name,
+                            encoding=definition.encoding, data=definition.text.encode())
+            self._schemas[type_name] = schema
+            self._texts[type_name] = definition.text
+            self._emit(schema)
+        profiles = tuple(qos_profiles) or (QosProfile(),)
+        channel = Channel(id=len(self._channels) + 1, topic=name, message_encoding='cdr',
+                          schema_id=self._schemas[type_name].id,
+                          metadata={'offered_qos_profiles': dump_profiles(profiles),
+                                    'topic_type_hash': definition.type_hash})
+        self._channels.append(channel)
+        self._emit(channel)
+        self._topics[name] = self._by_channel[channel.id] = _Topic(
+            channel.id, name, type_name, profiles, definition.type_hash)
+        return channel.id
+
+    def channel_id(self, topic: str) -> int:
+        """Channel id of a registered topic (KeyError if it is not)."""
+        return self._topics[_absolute(topic)].channel_id
+
+    def write(self, channel_id: int, data: bytes, log_time: int,
+              publish_time: int | None = None, sequence: int = 0) -> None:
+        """Append one serialized message."""
+        topic = self._by_channel[channel_id]
+        chunk = self._chunk
+        chunk.times[channel_id].append(log_time)
+        chunk.offsets[channel_id].append(chunk.size)
+        chunk.parts.append(_MESSAGE_HEAD.pack(
+            Opcode.MESSAGE, 22 + len(data), channel_id, sequence, log_time,
+            log_time if publish_time is None else publish_time))
+        chunk.parts.append(data)
+        chunk.size += _MESSAGE_HEAD.size + len(data)
+        chunk.count += 1
+        chunk.start, chunk.end = min(chunk.start, log_time), max(chunk.end, log_time)
+        topic.count += 1
+        self.message_count += 1
+        if chunk.size >= self.chunk_size:
+            self._finish_chunk()
+
+    def write_rows(self, channel_ids: Sequence[int], columns: Sequence[Any],
+                   log_times: np.ndarray, after: Sequence[tuple[int, int, bytes]] = ()) -> None:
+        """Append ``len(log_times)`` rows, each one message per channel in ``channel_ids`` at
+        that row's log time (publish time = log time), in row order: input and outputs of one
+        instant stay together, which is the order ``ros2 bag play`` needs.
+
+        Each column is a list of payload bytes or a 2-D uint8 array (one fixed-size payload a
+        row). ``after`` holds (row, channel id, payload) messages of lower-rate topics, each
+        written right after that row with the row's log time.
+        """
+        log_times = np.asarray(log_times, dtype=np.int64)
+        rows = len(log_times)
+        if not rows:
+            return
+        if len(columns) != len(channel_ids):
+            raise ValueError('one column per channel id')
+        framed = []
+        for c, (channel_id, column) in enumerate(zip(channel_ids, columns)):
+            if len(column) != rows:
+                raise ValueError(f'column {c} has {len(column)} payloads for {rows} rows')
+            framed.append(_frame(channel_id, column, log_times))
+            self._by_channel[channel_id].count += rows
+        per_row = sum(len(pieces) for pieces, _ in framed)
+        parts: list[bytes] = [b''] * (rows * per_row)
+        slot = 0
+        for pieces, _ in framed:
+            for piece in pieces:
+                parts[slot::per_row] = piece
+                slot += 1
+        sizes = np.stack([size for _, size in framed], axis=1)    # (rows, columns)
+        offsets = np.cumsum(sizes.ravel()).reshape(sizes.shape) - sizes   # within the call
+        row_end = offsets[:, -1] + sizes[:, -1]
+        self.message_count += rows * len(columns)
+        inserts = sorted(after, key=lambda item: item[0])
+        if inserts and not 0 <= inserts[0][0] <= inserts[-1][0] < rows:
+            raise ValueError(f'an insert row is outside 0..{rows - 1}')
+        first = 0
+        for stop in [row + 1 for row, _, _ in inserts] + [rows]:
+            while first < stop:                                   # split at chunk boundaries
+                base = offsets[first, 0]
+                room = self.chunk_size - self._chunk.size
+                last = min(stop, max(first + 1,
+                                     int(np.searchsorted(row_end - base, room, 'right'))))
+                self._append_rows(channel_ids, parts[first * per_row:last * per_row],
+                                  offsets[first:last] - base, log_times[first:last],
+                                  int(row_end[last - 1] - base))
+                first = last
+                if self._chunk.size >= self.chunk_size:
+                    self._finish_chunk()
+            while inserts and inserts[0][0] == stop - 1:
+                _, channel_id, payload = inserts.pop(0)
+                self.write(channel_id, payload, int(log_times[stop - 1]))
+
+    def _append_rows(self, channel_ids: Sequence[int], parts: list[bytes], offsets: np.ndarray,
+                     log_times: np.ndarray, size: int) -> None:
+        chunk = self._chunk
+        for c, channel_id in enumerate(channel_ids):
+            chunk.row_times[channel_id].append(log_times)
+            chunk.row_offsets[channel_id].append(offsets[:, c] + chunk.size)
+        chunk.parts.append(b''.join(parts))
+        chunk.size += size
+        chunk.count += len(parts)
+        chunk.start = min(chunk.start, int(log_times.min()))
+        chunk.end = max(chunk.end, int(log_times.max()))
+
+    def encode(self, type_name: str, message: Any) -> bytes:
+        """CDR bytes of a message given as a dict or object (mcap_ros2's dynamic encoder), for
+        writing without rclpy; tens of microseconds a message, so for low-rate topics."""
+        type_name = full_type_name(type_name)
+        encoder = self._encoders.get(type_name)
+        if encoder is None:
+            from mcap_ros2._dynamic import serialize_dynamic
+            text = self._texts.get(type_name) or self._definitions.get(type_name).text
+            encoder = self._encoders[type_name] = serialize_dynamic(type_name, text)[type_name]
+        return encoder(message)
+
+    def flush(self) -> None:
+        """Finish the open chunk now, so a crash after this loses nothing written before."""
+        self._finish_chunk()
+
+    def close(self) -> None:
+        """Finalise: last chunk, metadata record, summary, footer. Idempotent."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            self._finish_chunk()
+            self._write_metadata()
+            self._write_summary()
+        finally:
+            self._file.close()
+
+    def abandon(self) -> None:
+        """Close the file without finalising it (after a write error it cannot be)."""
+        self.closed = True
+        self._file.close()
+
+    def __enter__(self) -> Ros2McapWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _emit(self, record: Any) -> None:
+        builder = RecordBuilder()
+        record.write(builder)
+        self._file.write(builder.end())
+
+    def _finish_chunk(self) -> None:
+        chunk = self._chunk
+        if not chunk.count:
+            return
+        data = b''.join(chunk.parts)
+        compressed = self._compress(data)
+        start = self._file.position
+        self._emit(Chunk(compression='' if self.compression == 'none' else self.compression,
+                         data=compressed, message_start_time=chunk.start,
+                         message_end_time=chunk.end, uncompressed_crc=zlib.crc32(data),
+                         uncompressed_size=len(data)))
+        chunk_length = self._file.position - start
+        index_offsets = {}
+        for channel_id in sorted(set(chunk.times) | set(chunk.row_times)):
+            index_offsets[channel_id] = self._file.position
+            self._file.write(_message_index(channel_id, *chunk.index(channel_id)))
+        self._chunk_indexes.append(ChunkIndex(
+            message_start_time=chunk.start, message_end_time=chunk.end,
+            chunk_start_offset=start, chunk_length=chunk_length,
+            message_index_offsets=index_offsets,
+            message_index_length=self._file.position - start - chunk_length,
+            compression=self.compression if self.compression != 'none' else '',
+            compressed_size=len(compressed), uncompressed_size=len(data)))
+        self._start, self._end = min(self._start, chunk.start), max(self._end, chunk.end)
+        self._chunk = _Chunk()              # only now: after a failed write it is still there
+
+    def open_chunk_counts(self) -> dict[int, int]:
+        """Messages per channel id in the chunk not yet handed to the kernel (lost if the
+        disk fails before it is)."""
+        chunk = self._chunk
+        return {channel: len(chunk.times[channel]) + sum(len(t) for t in chunk.row_times[channel])
+                for channel in set(chunk.times) | set(chunk.row_times)}
+
+    def _write_metadata(self) -> None:
+        record = Metadata(name='rosbag2', metadata={
+            'serialized_metadata': self._serialized_metadata(),
+            'ROS_DISTRO': os.environ.get('ROS_DISTRO', 'jazzy')})
+        offset = self._file.position
+        self._emit(record)
+        self._metadata_indexes.append(MetadataIndex(
+            offset=offset, length=self._file.position - offset, name='rosbag2'))
+
+    def _write_summary(self) -> None:
+        """DataEnd, then the summary section in mcap-python's layout, footer and magic."""
+        self._emit(DataEnd(data_section_crc=0))
+        summary_start = self._file.position
+        builder, offsets = RecordBuilder(), []
+        groups = [(Opcode.SCHEMA, list(self._schemas.values())),
+                  (Opcode.CHANNEL, self._channels),
+                  (Opcode.STATISTICS, [self._statistics()]),
+                  (Opcode.CHUNK_INDEX, self._chunk_indexes),
+                  (Opcode.METADATA_INDEX, self._metadata_indexes)]
+        for opcode, records in groups:
+            group_start = builder.count
+            for record in records:
+                record.write(builder)
+            if records:
+                offsets.append(SummaryOffset(group_opcode=opcode,
+                                             group_start=summary_start + group_start,
+                                             group_length=builder.count - group_start))
+        offset_start = summary_start + builder.count
+        for offset in offsets:
+            offset.write(builder)
+        summary = builder.end()
+        crc = zlib.crc32(struct.pack('<BQQQ', Opcode.FOOTER, 20, summary_start, offset_start),
+                         zlib.crc32(summary))
+        self._file.write(summary)
+        self._emit(Footer(summary_start=summary_start, summary_offset_start=offset_start,
+                          summary_crc=crc))
+        self._file.write(MAGIC)
+
+    def _statistics(self) -> Statistics:
+        return Statistics(
+            message_count=self.message_count, schema_count=len(self._schemas),
+            channel_count=len(self._channels), attachment_count=0,
+            metadata_count=len(self._metadata_indexes), chunk_count=len(self._chunk_indexes),
+            message_start_time=self._start if self.message_count else 0,
+            message_end_time=self._end,
+            channel_message_counts={t.channel_id: t.count for t in self._topics.values()})
+
+    def _serialized_metadata(self) -> str:
+        """What rosbag2 writes as metadata.yaml (without the top-level key), version 9."""
+        start = self._start if self.message_count else 0
+        duration = self._end - start if self.message_count else 0
+        metadata = {
+            'version': METADATA_VERSION,
+            'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': self.message_count,
+            'topics_with_message_count': [{
+                'topic_metadata': {
+                    'name': t.name, 'type': t.type_name, 'serialization_format': 'cdr',
+                    'offered_qos_profiles': [p.to_dict() for p in t.qos_profiles],
+                    'type_description_hash': t.type_hash},
+                'message_count': t.count} for t in self._topics.values()],
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [self.path.name],
+            'files': [{'path': self.path.name,
+                       'starting_time': {'nanoseconds_since_epoch': start},
+                       'duration': {'nanoseconds': duration},
+                       'message_count': self.message_count}],
+            'custom_data': dict(self.custom_data),
+            'ros_distro': os.environ.get('ROS_DISTRO', 'jazzy'),
+        }
+        return yaml.safe_dump(metadata, default_flow_style=False, sort_keys=False)
+
+
+def _frame(channel_id: int, column: Any, log_times: np.ndarray
+           ) -> tuple[list[list[bytes]], np.ndarray]:
+    """Message records of one column as pieces per row (record, or header and payload) and
+    the record size of each row, framed with numpy."""
+    rows = len(log_times)
+    fixed = isinstance(column, np.ndarray)
+    if fixed:
+        if column.ndim != 2 or column.dtype != np.uint8:
+            raise ValueError('an array column must be 2-D uint8 (one payload a row)')
+        table = np.empty(rows, np.dtype(_HEAD_DTYPE.descr + [('payload', 'u1',
+                                                               (column.shape[1],))]))
+        table['payload'] = column
+        lengths = np.full(rows, column.shape[1], np.int64)
+    else:
+        table = np.empty(rows, _HEAD_DTYPE)
+        lengths = np.fromiter(map(len, column), np.int64, rows)
+    table['opcode'] = Opcode.MESSAGE
+    table['length'] = 22 + lengths
+    table['channel'] = channel_id
+    table['sequence'] = 0
+    table['log_time'] = log_times
+    table['publish_time'] = log_times
+    raw, size = table.tobytes(), table.itemsize
+    records = [raw[i:i + size] for i in range(0, rows * size, size)]
+    sizes = _HEAD_DTYPE.itemsize + lengths
+    return ([records], sizes) if fixed else ([records, list(column)], sizes)
+
+
+def _message_index(channel_id: int, t: np.ndarray, o: np.ndarray) -> bytes:
+    """One MessageIndex record, entries sorted by log time (stable)."""
+    order = np.argsort(t, kind='stable')
+    entries = np.empty((len(t), 2), '<u8')
+    entries[:, 0], entries[:, 1] = t[order], o[order]
+    body = entries.tobytes()
+    return _INDEX_HEAD.pack(Opcode.MESSAGE_INDEX, 6 + len(body), channel_id, len(body)) + body
+
+
+def _compressor(name: str):
+    if name == 'zstd':
+        import zstandard
+        # Level 1 (rosbag2's zstd_fast preset uses the fastest level too): about half the CPU
+        # of the default level 3 for slightly larger chunks; recording is CPU-bound, not disk.
+        return zstandard.ZstdCompressor(level=1).compress
+    if name == 'lz4':
+        import lz4.frame
+        return lz4.frame.compress
+    return lambda data: data
+
+
+def _absolute(topic: str) -> str:
+    return topic if topic.startswith('/') else '/' + topic

@@ -1,0 +1,81 @@
+"""Running mean squares of ISO 2631-1 6.3.1, updated block by block at O(block) cost.
+
+Blocks are (n, channels) arrays, time along axis 0, so several signals share one numpy call.
+Both forms start from a zero history: the signal is taken as zero before the first sample,
+which is the standard's integral applied literally to a record that starts at t = 0.
+"""
+
+import math
+
+import numpy as np
+from scipy import signal
+
+
+def _check_tau(tau_s: float) -> None:
+    if not (tau_s > 0.0 and math.isfinite(tau_s)):
+        raise ValueError(f'running RMS time constant must be positive, got {tau_s!r}')
+
+
+class LinearRunningMeanSquare:
+    """(1/τ)·∫_{t−τ}^{t} a² dt: mean of the squares over the last N = round(τ·fs) samples.
+
+    The window sum is carried from block to block (add the new squares, subtract those
+    leaving the window, kept in a ring buffer of N). The carried sum is recomputed from the
+    ring once every N samples so that rounding cannot build up over hours of input.
+    """
+
+    def __init__(self, tau_s: float, fs: float, channels: int = 1) -> None:
+        _check_tau(tau_s)
+        self.window = max(1, round(tau_s * fs))
+        self._ring = np.zeros((self.window, channels))
+        self._sum = np.zeros(channels)
+        self._count = 0
+        self._since_resync = 0
+
+    def reset(self) -> None:
+        """Back to a zero history."""
+        self._ring[:] = 0.0
+        self._sum[:] = 0.0
+        self._count = 0
+        self._since_resync = 0
+
+    def update(self, squares: np.ndarray) -> np.ndarray:
+        """Take the squares of one (n, channels) block; return the running mean squares."""
+        n, size = squares.shape[0], self.window
+        slots = (self._count + np.arange(n)) % size
+        kept = min(n, size)
+        # Sample k pushes out sample k − N: for the first N new samples that is the ring
+        # slot k overwrites, after them an earlier sample of this same block.
+        leaving = np.concatenate([self._ring[slots[:kept]], squares[:n - kept]])
+        sums = self._sum + np.cumsum(squares - leaving, axis=0)
+        self._ring[slots[n - kept:]] = squares[n - kept:]
+        self._count += n
+        self._sum = sums[-1].copy()
+        self._since_resync += n
+        if self._since_resync >= size:
+            self._sum = self._ring.sum(axis=0)
+            self._since_resync = 0
+        return np.maximum(sums, 0.0) / size
+
+
+class ExponentialRunningMeanSquare:
+    """(1/τ)·∫_{−∞}^{t} a²·e^{(s−t)/τ} ds as the one-pole recursion y ← α·y + (1−α)·a².
+
+    α = exp(−1/(τ·fs)); the (1−α) gain makes a constant a² come out exactly as a².
+    """
+
+    def __init__(self, tau_s: float, fs: float, channels: int = 1) -> None:
+        _check_tau(tau_s)
+        alpha = math.exp(-1.0 / (tau_s * fs))
+        self._b = np.array([1.0 - alpha])
+        self._a = np.array([1.0, -alpha])
+        self._zi = np.zeros((1, channels))
+
+    def reset(self) -> None:
+        """Back to a zero history."""
+        self._zi[:] = 0.0
+
+    def update(self, squares: np.ndarray) -> np.ndarray:
+        """Take the squares of one (n, channels) block; return the running mean squares."""
+        out, self._zi = signal.lfilter(self._b, self._a, squares, axis=0, zi=self._zi)
+        return out

@@ -1,0 +1,95 @@
+"""Coulomb friction between back and torso, in three steppable forms, and their numerical limits.
+
+The paper's force is F sgn(v_torso - v_back) on the back and the opposite on the torso. A sign
+function flips the back's acceleration by 2F/m_back (about 9.7 g) at every step that crosses
+zero, so fixed-step integration chatters. ``tanh`` smooths the sign over v_eps but is stiff: the
+slope F/v_eps over the reduced mass of back and torso is an eigenvalue near -1.9e5 1/s for the
+paper's values, and an explicit RK4 step stays stable only below 2.785/|lambda| (about 1.5e-5 s).
+``karnopp`` inside a stick band |dv| < v_eps applies the force that keeps both bodies together
+(clipped to +-F) plus a pull dv/stick_tau towards zero slip; it is not stiff, so dt = 1e-4 s is
+stable and, for the paper's experiment, agrees with tanh to better than 1 %.
+"""
+
+import math
+import warnings
+
+from seat_occupant_sim.model.params import Friction, IntegrationParams, ModelParams
+from seat_occupant_sim.model.topology import BACK, TORSO
+
+RK_STABILITY_LIMIT = 2.785
+"""|h lambda| at which 4-stage 4th-order Runge-Kutta (RK4 and RK-Gill alike) turns unstable on
+the negative real axis."""
+
+FRICTION_CODES = {'tanh': 0, 'karnopp': 1, 'signum': 2}
+
+
+class FrictionWarning(UserWarning):
+    """The friction law and the step chosen will not give meaningful accelerations."""
+
+
+def friction_on_back(friction: Friction, slip: float, force_back: float, force_torso: float,
+                     mass_back: float, mass_torso: float) -> float:
+    """Friction force on the back (N); the torso gets the opposite.
+
+    slip = v_torso - v_back; force_back and force_torso are all other forces on the two bodies.
+    """
+    if friction.force == 0.0:
+        return 0.0
+    if friction.model == 'tanh':
+        return friction.force * math.tanh(slip / friction.v_eps)
+    if friction.model == 'karnopp' and abs(slip) < friction.v_eps:
+        reduced_mass = mass_back * mass_torso / (mass_back + mass_torso)
+        needed = reduced_mass * (force_torso / mass_torso - force_back / mass_back
+                                 + slip / friction.stick_tau)
+        return max(-friction.force, min(friction.force, needed))
+    return friction.force * (1.0 if slip > 0.0 else -1.0 if slip < 0.0 else 0.0)
+
+
+KARNOPP_VALIDATED = (1e-4, 3.048e-4)
+"""(dt s, v_eps m/s) at which karnopp reproduces the paper's experiment (checked against dt =
+1e-5). The stick band must not be jumped in one step, so the usable step scales with v_eps;
+at twice this step the sweep is off by up to 0.8 %, from five times it chatters."""
+
+
+def stable_step_limit(params: ModelParams) -> float:
+    """Largest step (s) the friction law allows; inf when it imposes none.
+
+    tanh: RK stability of its slope; karnopp: the validated step scaled with v_eps (and the
+    stability of the stick pull, 2.785 stick_tau, which is larger for the allowed taus).
+    """
+    friction = params.friction
+    if friction.force == 0.0 or friction.model == 'signum':
+        return math.inf
+    if friction.model == 'karnopp':
+        dt, v_eps = KARNOPP_VALIDATED
+        return min(RK_STABILITY_LIMIT * friction.stick_tau, dt * friction.v_eps / v_eps)
+    m_back, m_torso = params.masses[BACK], params.masses[TORSO]
+    reduced_mass = m_back * m_torso / (m_back + m_torso)
+    return RK_STABILITY_LIMIT * friction.v_eps * reduced_mass / friction.force
+
+
+def friction_warnings(params: ModelParams, integration: IntegrationParams) -> list[str]:
+    """Plain-language reasons why this friction law at this step gives meaningless ARs."""
+    friction = params.friction
+    if friction.force == 0.0:
+        return []
+    if friction.model == 'signum':
+        return ['friction_model signum (the paper\'s sign function) chatters under fixed-step '
+                'integration: the back\'s acceleration jumps by 2F/m_back at each flip, so peak '
+                'ARs of back and torso are meaningless; use karnopp or tanh']
+    limit = stable_step_limit(params)
+    if integration.dt <= limit * (1 + 1e-9):
+        return []
+    if friction.model == 'tanh':
+        return [f'friction_model tanh is stiff at this step: dt = {integration.dt:g} s exceeds '
+                f'its stable limit {limit:.3g} s, the friction will chatter; use a smaller '
+                'integration.dt or friction_model karnopp']
+    return [f'friction_model karnopp at dt = {integration.dt:g} s is beyond the step it was '
+            f'validated at ({limit:.3g} s for v_eps = {friction.v_eps:g} m/s): the slip may '
+            'jump the stick band and chatter; use a smaller integration.dt or a larger v_eps']
+
+
+def warn_about_friction(params: ModelParams, integration: IntegrationParams) -> None:
+    """Emit a FrictionWarning for each reason friction_warnings finds."""
+    for message in friction_warnings(params, integration):
+        warnings.warn(message, FrictionWarning, stacklevel=3)

@@ -1,0 +1,197 @@
+"""Compiled fast path (numba): the equations of dynamics.py on flat arrays, a tick per call.
+
+Compiled once and cached on disk (``cache=True``, in __pycache__ next to this file, or under
+NUMBA_CACHE_DIR); later processes load the machine code instead of compiling. Nothing here
+allocates: the caller owns every buffer, so a tick costs only arithmetic. The topology arrives
+as index pairs, so both thorax anchors run the same code. The workspace ``w`` has the layout of
+integrators.WORK_SHAPE (stage derivatives, stage state, state).
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS
+from seat_occupant_sim.model.friction import FRICTION_CODES
+from seat_occupant_sim.model.integrators import METHOD_CODES, tableau_arrays
+from seat_occupant_sim.model.params import PULSE_SHAPES, ModelParams
+from seat_occupant_sim.model.topology import BACK, TORSO
+
+_TABLES = [tableau_arrays(m) for m in sorted(METHOD_CODES, key=METHOD_CODES.get)]
+TAB_A = np.array([t[0] for t in _TABLES])
+TAB_B = np.array([t[1] for t in _TABLES])
+TAB_C = np.array([t[2] for t in _TABLES])
+SHAPE_CODES = {name: code for code, name in enumerate(PULSE_SHAPES)}
+
+# Layout of the parameter vector q. One array on purpose: each array argument costs reference
+# counting on every inlined call, which tripled the step time when these were five arrays.
+MASS = 0          # 6 masses, kg
+COEF = 6          # 7 elements x (K1, K3, C1, C3)
+FRICTION = 34     # law code, force N, v_eps m/s, stick_tau s
+PULSE = 38        # 2 pulses x (enabled, body, period beats, duration beats, base N, N/Hz, shape)
+PULSE_SIZE = 7
+Q_SIZE = 52
+
+
+class Packed(NamedTuple):
+    """ModelParams as the kernels read them."""
+
+    q: np.ndarray      # (Q_SIZE,) float64, layout above
+    nodes: np.ndarray  # (7, 2) int64: bodies (a, b) of each element, -1 = pelvis
+
+
+def pack(params: ModelParams) -> Packed:
+    """Flatten a parameter set for the kernels."""
+    f = params.friction
+    pulses = [(float(p.enabled), p.body, p.period_beats, p.duration_beats, p.peak_base,
+               p.peak_per_hz, SHAPE_CODES[p.shape]) for p in (params.heartbeat, params.diaphragm)]
+    q = np.concatenate([params.masses,
+                        np.ravel([(e.k1, e.k3, e.c1, e.c3) for e in params.elements]),
+                        (FRICTION_CODES[f.model], f.force, f.v_eps, f.stick_tau),
+                        np.ravel(pulses)]).astype(np.float64)
+    if q.size != Q_SIZE:
+        raise AssertionError(f'parameter vector has {q.size} values, the layout {Q_SIZE}')
+    nodes = np.array([(e.a, e.b) for e in params.elements], dtype=np.int64)
+    return Packed(q, nodes)
+
+
+@njit(cache=True, error_model='numpy', inline='always')
+def _pulse(q, o, phase, heart_hz):
+    """Force of the pulse whose parameters start at q[o], at heart phase ``phase`` (beats)."""
+    period = q[o + 2]
+    into = phase - np.floor(phase / period) * period
+    if into >= q[o + 3]:
+        return 0.0
+    s = into / q[o + 3]
+    shape = q[o + 6]
+    if shape == 0.0:
+        unit = np.sin(np.pi * s)
+    elif shape == 1.0:
+        unit = np.sin(np.pi * s) ** 2
+    elif shape == 2.0:
+        unit = 1.0 - abs(2.0 * s - 1.0)
+    else:
+        unit = 1.0
+    return (q[o + 4] + q[o + 5] * heart_hz / period) * unit
+
+
+@njit(cache=True, error_model='numpy', inline='always')
+def derivative(w, src, a_seat, phase, heart_hz, q, nodes, dst):
+    """w[dst] = d/dt of the state w[src] (see dynamics.state_derivative)."""
+    for i in range(6):
+        w[dst, i] = w[src, 6 + i]
+        w[dst, 6 + i] = -q[MASS + i] * a_seat
+    for j in range(2):
+        o = PULSE + PULSE_SIZE * j
+        if q[o] != 0.0:
+            w[dst, 6 + int(q[o + 1])] += _pulse(q, o, phase, heart_hz)
+    for e in range(nodes.shape[0]):
+        a = nodes[e, 0]
+        b = nodes[e, 1]
+        d = w[src, a]
+        dv = w[src, 6 + a]
+        if b >= 0:
+            d -= w[src, b]
+            dv -= w[src, 6 + b]
+        o = COEF + 4 * e
+        f = -(q[o] * d + q[o + 1] * d * d * d + q[o + 2] * dv + q[o + 3] * dv * dv * dv)
+        w[dst, 6 + a] += f
+        if b >= 0:
+            w[dst, 6 + b] -= f
+    force = q[FRICTION + 1]
+    if force > 0.0:
+        slip = w[src, 6 + TORSO] - w[src, 6 + BACK]
+        law = q[FRICTION]
+        if law == 0.0:
+            f_back = force * np.tanh(slip / q[FRICTION + 2])
+        elif law == 1.0 and abs(slip) < q[FRICTION + 2]:
+            m_b = q[MASS + BACK]
+            m_t = q[MASS + TORSO]
+            f_back = (m_b * m_t / (m_b + m_t)) * (w[dst, 6 + TORSO] / m_t - w[dst, 6 + BACK] / m_b
+                                                  + slip / q[FRICTION + 3])
+            f_back = min(force, max(-force, f_back))
+        else:
+            f_back = force if slip > 0.0 else (-force if slip < 0.0 else 0.0)
+        w[dst, 6 + BACK] += f_back
+        w[dst, 6 + TORSO] -= f_back
+    for i in range(6):
+        w[dst, 6 + i] /= q[MASS + i]
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def advance(w, seat, phase0, heart_hz, dt, method, q, nodes, acc_out, disp_out):
+    """n = (len(seat) - 1) // 2 steps of dt from the state w[5] (updated in place).
+
+    seat: seat acceleration at t, t + dt/2, ..., t + n dt. phase0: heart phase (beats) at t.
+    Fills acc_out[:n] (absolute accelerations) and disp_out[:n] (relative displacements) at
+    each step's end; leaves the derivative at the end in w[0] (its [6:] is y'').
+    """
+    n = (seat.shape[0] - 1) // 2
+    a10 = TAB_A[method, 1, 0] * dt
+    a20 = TAB_A[method, 2, 0] * dt
+    a21 = TAB_A[method, 2, 1] * dt
+    a30 = TAB_A[method, 3, 0] * dt
+    a31 = TAB_A[method, 3, 1] * dt
+    a32 = TAB_A[method, 3, 2] * dt
+    b0 = TAB_B[method, 0] * dt
+    b1 = TAB_B[method, 1] * dt
+    b2 = TAB_B[method, 2] * dt
+    b3 = TAB_B[method, 3] * dt
+    c1 = TAB_C[method, 1]
+    c2 = TAB_C[method, 2]
+    beats_per_step = heart_hz * dt
+    derivative(w, 5, seat[0], phase0, heart_hz, q, nodes, 0)
+    for s in range(n):
+        phase = phase0 + beats_per_step * s
+        for i in range(12):
+            w[4, i] = w[5, i] + a10 * w[0, i]
+        derivative(w, 4, seat[2 * s + 1], phase + beats_per_step * c1, heart_hz, q, nodes, 1)
+        for i in range(12):
+            w[4, i] = w[5, i] + a20 * w[0, i] + a21 * w[1, i]
+        derivative(w, 4, seat[2 * s + 1], phase + beats_per_step * c2, heart_hz, q, nodes, 2)
+        for i in range(12):
+            w[4, i] = w[5, i] + a30 * w[0, i] + a31 * w[1, i] + a32 * w[2, i]
+        derivative(w, 4, seat[2 * s + 2], phase + beats_per_step, heart_hz, q, nodes, 3)
+        for i in range(12):
+            w[5, i] += b0 * w[0, i] + b1 * w[1, i] + b2 * w[2, i] + b3 * w[3, i]
+        derivative(w, 5, seat[2 * s + 2], phase + beats_per_step, heart_hz, q, nodes, 0)
+        for i in range(6):
+            acc_out[s, i] = w[0, 6 + i] + seat[2 * s + 2]
+            disp_out[s, i] = w[5, i]
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def settle_periodic(w, seat_cycle, seat_disp_cycle, heart_hz, dt, method, q, nodes, acc_buf,
+                    disp_buf, head_prev, tol, hold, max_cycles, fixed_cycles):
+    """Repeat one seat cycle (2n+1 accelerations, n displacements at step ends) from w[5].
+
+    With fixed_cycles >= 0 runs exactly that many cycles. Otherwise stops once the absolute
+    head displacement repeats the previous cycle's to tol (relative to its peak) for ``hold``
+    cycles in a row, or after max_cycles. Returns (cycles run, criterion met).
+    """
+    n = seat_disp_cycle.shape[0]
+    beats_per_cycle = heart_hz * dt * n
+    good = 0
+    cycles = 0
+    limit = fixed_cycles if fixed_cycles >= 0 else max_cycles
+    while cycles < limit:
+        phase0 = (beats_per_cycle * cycles) % PHASE_WRAP_BEATS
+        advance(w, seat_cycle, phase0, heart_hz, dt, method, q, nodes, acc_buf, disp_buf)
+        change = 0.0
+        peak = 0.0
+        for j in range(n):
+            head = disp_buf[j, 0] + seat_disp_cycle[j]
+            change = max(change, abs(head - head_prev[j]))
+            peak = max(peak, abs(head))
+            head_prev[j] = head
+        cycles += 1
+        if fixed_cycles >= 0:
+            continue
+        if cycles > 1 and change <= tol * peak:
+            good += 1
+            if good >= hold:
+                return cycles, True
+        else:
+            good = 0
+    return cycles, fixed_cycles >= 0

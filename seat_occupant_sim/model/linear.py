@@ -1,0 +1,107 @@
+"""The model linearised about static equilibrium: matrices, exact frequency response, modes.
+
+About y = y' = 0 the cubic terms vanish (their slopes are zero there), leaving M y'' + C y' +
+K y = -M 1 a_seat. Friction has no slope at zero slip, so it enters as one of two limits:
+'stick' (back and torso move as one, which is what a 320 N Coulomb force does to small motions)
+or 'slip' (the constant force dropped). The default, 'auto', sticks when the preset has friction.
+For the linear preset (no cubic terms, no friction) the frequency response is the exact
+steady-state answer the time-domain simulation must reproduce.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from seat_occupant_sim.model.params import ModelParams
+from seat_occupant_sim.model.topology import BACK, PELVIS, TORSO
+
+FRICTION_LIMITS = ('auto', 'stick', 'slip')
+
+
+class NotLinearError(ValueError):
+    """The exact frequency response asked of a model that is not linear."""
+
+
+def linear_matrices(params: ModelParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(M, C, K), each 6x6, of the seat-relative equations linearised about equilibrium."""
+    m = np.diag(params.masses)
+    c, k = np.zeros((6, 6)), np.zeros((6, 6))
+    for e in params.elements:
+        for matrix, value in ((k, e.k1), (c, e.c1)):
+            matrix[e.a, e.a] += value
+            if e.b != PELVIS:
+                matrix[e.b, e.b] += value
+                matrix[e.a, e.b] -= value
+                matrix[e.b, e.a] -= value
+    return m, c, k
+
+
+def _stick_basis() -> np.ndarray:
+    """6x5 map from five coordinates (the torso's dropped: it follows the back) to the bodies."""
+    basis = np.delete(np.eye(6), TORSO, axis=1)
+    basis[TORSO, BACK] = 1.0
+    return basis
+
+
+def _resolve_friction(params: ModelParams, friction: str) -> str:
+    if friction not in FRICTION_LIMITS:
+        raise ValueError(f'friction must be one of {FRICTION_LIMITS}, got {friction!r}')
+    if friction == 'auto':
+        return 'stick' if params.friction.force > 0.0 else 'slip'
+    return friction
+
+
+def frequency_response(params: ModelParams, freqs_hz) -> np.ndarray:
+    """(n_freq, 6) complex absolute-acceleration ratio body/seat of a linear model (exact)."""
+    if not params.is_linear:
+        raise NotLinearError(f'{params.name} is not linear (cubic terms or friction); the exact '
+                             'frequency response needs a linear preset such as '
+                             'muksian_nash_1974_linear')
+    m, c, k = linear_matrices(params)
+    ones = np.ones(6)
+    out = np.empty((np.size(freqs_hz), 6), dtype=complex)
+    for i, f in enumerate(np.atleast_1d(freqs_hz)):
+        w = 2.0 * np.pi * f
+        y = np.linalg.solve(-w ** 2 * m + 1j * w * c + k, -m @ ones)
+        out[i] = 1.0 - w ** 2 * y
+    return out
+
+
+@dataclass(frozen=True)
+class LinearModes:
+    """Undamped modes, their modal damping ratios and the damped system's eigenvalues."""
+
+    frequency_hz: np.ndarray     # (r,) undamped natural frequencies, ascending
+    damping_ratio: np.ndarray    # (r,) phi' C phi / (2 omega phi' M phi)
+    shapes: np.ndarray           # (6, r) columns, largest |component| = +1
+    eigenvalues: np.ndarray      # (2r,) of the damped first-order system, 1/s
+    coupling: float              # largest off-diagonal modal damping relative to the diagonal
+    friction: str                # 'stick' or 'slip'
+
+
+def linear_modes(params: ModelParams, friction: str = 'auto') -> LinearModes:
+    """Natural frequencies, damping ratios and mode shapes about equilibrium.
+
+    C is not proportional to M and K, so modal damping ratios are the diagonal of the modal
+    damping matrix; ``coupling`` says how far from diagonal it is, ``eigenvalues`` are exact.
+    """
+    friction = _resolve_friction(params, friction)
+    m, c, k = linear_matrices(params)
+    basis = _stick_basis() if friction == 'stick' else np.eye(6)
+    m, c, k = (basis.T @ a @ basis for a in (m, c, k))
+    scale = np.linalg.inv(np.linalg.cholesky(m)).T  # scale' M scale = I
+    omega2, q = np.linalg.eigh(scale.T @ k @ scale)
+    phi = scale @ q  # mass-normalised: phi' M phi = I
+    omega = np.sqrt(omega2)
+    modal_c = phi.T @ c @ phi
+    zeta = np.diag(modal_c) / (2.0 * omega)
+    off = modal_c - np.diag(np.diag(modal_c))
+    coupling = float(np.abs(off).max() / np.abs(np.diag(modal_c)).max())
+    shapes = basis @ phi
+    shapes = shapes / shapes[np.abs(shapes).argmax(axis=0), np.arange(shapes.shape[1])]
+    r = m.shape[0]
+    a = np.block([[np.zeros((r, r)), np.eye(r)],
+                  [-np.linalg.solve(m, k), -np.linalg.solve(m, c)]])
+    eigenvalues = np.linalg.eigvals(a)
+    eigenvalues = eigenvalues[np.lexsort((eigenvalues.imag, np.abs(eigenvalues)))]
+    return LinearModes(omega / (2.0 * np.pi), zeta, shapes, eigenvalues, coupling, friction)

@@ -1,0 +1,150 @@
+"""Running acceleration ratios (peak and RMS of each body over the seat) on a sliding window.
+
+The window is measured in model time and covers whole ticks: every update() stores one
+block per tick (its end time, its sample count, and per channel the maximum of |a| and the
+sum of a^2), and the window holds the ticks whose end lies within window_s of the newest
+tick's end (always at least the newest one). update() is O(n) for a tick of n substeps;
+a query is O(ticks in the window) and cached until the next update.
+
+Changing the window at run time: a shorter window applies at once; a longer one can only
+cover the history that was kept (the old window), so it fills up as new ticks arrive
+(sample_count shows how much it covers). A tick ending earlier than the previous one (the
+model was reset) starts the history afresh. A ratio whose seat figure is zero (no
+data, or the seat at rest) is NaN: it is undefined, not 0 or 1.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class RunningRatios:
+    """Sliding-window peak and RMS ratios of body_count bodies to the seat."""
+
+    definition = 'sliding_window_abs_accel'
+
+    def __init__(self, window_s: float, body_count: int = 6):
+        if int(body_count) < 1:
+            raise ValueError(f'body_count must be >= 1, got {body_count!r}')
+        self.body_count = int(body_count)
+        self._capacity = 64
+        self._allocate(self._capacity)
+        self.reset()
+        self.set_window(window_s)
+
+    def _allocate(self, capacity: int) -> None:
+        channels = self.body_count + 1
+        self._t_end = np.empty(2 * capacity)
+        self._n = np.empty(2 * capacity, dtype=np.int64)
+        self._peak = np.empty((2 * capacity, channels))
+        self._sumsq = np.empty((2 * capacity, channels))
+
+    def reset(self) -> None:
+        """Forget all history."""
+        self._lo = 0
+        self._hi = 0
+        self._cache: tuple[np.ndarray, np.ndarray, int] | None = None
+
+    @property
+    def window_s(self) -> float:
+        """Window length, s of model time."""
+        return self._window_s
+
+    def set_window(self, window_s: float) -> None:
+        """Change the window (see the module docstring for what happens to history)."""
+        if not (math.isfinite(window_s) and window_s > 0.0):
+            raise ValueError(f'window_s must be finite and > 0, got {window_s!r}')
+        self._window_s = float(window_s)
+        self._prune()
+        self._cache = None
+
+    def update(self, t_end: float, seat_acc: np.ndarray, body_acc: np.ndarray) -> None:
+        """Add one tick: seat acceleration (n,) and body absolute acceleration (n, bodies)."""
+        seat = np.asarray(seat_acc, dtype=np.float64).reshape(-1)
+        body = np.asarray(body_acc, dtype=np.float64)
+        if body.shape != (seat.size, self.body_count) or seat.size == 0:
+            raise ValueError(f'expected seat_acc (n,) and body_acc (n, {self.body_count}) '
+                             f'with n >= 1, got {seat.shape} and {body.shape}')
+        if self._hi > self._lo and t_end < self._t_end[self._hi - 1]:
+            self.reset()
+        self._make_room()
+        row = self._hi
+        self._t_end[row] = t_end
+        self._n[row] = seat.size
+        self._peak[row, 0] = np.max(np.abs(seat))
+        self._peak[row, 1:] = np.max(np.abs(body), axis=0)
+        self._sumsq[row, 0] = seat @ seat
+        self._sumsq[row, 1:] = np.einsum('ij,ij->j', body, body)
+        self._hi += 1
+        self._prune()
+        self._cache = None
+
+    def _make_room(self) -> None:
+        """Room for one more tick: compact the live rows to the front or grow the buffers."""
+        if self._hi < len(self._t_end):
+            return
+        live = slice(self._lo, self._hi)
+        arrays = (self._t_end[live].copy(), self._n[live].copy(),
+                  self._peak[live].copy(), self._sumsq[live].copy())
+        count = self._hi - self._lo
+        if count >= self._capacity:
+            self._capacity *= 2
+            self._allocate(self._capacity)
+        for target, source in zip((self._t_end, self._n, self._peak, self._sumsq), arrays):
+            target[:count] = source
+        self._lo, self._hi = 0, count
+
+    def _prune(self) -> None:
+        """Drop ticks that ended window_s or more before the newest tick's end."""
+        if self._hi - self._lo <= 1:
+            return
+        newest = self._t_end[self._hi - 1]
+        cutoff = newest - self._window_s + 1e-9 * max(1.0, abs(newest))
+        first = self._lo + int(np.searchsorted(self._t_end[self._lo:self._hi], cutoff,
+                                               side='left'))
+        self._lo = min(first, self._hi - 1)
+
+    def _figures(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """(peak per channel, rms per channel, samples) over the window; channel 0 = seat."""
+        if self._cache is None:
+            live = slice(self._lo, self._hi)
+            count = int(self._n[live].sum())
+            if count == 0:
+                nan = np.full(self.body_count + 1, np.nan)
+                self._cache = (nan, nan, 0)
+            else:
+                self._cache = (self._peak[live].max(axis=0),
+                               np.sqrt(self._sumsq[live].sum(axis=0) / count), count)
+        return self._cache
+
+    @staticmethod
+    def _ratio(figures: np.ndarray) -> np.ndarray:
+        seat = figures[0]
+        if not seat > 0.0:
+            return np.full(figures.size - 1, np.nan)
+        return figures[1:] / seat
+
+    def peak(self) -> np.ndarray:
+        """max|a_body| / max|a_seat| over the window, per body (the paper's AR)."""
+        return self._ratio(self._figures()[0])
+
+    def rms(self) -> np.ndarray:
+        """rms(a_body) / rms(a_seat) over the window, per body."""
+        return self._ratio(self._figures()[1])
+
+    @property
+    def seat_peak(self) -> float:
+        """max|a_seat| over the window, m/s^2 (NaN if empty)."""
+        return float(self._figures()[0][0])
+
+    @property
+    def seat_rms(self) -> float:
+        """rms(a_seat) over the window, m/s^2 (NaN if empty)."""
+        return float(self._figures()[1][0])
+
+    @property
+    def sample_count(self) -> int:
+        """Model substeps inside the window."""
+        return self._figures()[2]

@@ -1,0 +1,178 @@
+"""The stepping API: a model state advanced by whole ticks of seat acceleration.
+
+``advance`` takes the seat acceleration on the half-step grid of one tick (2n + 1 points for n
+steps: RK stages sit at t, t + dt/2 and t + dt) and returns the absolute body accelerations at
+the end of each step, in a buffer the simulator owns. The 'numba' backend runs the whole tick in
+one compiled call without allocating; 'python' is the readable reference over dynamics.py.
+Both keep the state in the same workspace layout (integrators.WORK_SHAPE).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from seat_occupant_sim.model.dynamics import state_derivative
+from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS, heart_rate_hz
+from seat_occupant_sim.model.friction import warn_about_friction
+from seat_occupant_sim.model.integrators import (
+    METHOD_CODES, STATE_ROW, TABLEAUX, WORK_SHAPE, rk_step)
+from seat_occupant_sim.model.params import IntegrationParams, ModelParams
+
+BACKENDS = ('numba', 'python')
+
+
+@dataclass(frozen=True)
+class SimState:
+    """A snapshot of everything that evolves: restore() puts it back."""
+
+    time: float
+    x: tuple[float, ...]            # y_0..y_5 (m), y'_0..y'_5 (m/s), relative to the seat
+    relative_acceleration: tuple[float, ...]
+    heart_phase_beats: float
+    seat_hz: float | None
+
+
+class Simulator:
+    """Muksian & Nash occupant driven by seat acceleration, integrated with a fixed step."""
+
+    def __init__(self, params: ModelParams, integration: IntegrationParams | None = None,
+                 backend: str = 'numba'):
+        if backend not in BACKENDS:
+            raise ValueError(f'backend must be one of {BACKENDS}, got {backend!r}')
+        self.params = params
+        self.integration = integration or IntegrationParams()
+        self.backend = backend
+        warn_about_friction(self.params, self.integration)
+        self._dt = self.integration.dt
+        self._work = np.zeros(WORK_SHAPE)
+        self._state = self._work[STATE_ROW]          # views into the workspace
+        self._rel_acc = self._work[0, 6:]
+        self._acc = np.zeros((1, 6))
+        self._disp = np.zeros((1, 6))
+        self._seat_hz: float | None = None
+        self._heart_hz = params.heart_rate_bpm / 60.0
+        self._advance = self._advance_python
+        self.reset()
+        if backend == 'numba':
+            from seat_occupant_sim.model import kernels
+            self._kernel = kernels.advance
+            self._packed = kernels.pack(params)
+            self._method = METHOD_CODES[self.integration.method]
+            self._advance = self._advance_numba
+            self._advance_numba(np.zeros(1), 0)  # load (or compile) the kernel now, not mid-run
+            self.reset()
+
+    @property
+    def dt(self) -> float:
+        return self._dt
+
+    @property
+    def time(self) -> float:
+        """Model time since reset, s."""
+        return self._time
+
+    @property
+    def displacement(self) -> np.ndarray:
+        """Displacement of each body relative to the seat, m (a copy)."""
+        return self._state[:6].copy()
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """Velocity of each body relative to the seat, m/s (a copy)."""
+        return self._state[6:].copy()
+
+    @property
+    def relative_acceleration(self) -> np.ndarray:
+        """y'' of each body at sim.time, m/s^2 (zero after reset until the first advance)."""
+        return self._rel_acc.copy()
+
+    @property
+    def heart_rate_hz(self) -> float:
+        """Rate driving the heartbeat and diaphragm pulses now."""
+        return self._heart_hz
+
+    @property
+    def last_displacements(self) -> np.ndarray:
+        """(n, 6) relative displacements at the end of each step of the last advance (a view)."""
+        return self._disp[:self._n_last]
+
+    def reset(self) -> None:
+        """Back to static equilibrium at rest relative to the seat; time and pulses restart."""
+        self._work[:] = 0.0
+        self._time = 0.0
+        self._phase = 0.0
+        self._n_last = 0
+
+    def is_finite(self) -> bool:
+        return bool(np.isfinite(self._state).all() and np.isfinite(self._rel_acc).all())
+
+    def set_seat_frequency(self, f_hz: float | None) -> None:
+        """Seat frequency for the heart-rate law (paper eq. 15); None: params.heart_rate_bpm."""
+        self._seat_hz = None if f_hz is None else float(f_hz)
+        self._heart_hz = (self.params.heart_rate_bpm / 60.0 if f_hz is None
+                          else heart_rate_hz(float(f_hz)))
+
+    def advance(self, seat_acc: np.ndarray) -> np.ndarray:
+        """Advance n = (len - 1) / 2 steps; seat_acc at t, t + dt/2, ..., t + n dt (m/s^2).
+
+        Returns (n, 6) absolute body accelerations at each step's end; valid until next call.
+        """
+        seat_acc = np.ascontiguousarray(seat_acc, dtype=np.float64)
+        size = seat_acc.shape[0]
+        if seat_acc.ndim != 1 or size % 2 != 1:
+            raise ValueError('seat_acc must be 1-D with an odd length 2n + 1, '
+                             f'got shape {seat_acc.shape}')
+        n = size >> 1
+        if n > self._acc.shape[0]:
+            self._acc, self._disp = np.zeros((n, 6)), np.zeros((n, 6))
+        self._advance(seat_acc, n)
+        self._time += n * self._dt
+        self._phase = (self._phase + self._heart_hz * self._dt * n) % PHASE_WRAP_BEATS
+        self._n_last = n
+        return self._acc[:n]
+
+    @property
+    def state(self) -> SimState:
+        return SimState(self._time, tuple(self._state), tuple(self._rel_acc), self._phase,
+                        self._seat_hz)
+
+    def restore(self, state: SimState) -> None:
+        """Put back a snapshot taken from a simulator with the same parameters."""
+        self._time = state.time
+        self._state[:] = state.x
+        self._rel_acc[:] = state.relative_acceleration
+        self._phase = state.heart_phase_beats
+        self.set_seat_frequency(state.seat_hz)
+
+    def copy(self) -> 'Simulator':
+        """An independent simulator in the same state."""
+        other = Simulator.__new__(Simulator)
+        other.__dict__.update(self.__dict__)
+        other._work = self._work.copy()
+        other._state, other._rel_acc = other._work[STATE_ROW], other._work[0, 6:]
+        other._acc, other._disp = self._acc.copy(), self._disp.copy()
+        other._advance = getattr(other, self._advance.__name__)
+        return other
+
+    def _advance_numba(self, seat_acc: np.ndarray, n: int) -> None:
+        self._kernel(self._work, seat_acc, self._phase, self._heart_hz, self._dt, self._method,
+                     self._packed.q, self._packed.nodes, self._acc, self._disp)
+
+    def _advance_python(self, seat_acc: np.ndarray, n: int) -> None:
+        params, dt, hz = self.params, self._dt, self._heart_hz
+        c = TABLEAUX[self.integration.method].c
+        x = [float(v) for v in self._state]
+        seat = [float(a) for a in seat_acc]
+        k1 = state_derivative(params, x, seat[0], self._phase, hz)
+        for s in range(n):
+            phase = self._phase + hz * dt * s
+
+            def f(xs, stage, s=s, phase=phase):
+                return state_derivative(params, xs, seat[2 * s + int(2 * c[stage])],
+                                        phase + hz * dt * c[stage], hz)
+            x = rk_step(self.integration.method, f, x, dt, k1)
+            k1 = state_derivative(params, x, seat[2 * s + 2], phase + hz * dt, hz)
+            self._acc[s] = [a + seat[2 * s + 2] for a in k1[6:]]
+            self._disp[s] = x[:6]
+        self._state[:] = x
+        self._rel_acc[:] = k1[6:]

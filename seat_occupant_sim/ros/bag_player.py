@@ -1,0 +1,89 @@
+"""``seat-occupant replay --live``: a log's messages back into ROS at the recorded pace.
+
+Each chosen topic gets a publisher of its recorded type and QoS (the first recorded offer, as
+``ros2 bag play`` does when the offers agree), and the CDR bytes go out unchanged
+(``publish`` of bytes, no decode). With a clock rate, /clock carries the log time, so a node
+with ``use_sim_time`` lives on the logged drive. Pacing is LogPlayback's.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Callable
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from seat_occupant_sim.bag.playback import LogPlayback, PlaybackStats, PlaybackTopic
+
+NODE_NAME = 'occupant_bag_player'
+SETTLE_S = 0.5
+
+
+def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
+         clock_rate_hz: float | None, wait_for_subscribers_s: float = 2.0,
+         args: list[str] | None = None,
+         report: Callable[[str], None] = print) -> tuple[PlaybackStats, list[str]]:
+    """Publish the selected topics of the log; returns what was published and the problems."""
+    rclpy.init(args=args)
+    try:
+        node = Node(NODE_NAME)
+        clock_pub = node.create_publisher(Clock, '/clock', 10) if clock_rate_hz else None
+        playback = LogPlayback(path, select, speed, clock_rate_hz)
+        publishers: dict[int, object] = {}
+        playback.on_start = lambda: _wait_for_subscribers(
+            [p for p in [clock_pub, *publishers.values()] if p], wait_for_subscribers_s)
+        clock = Clock()
+        for kind, item, value in playback.events():
+            if kind == 'topic':                     # value: the channel id
+                publishers[value] = _publisher(node, item, report)
+            elif kind == 'clock':                   # value: the log time
+                clock.clock.sec, clock.clock.nanosec = divmod(value, 1_000_000_000)
+                clock_pub.publish(clock)
+            else:
+                channel, data = item
+                publisher = publishers.get(channel)
+                if publisher is not None:
+                    publisher.publish(data)
+        node.destroy_node()
+        return playback.stats, playback.problems
+    finally:
+        rclpy.try_shutdown()
+
+
+def _publisher(node: Node, topic: PlaybackTopic, report: Callable[[str], None]):
+    try:
+        package, namespace, name = topic.type_name.split('/')
+        msg_type = getattr(importlib.import_module(f'{package}.{namespace}'), name)
+    except (ValueError, ImportError, AttributeError):
+        report(f'not publishing {topic.name}: message type {topic.type_name!r} is not '
+               'installed here')
+        return None
+    return node.create_publisher(msg_type, topic.name, _qos(topic))
+
+
+def _qos(topic: PlaybackTopic) -> QoSProfile:
+    """The recorded offer (reliability, durability), history keep-last 10 like rosbag2."""
+    offer = topic.qos_profiles[0] if topic.qos_profiles else None
+    reliable = offer is None or offer.reliability != 'best_effort'
+    latched = offer is not None and offer.durability == 'transient_local'
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                      reliability=ReliabilityPolicy.RELIABLE if reliable
+                      else ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                      else DurabilityPolicy.VOLATILE)
+
+
+def _wait_for_subscribers(publishers: list, timeout_s: float) -> None:
+    """Wait (at most ``timeout_s``) for every publisher to see a subscriber, then SETTLE_S
+    more: a writer sees the match before the reader does, and a volatile reader drops what
+    arrives from a writer it does not know yet (measured: the first ~1.5 s of a 1 kHz topic)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not all(p.get_subscription_count()
+                                                   for p in publishers):
+        time.sleep(0.05)
+    if all(p.get_subscription_count() for p in publishers):
+        time.sleep(SETTLE_S)

@@ -1,0 +1,58 @@
+"""Fill the node's output messages in place from model arrays.
+
+Building a fresh message each tick costs more than the model (~25 us against
+~1.4 us for a reused message with numpy arrays assigned to fixed-size fields,
+ros2-from-pypi.md), so each publisher owns one message that is refilled.
+"""
+
+import numpy as np
+from builtin_interfaces.msg import Time
+
+from seat_occupant_sim.ros.tick_planner import NS
+
+
+def set_stamp(stamp: Time, stamp_ns: int) -> None:
+    """Write integer nanoseconds into a builtin_interfaces/Time."""
+    stamp.sec, stamp.nanosec = divmod(stamp_ns, NS)
+
+
+def fill_state(msg, stamp_ns: int, sim_time: float, seat: tuple[float, float, float],
+               relative_displacement: np.ndarray, relative_velocity: np.ndarray,
+               acceleration: np.ndarray) -> None:
+    """OccupantState from seat (displacement, velocity, acceleration) and body arrays."""
+    set_stamp(msg.header.stamp, stamp_ns)
+    msg.sim_time = sim_time
+    msg.seat_displacement, msg.seat_velocity, msg.seat_acceleration = seat
+    msg.displacement = relative_displacement + seat[0]
+    msg.velocity = relative_velocity + seat[1]
+    msg.acceleration = acceleration
+    msg.relative_displacement = relative_displacement
+
+
+def fill_ratios(msg, stamp_ns: int, ratios) -> None:
+    """AccelerationRatios from a RunningRatios."""
+    set_stamp(msg.header.stamp, stamp_ns)
+    msg.definition = ratios.definition
+    msg.window_s = float(ratios.window_s)
+    msg.peak = np.nan_to_num(ratios.peak(), nan=0.0)  # undefined while the seat is still
+    msg.rms = np.nan_to_num(ratios.rms(), nan=0.0)
+    msg.seat_peak = float(ratios.seat_peak)
+    msg.seat_rms = float(ratios.seat_rms)
+    msg.sample_count = int(ratios.sample_count)
+
+
+def fill_comfort(msg, stamp_ns: int, location: str, figures) -> None:
+    """RideComfort from ComfortFigures of one location."""
+    set_stamp(msg.header.stamp, stamp_ns)
+    msg.location = location
+    msg.weighting = figures.weighting
+    for name in ('a_w', 'running_rms', 'mtvv', 'vdv', 'crest_factor', 'mtvv_ratio',
+                 'vdv_ratio', 'duration_s'):
+        setattr(msg, name, _finite(getattr(figures, name)))
+    msg.comfort = ' / '.join(figures.comfort)
+
+
+def _finite(value: float) -> float:
+    """NaN (e.g. a ratio before any signal) goes out as 0.0, which readers can plot."""
+    value = float(value)
+    return value if np.isfinite(value) else 0.0

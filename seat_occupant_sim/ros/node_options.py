@@ -1,0 +1,121 @@
+"""The occupant node's own parameters (besides the model's ``model.*``/``integration.*``).
+
+One table, so declaration, validation, documentation and tests all read the same
+names, defaults and ranges. ``runtime`` options take effect at once; the others
+are read at start-up (``startup``) or at the next ``~/reset`` (``reset``).
+"""
+
+from dataclasses import dataclass
+
+from seat_occupant_sim.model import Option
+
+SOURCES = ('sinusoid', 'sweep', 'random', 'topic')
+
+
+@dataclass(frozen=True)
+class NodeOption:
+    """An Option plus when a change to it takes effect."""
+
+    option: Option
+    applies: str = 'runtime'  # 'runtime' | 'reset' | 'startup'
+
+
+def _opt(name, default, description, applies='runtime', **limits) -> NodeOption:
+    return NodeOption(Option(name=name, default=default, type=type(default),
+                             description=description, **limits), applies)
+
+
+NODE_OPTIONS: tuple[NodeOption, ...] = (
+    _opt('publish_rate_hz', 200.0, 'Rate of the stepping timer and of occupant/state, Hz.',
+         minimum=1.0, maximum=2000.0),
+    _opt('frame_id', 'seat', 'frame_id stamped on the outputs.', applies='startup'),
+    _opt('state_qos_depth', 10, 'History depth of the reliable occupant/state publisher.',
+         applies='startup', minimum=1, maximum=10000),
+    _opt('stepping.max_catchup_s', 0.05,
+         'Most model time one tick may advance; a longer backlog is dropped and counted, so a '
+         'stalled machine never spirals into unbounded catch-up, s.',
+         minimum=0.001, maximum=1.0),
+    # Seat motion.
+    _opt('excitation.source', 'sinusoid', 'Seat motion: internal sinusoid, sweep or random, '
+         'or samples from input.topic.', applies='reset', choices=SOURCES),
+    _opt('excitation.frequency_hz', 5.0, 'Sinusoid frequency, Hz.', minimum=0.1, maximum=100.0),
+    _opt('excitation.amplitude_g', 1.0, 'Peak seat acceleration of sinusoid and sweep, in g '
+         '(9.80665 m/s^2).', minimum=0.0, maximum=10.0),
+    _opt('excitation.sweep.mode', 'stepped', 'stepped: the paper\'s frequency steps, each held '
+         'for dwell_s; chirp: continuous logarithmic sweep over duration_s.',
+         choices=('stepped', 'chirp')),
+    _opt('excitation.sweep.start_hz', 1.0, 'First sweep frequency, Hz.', minimum=0.1,
+         maximum=100.0),
+    _opt('excitation.sweep.stop_hz', 30.0, 'Last sweep frequency, Hz.', minimum=0.1,
+         maximum=100.0),
+    _opt('excitation.sweep.step_hz', 1.0, 'Stepped sweep increment, Hz.', minimum=0.01,
+         maximum=100.0),
+    _opt('excitation.sweep.dwell_s', 10.0, 'Time at each stepped-sweep frequency, s.',
+         minimum=0.1, maximum=3600.0),
+    _opt('excitation.sweep.duration_s', 60.0, 'Chirp duration from start to stop, s.',
+         minimum=0.1, maximum=36000.0),
+    _opt('excitation.random.rms_m_s2', 1.0, 'RMS of the random ride acceleration, m/s^2.',
+         minimum=0.0, maximum=50.0),
+    _opt('excitation.random.band_low_hz', 0.5, 'Lower edge of the random ride band, Hz.',
+         minimum=0.01, maximum=200.0),
+    _opt('excitation.random.band_high_hz', 20.0, 'Upper edge of the random ride band, Hz.',
+         minimum=0.02, maximum=500.0),
+    _opt('excitation.random.seed', 0, 'Seed of the random ride (same seed, same ride).',
+         minimum=0, maximum=2**31 - 1),
+    # Seat motion from a topic.
+    _opt('input.topic', 'seat/imu', 'Seat motion topic when excitation.source is topic.',
+         applies='startup'),
+    _opt('input.type', 'imu', 'Message type on input.topic: sensor_msgs/Imu or '
+         'geometry_msgs/AccelStamped.', applies='startup', choices=('imu', 'accel')),
+    _opt('input.qos_depth', 100, 'History depth of the best-effort (sensor data) input '
+         'subscription: room for samples arriving between two ticks.', applies='startup',
+         minimum=1, maximum=100000),
+    _opt('input.axis', 'z', 'Axis of linear acceleration that is the seat\'s vertical.',
+         choices=('x', 'y', 'z')),
+    _opt('input.remove_gravity', True, 'Subtract gravity_m_s2 from the axis reading: '
+         'accelerometers read +g at rest (REP 145).'),
+    _opt('input.gravity_m_s2', 9.80665, 'Gravity subtracted when remove_gravity, m/s^2.',
+         minimum=0.0, maximum=20.0),
+    _opt('input.frame_id', '', 'Accept only samples with this frame_id; empty accepts any.'),
+    _opt('input.delay_s', 0.02, 'The model runs this far behind the clock so that samples on '
+         'both sides of each substep have arrived and are interpolated, s.',
+         minimum=0.0, maximum=1.0),
+    _opt('input.timeout_s', 0.5, 'Input is stale when its newest sample is older than this, s.',
+         minimum=0.001, maximum=60.0),
+    _opt('input.stale_policy', 'zero', 'Seat acceleration while the input is stale: zero (seat '
+         'at rest, the occupant settles) or hold (keep the last sample).',
+         choices=('zero', 'hold')),
+    _opt('input.max_abs_accel_m_s2', 200.0, 'Samples beyond this |acceleration| are '
+         'rejected as impossible, m/s^2.', minimum=1.0, maximum=1.0e4),
+    _opt('input.max_future_s', 0.5, 'Samples stamped further ahead of the clock are '
+         'rejected, s.', minimum=0.0, maximum=60.0),
+    _opt('input.max_rate_hz', 5000.0, 'Samples arriving faster than this are rejected '
+         '(flood protection), Hz.', minimum=1.0, maximum=1.0e6),
+    # Outputs.
+    _opt('ratios.window_s', 2.0, 'Sliding window of the running acceleration ratios, s.',
+         minimum=0.05, maximum=600.0),
+    _opt('ratios.rate_hz', 10.0, 'Publish rate of occupant/acceleration_ratios, Hz.',
+         minimum=0.1, maximum=100.0),
+    _opt('comfort.rate_hz', 1.0, 'Publish rate of occupant/ride_comfort, Hz.',
+         minimum=0.1, maximum=10.0),
+    _opt('comfort.weighting', 'Wk', 'ISO 2631 frequency weighting of the vertical comfort '
+         'figures.', applies='reset', choices=('Wk', 'Wb')),
+    _opt('diagnostics.rate_hz', 1.0, 'Publish rate of /diagnostics, Hz.',
+         minimum=0.1, maximum=10.0),
+    _opt('log.ratios_period_s', 5.0, 'Period of the log line with the current ratios; '
+         '0 turns it off, s.', minimum=0.0, maximum=3600.0),
+    # Recording.
+    _opt('recording.enabled', False, 'Record the seat input and the outputs to MCAP, in a '
+         'recorder process of its own.', applies='startup'),
+    _opt('recording.path', '', 'MCAP file to write; empty: recordings/occupant_<time>.mcap.',
+         applies='startup'),
+    _opt('recording.topics', ['occupant/state', 'occupant/acceleration_ratios',
+                              'occupant/ride_comfort', '/diagnostics'],
+         'Output topics to record (the seat input topic is added when source is topic).',
+         applies='startup'),
+    _opt('recording.chunk_size', 65536, 'MCAP chunk size, bytes (small chunks: short flush '
+         'stalls, little lost on a crash).', applies='startup', minimum=1024,
+         maximum=64 * 1024 * 1024),
+    _opt('recording.compression', 'zstd', 'MCAP chunk compression.', applies='startup',
+         choices=('zstd', 'lz4', 'none')),
+)

@@ -1,0 +1,450 @@
+"""occupant_node: steps the Muksian & Nash occupant model in real time and publishes it.
+
+Thin layer: the model (seat_occupant_sim.model), seat motion (seat_motion),
+ratios and comfort do the work; this file wires them to a timer, topics,
+parameters, a reset service and diagnostics.
+"""
+
+import sys
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
+
+from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
+from seat_occupant_sim.comfort import ComfortMeter
+from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
+                                     model_from_options)
+from seat_occupant_sim.model.running_ratios import RunningRatios
+from seat_occupant_sim.ros import diagnostics as diag
+from seat_occupant_sim.ros.messages import fill_comfort, fill_ratios, fill_state
+from seat_occupant_sim.ros.node_options import NODE_OPTIONS
+from seat_occupant_sim.ros.parameter_binding import check_value, current_values, declare_options
+from seat_occupant_sim.ros.recording import RecorderProcess
+from seat_occupant_sim.ros.seat_input import TopicSeatSubscriber, topic_input_from
+from seat_occupant_sim.ros.seat_sources import build_source
+from seat_occupant_sim.ros.tick_planner import NS, TickPlanner
+from seat_occupant_sim.seat_motion import InputState, SeatIntegrator
+
+COMFORT_LOCATIONS = (('seat', None), ('head', BODY_NAMES.index('head')),
+                     ('torso', BODY_NAMES.index('torso')))
+REJECTION_LOG_PERIOD_S = 5.0
+APPLIES_NOTE = {'runtime': '', 'reset': '(Takes effect at the next ~/reset.)',
+                'startup': '(Read at start-up.)'}
+
+
+class OccupantNode(Node):
+    """The live occupant model."""
+
+    def __init__(self) -> None:
+        super().__init__('occupant_node')
+        self.options = {o.name: o for o in MODEL_OPTIONS}
+        self.options.update({n.option.name: n.option for n in NODE_OPTIONS})
+        self.applies = {o.name: 'reset' for o in MODEL_OPTIONS}
+        self.applies.update({n.option.name: n.applies for n in NODE_OPTIONS})
+        self.parameter_problems: list[str] = []
+        self.add_pre_set_parameters_callback(self._note_refusals)
+        self.add_on_set_parameters_callback(self._validate)
+        self.parameter_problems += declare_options(
+            self, self.options.values(),
+            {name: APPLIES_NOTE[when] for name, when in self.applies.items()})
+        for problem in self.parameter_problems:
+            self.get_logger().error(f'parameter refused: {problem}')
+        self.settings = current_values(self, self.options.values())
+        self.pending_reset: set[str] = set()
+        self.divergences = 0
+        self.last_rejection_log: dict = {}
+
+        self.epoch_ns = self.get_clock().now().nanoseconds
+        self.tick_stats = diag.TickStats()
+        self.subscriber: TopicSeatSubscriber | None = None
+        self._build_simulation()
+
+        qos = QoSProfile(depth=self.settings['state_qos_depth'],
+                         reliability=ReliabilityPolicy.RELIABLE)
+        self.state_pub = self.create_publisher(OccupantState, 'occupant/state', qos)
+        self.ratios_pub = self.create_publisher(AccelerationRatios,
+                                                'occupant/acceleration_ratios', 10)
+        self.comfort_pub = self.create_publisher(RideComfort, 'occupant/ride_comfort', 10)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.state_msg = OccupantState()
+        self.state_msg.header.frame_id = self.settings['frame_id']
+        self.ratios_msg = AccelerationRatios()
+        self.ratios_msg.header.frame_id = self.settings['frame_id']
+        self.comfort_msg = RideComfort()
+        self.comfort_msg.header.frame_id = self.settings['frame_id']
+        self.create_service(Trigger, '~/reset', self._on_reset)
+
+        self.node_timers = {}
+        self._start_timers()
+        self.diag_window_start = time.monotonic()
+        self.add_post_set_parameters_callback(self._apply)
+        self.recorder = RecorderProcess.start_if_enabled(self, self.settings)
+        self._log_startup()
+
+    # --- model and seat motion -------------------------------------------------------
+
+    def _build_simulation(self) -> None:
+        """(Re)create model, seat motion and accumulators from the current settings."""
+        model_values = {k: v for k, v in self.settings.items() if k in MODEL_OPTIONS_NAMES}
+        try:
+            params, integration = model_from_options(model_values)
+        except ParameterError as error:
+            self.get_logger().error(f'model parameters refused ({error}); using the defaults')
+            self.parameter_problems.append(f'model: {error}; using the defaults')
+            params, integration = model_from_options({})
+        self.sim = Simulator(params, integration)
+        self.dt = integration.dt
+        self.planner = TickPlanner(self.dt, self.settings['stepping.max_catchup_s'])
+        self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
+        self.ratios = RunningRatios(self.settings['ratios.window_s'])
+        weighting = self.settings['comfort.weighting']
+        self.comfort = [ComfortMeter(weighting, 1.0 / self.dt) for _ in COMFORT_LOCATIONS]
+        self.topic_mode = self.settings['excitation.source'] == 'topic'
+        self.source = None if self.topic_mode else build_source(self.settings)
+        self.integrator = SeatIntegrator(self.dt) if self.topic_mode else None
+        if self.topic_mode:
+            self._start_topic_input()
+        self.sim.set_seat_frequency(None)
+        self.started = False
+
+    def _max_substeps(self) -> int:
+        return max(1, int(self.settings['stepping.max_catchup_s'] / self.dt + 1e-6))
+
+    def _start_topic_input(self) -> None:
+        """Fresh input state (limits from the settings); one subscription for the node's life."""
+        self.topic_input = topic_input_from(self.settings, self.epoch_ns)
+        if self.subscriber is None:
+            self.subscriber = TopicSeatSubscriber(self, self.settings, self.topic_input,
+                                                  self._on_rejected_sample)
+        self.subscriber.input = self.topic_input
+
+    def _on_rejected_sample(self, rejection, stamp_ns: int, accel: float, frame: str) -> None:
+        now = time.monotonic()
+        if now - self.last_rejection_log.get(rejection, -1e9) >= REJECTION_LOG_PERIOD_S:
+            self.last_rejection_log[rejection] = now
+            count = self.topic_input.gate.counts[rejection.name]
+            self.get_logger().warning(
+                f'seat sample rejected ({rejection.name}: {rejection.value}): '
+                f'accel={accel!r} m/s^2, stamp={stamp_ns} ns, frame={frame!r}; '
+                f'{count} rejected for this reason so far')
+
+    def _seat_points(self, times: np.ndarray) -> np.ndarray:
+        """Seat acceleration at the tick's substep points (model time ``times``).
+
+        An internal source also gives the exact seat displacement and velocity at the
+        tick's end; topic input integrates them (with drift control) instead.
+        """
+        if not self.topic_mode:
+            displacement, velocity, accel = self.source.kinematics(times)
+            self.seat_end = (float(displacement[-1]), float(velocity[-1]), float(accel[-1]))
+            return accel
+        offset = (self.planner.origin_ns - self.epoch_ns) * 1e-9
+        return self.topic_input.seat_acceleration(times + offset)
+
+    def _seat_kinematics(self, seat: np.ndarray) -> tuple[float, float, float]:
+        """Seat (displacement, velocity, acceleration) at the end of the tick."""
+        if not self.topic_mode:
+            return self.seat_end
+        velocity, displacement = self.integrator.update(seat)
+        return float(displacement[-1]), float(velocity[-1]), float(seat[-1])
+
+    # --- the tick --------------------------------------------------------------------
+
+    def _tick(self) -> None:
+        start = time.perf_counter()
+        now_ns = self.get_clock().now().nanoseconds
+        if self.topic_mode:
+            now_ns -= round(self.settings['input.delay_s'] * NS)
+        if not self.started:
+            if now_ns <= 0:
+                return  # use_sim_time and no /clock yet
+            self.planner.restart(now_ns)
+            self.started = True
+            return
+        if now_ns < self.planner.stamp_ns(self.sim.time) - NS:
+            self.get_logger().warning('clock jumped back by more than 1 s: model time '
+                                      're-anchored to the clock (state kept)')
+            self.planner.origin_ns = now_ns - round(self.sim.time * NS)
+            if self.topic_mode:
+                self.topic_input.reset(self.epoch_ns)
+        steps = self.planner.plan(now_ns, self.sim.time)
+        if steps == 0:
+            return
+        times = self.sim.time + self.half_steps[:2 * steps + 1]
+        seat = self._seat_points(times)
+        if self.source is not None:
+            self.sim.set_seat_frequency(self.source.frequency_hz(times[0]))
+        accel = self.sim.advance(seat)
+        if not self.sim.is_finite():
+            self._diverged()
+            return
+        seat_ends = seat[2::2]
+        self.ratios.update(self.sim.time, seat_ends, accel)
+        for meter, (_, body) in zip(self.comfort, COMFORT_LOCATIONS):
+            meter.update(seat_ends if body is None else accel[:, body])
+        fill_state(self.state_msg, self.planner.stamp_ns(self.sim.time), self.sim.time,
+                   self._seat_kinematics(seat), self.sim.displacement,
+                   self.sim.velocity, accel[-1])
+        self.state_pub.publish(self.state_msg)
+        self.tick_stats.tick(start, time.perf_counter(), self._period())
+
+    def _diverged(self) -> None:
+        self.divergences += 1
+        self.get_logger().error(
+            f'model state went non-finite at t={self.sim.time:.4f} s '
+            f'(divergence #{self.divergences}); resetting to equilibrium and going on')
+        self._reset_state()
+
+    def _period(self) -> float:
+        return 1.0 / self.settings['publish_rate_hz']
+
+    # --- slower outputs ---------------------------------------------------------------
+
+    def _publish_ratios(self) -> None:
+        if self.started:
+            fill_ratios(self.ratios_msg, self.planner.stamp_ns(self.sim.time), self.ratios)
+            self.ratios_pub.publish(self.ratios_msg)
+
+    def _publish_comfort(self) -> None:
+        if not self.started:
+            return
+        stamp = self.planner.stamp_ns(self.sim.time)
+        for meter, (location, _) in zip(self.comfort, COMFORT_LOCATIONS):
+            fill_comfort(self.comfort_msg, stamp, location, meter.figures())
+            self.comfort_pub.publish(self.comfort_msg)
+
+    def _log_ratios(self) -> None:
+        peak = ', '.join(f'{n} {r:.3f}' for n, r in zip(BODY_NAMES, self.ratios.peak()))
+        self.get_logger().info(f't={self.sim.time:.1f} s  peak AR over '
+                               f'{self.ratios.window_s:g} s: {peak}')
+
+    def _publish_diagnostics(self) -> None:
+        now = time.monotonic()
+        elapsed, self.diag_window_start = now - self.diag_window_start, now
+        array = DiagnosticArray()
+        array.header.stamp = self.get_clock().now().to_msg()
+        array.status = [self._stepping_status(elapsed), self._input_status(),
+                        self._model_status(), self._parameter_status()]
+        if self.recorder is not None:
+            array.status.append(self.recorder.status())
+        self.diag_pub.publish(array)
+
+    def _stepping_status(self, elapsed: float):
+        values = self.tick_stats.report(self._period(), elapsed)
+        values += diag.key_values([('model_time_s', self.sim.time),
+                                   ('skipped_model_time_s', self.planner.skipped_s),
+                                   ('capped_ticks', self.planner.capped_ticks),
+                                   ('substep_dt_s', self.dt)])
+        late = self.planner.capped_ticks > 0
+        return diag.status('occupant_node: stepping', diag.WARN if late else diag.OK,
+                           'fell behind: backlog dropped' if late else 'keeping up', values)
+
+    def _input_status(self):
+        name = 'occupant_node: seat input'
+        if not self.topic_mode:
+            return diag.status(name, diag.OK, self.source.describe(),
+                               diag.key_values([('source', self.settings['excitation.source'])]))
+        now_ns = self.get_clock().now().nanoseconds
+        values = self.topic_input.diagnostics(now_ns)
+        values['topic'] = self.settings['input.topic']
+        rejected = self.topic_input.gate.rejected
+        values['rejected_total'] = str(rejected)
+        key_values = [diag.KeyValue(key=k, value=v) for k, v in values.items()]
+        state = self.topic_input.state(now_ns)
+        if state is not InputState.OK:
+            seat = ('at rest' if self.settings['input.stale_policy'] == 'zero'
+                    else 'holding the last sample')
+            return diag.status(name, diag.WARN, f'{state.name.lower()}: {state.value}; seat '
+                               f'taken as {seat}', key_values)
+        return diag.status(name, diag.WARN if rejected else diag.OK,
+                           f'receiving; {rejected} samples rejected' if rejected else 'receiving',
+                           key_values)
+
+    def _model_status(self):
+        values = diag.key_values([('finite', self.sim.is_finite()),
+                                  ('divergence_resets', self.divergences),
+                                  ('pending_until_reset', ','.join(sorted(self.pending_reset)))])
+        if self.divergences:
+            return diag.status('occupant_node: model', diag.ERROR,
+                               f'state went non-finite {self.divergences} time(s); reset', values)
+        return diag.status('occupant_node: model', diag.OK, 'finite', values)
+
+    def _parameter_status(self):
+        values = diag.key_values([(f'refused_{i}', p)
+                                  for i, p in enumerate(self.parameter_problems[-5:])])
+        if self.parameter_problems:
+            return diag.status('occupant_node: parameters', diag.WARN,
+                               self.parameter_problems[-1], values)
+        return diag.status('occupant_node: parameters', diag.OK, 'all accepted', values)
+
+    # --- parameters, timers, reset ------------------------------------------------------
+
+    def _note_refusals(self, parameters) -> list:
+        """Record each value that will be refused for diagnostics and the log.
+
+        Runs before rclpy's own type and range checks, which refuse without calling
+        the on-set callback; the check here is the same one _validate applies.
+        """
+        for parameter in parameters:
+            option = self.options.get(parameter.name)
+            reason = option and check_value(option, parameter.value)
+            if reason:
+                self.parameter_problems.append(reason)
+                self.get_logger().warning(f'parameter change refused: {reason}')
+        return parameters
+
+    def _validate(self, parameters) -> SetParametersResult:
+        """Refuse any value that is not acceptable, with the reason."""
+        candidate = dict(getattr(self, 'settings', {}))
+        for parameter in parameters:
+            option = self.options.get(parameter.name)
+            if option is None:
+                continue  # use_sim_time and other ROS parameters
+            reason = check_value(option, parameter.value)
+            if reason is not None:
+                return SetParametersResult(successful=False, reason=reason)  # noted already
+            if hasattr(self, 'settings') and self.applies[parameter.name] == 'startup':
+                return self._refuse(f'{parameter.name} is read at start-up; restart the node '
+                                    'to change it')
+            candidate[parameter.name] = (float(parameter.value) if option.type is float
+                                         else parameter.value)
+        if hasattr(self, 'settings'):
+            reason = cross_check(candidate)
+            if reason is not None:
+                return self._refuse(reason)
+        return SetParametersResult(successful=True)
+
+    def _refuse(self, reason: str) -> SetParametersResult:
+        if hasattr(self, 'settings'):
+            self.parameter_problems.append(reason)
+            self.get_logger().warning(f'parameter change refused: {reason}')
+        return SetParametersResult(successful=False, reason=reason)
+
+    def _apply(self, parameters) -> None:
+        """Take accepted values: at once, or at the next reset."""
+        changed = set()
+        for parameter in parameters:
+            if parameter.name not in self.options:
+                continue
+            option = self.options[parameter.name]
+            self.settings[parameter.name] = (float(parameter.value) if option.type is float
+                                             else parameter.value)
+            changed.add(parameter.name)
+        for name in changed:
+            if self.applies[name] == 'reset':
+                self.pending_reset.add(name)
+        if any(n.startswith('excitation.') and self.applies[n] == 'runtime' for n in changed) \
+                and self.source is not None:
+            self.source = build_source(self.settings)
+        if 'ratios.window_s' in changed:
+            self.ratios.set_window(self.settings['ratios.window_s'])
+        if 'stepping.max_catchup_s' in changed:
+            self.planner.max_catchup_s = self.settings['stepping.max_catchup_s']
+            self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
+        if changed & {'publish_rate_hz', 'ratios.rate_hz', 'comfort.rate_hz',
+                      'diagnostics.rate_hz', 'log.ratios_period_s'}:
+            self._start_timers()
+        if self.pending_reset & changed:
+            self.get_logger().info('takes effect at the next ~/reset: '
+                                   + ', '.join(sorted(self.pending_reset & changed)))
+
+    def _start_timers(self) -> None:
+        for timer in self.node_timers.values():
+            self.destroy_timer(timer)
+        s = self.settings
+        self.node_timers = {
+            'tick': self.create_timer(1.0 / s['publish_rate_hz'], self._tick),
+            'ratios': self.create_timer(1.0 / s['ratios.rate_hz'], self._publish_ratios),
+            'comfort': self.create_timer(1.0 / s['comfort.rate_hz'], self._publish_comfort),
+            'diagnostics': self.create_timer(1.0 / s['diagnostics.rate_hz'],
+                                             self._publish_diagnostics),
+        }
+        if s['log.ratios_period_s'] > 0:
+            self.node_timers['log'] = self.create_timer(s['log.ratios_period_s'], self._log_ratios)
+
+    def _reset_state(self) -> None:
+        self.sim.reset()
+        self.ratios.reset()
+        for meter in self.comfort:
+            meter.reset()
+        if self.integrator is not None:
+            self.integrator.reset()
+        self.started = False
+
+    def _on_reset(self, request, response):
+        if self.pending_reset:
+            applied = ', '.join(sorted(self.pending_reset))
+            self.pending_reset.clear()
+            self._build_simulation()
+            response.message = f'restarted from equilibrium; applied {applied}'
+        else:
+            self._reset_state()
+            response.message = 'restarted from equilibrium'
+        self.get_logger().info(f'~/reset: {response.message}')
+        response.success = True
+        return response
+
+    def _log_startup(self) -> None:
+        s = self.settings
+        p = self.sim.params
+        source = ('topic ' + s['input.topic'] + f' ({s["input.type"]}, axis {s["input.axis"]}, '
+                  f'delay {s["input.delay_s"] * 1e3:g} ms)' if self.topic_mode
+                  else self.source.describe())
+        self.get_logger().info(
+            f'occupant model {s["model.preset"]} (friction {p.friction.model}, thorax on '
+            f'{p.thorax_anchor}), {self.sim.integration.method} dt={self.dt:g} s; seat motion: '
+            f'{source}; publishing state at {s["publish_rate_hz"]:g} Hz, ratios over '
+            f'{s["ratios.window_s"]:g} s at {s["ratios.rate_hz"]:g} Hz, comfort '
+            f'({s["comfort.weighting"]}) at {s["comfort.rate_hz"]:g} Hz'
+            + (', ' + self.recorder.describe() if self.recorder else ''))
+
+    def shutdown(self) -> None:
+        """Stop the recorder child (it finalises its file) before the node goes."""
+        if self.recorder is not None:
+            self.recorder.stop()
+
+
+MODEL_OPTIONS_NAMES = frozenset(o.name for o in MODEL_OPTIONS)
+
+
+def cross_check(values: dict) -> str | None:
+    """Checks that need several values at once; the reason, or None."""
+    try:
+        model_from_options({k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES})
+    except ParameterError as error:
+        return str(error)
+    if values['excitation.random.band_low_hz'] >= values['excitation.random.band_high_hz']:
+        return 'excitation.random.band_low_hz must be below excitation.random.band_high_hz'
+    if values['excitation.sweep.start_hz'] > values['excitation.sweep.stop_hz']:
+        return 'excitation.sweep.start_hz must not exceed excitation.sweep.stop_hz'
+    return None
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the node until SIGINT/SIGTERM; exit status 0 on a clean stop."""
+    rclpy.init(args=args if args is not None else sys.argv)
+    node = OccupantNode()
+    # rclpy.experimental.EventsExecutor would be cheaper, but on these wheels its timers
+    # never fire and it ignores SIGINT (checked here), so the standard executor it is.
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,261 @@
+"""Offline driver: a log of sampled seat acceleration through the occupant model.
+
+Used by replay and the comfort CLI. The log arrives as chunks (t_ns int64, accel float) in
+stamp order; memory stays flat in the log length because the driver keeps only what it has
+not emitted yet. How it proceeds, deterministically:
+
+- Samples that could not be real are dropped before anything else sees them: non-finite or
+  |a| above max_abs_accel_m_s2, a stamp equal to an earlier one (the first is kept) or older
+  than it. Each kind is counted in ``problems``.
+- The model time 0 is the first sample's stamp; the model steps on its own dt grid, the
+  seat acceleration at each grid point taken from a SampleStream with the live node's rule
+  (linear interpolation by stamp; a gap longer than stale_after_s is held that long and then
+  follows stale_policy, 'zero' = seat at rest), so a log replayed gives what the live node
+  gave when every sample arrived within its input delay.
+- Each sample is answered with the state at the grid point nearest its stamp (at most dt/2
+  away): seat acceleration, velocity and displacement (SeatIntegrator, drift-controlled),
+  body displacement (absolute and relative to the seat), absolute velocity and absolute
+  acceleration, as arrays per emitted batch.
+- A gap longer than gap_reset_s is not stepped through: the occupant has long settled, so
+  the model and the seat integrator restart at rest and the grid restarts at the next
+  sample (reported). Shorter gaps are stepped through in bounded blocks.
+
+The caller configures the Simulator (heart rate: sim.set_seat_frequency(None) for a log).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from seat_occupant_sim.seat_motion.sample_gate import DEFAULT_MAX_ABS_ACCEL_M_S2
+from seat_occupant_sim.seat_motion.sample_stream import SampleStream
+from seat_occupant_sim.seat_motion.seat_integrator import SeatIntegrator
+from seat_occupant_sim.seat_motion.topic_input import DEFAULT_STALE_TIMEOUT_S
+
+DEFAULT_GAP_RESET_S = 10.0
+MAX_LISTED_GAPS = 20
+_BLOCK_STEPS = 20_000            # grid steps evaluated at once (bounds memory in long gaps)
+_SUBCHUNK = 16_384               # samples taken from an input chunk at once
+_STREAM_CAPACITY = 4 * _SUBCHUNK
+
+
+@dataclass(frozen=True)
+class SampleResponse:
+    """The model's answer to a batch of consecutive samples (arrays of one length k)."""
+
+    t_ns: np.ndarray                  # (k,) int64 sample stamps
+    state_t_ns: np.ndarray            # (k,) int64 instant of the state (nearest grid point)
+    sample_acceleration: np.ndarray   # (k,) the samples' own values, m/s^2
+    seat_acceleration: np.ndarray     # (k,) seat acceleration driving the model there, m/s^2
+    seat_velocity: np.ndarray         # (k,) m/s, drift-controlled
+    seat_displacement: np.ndarray     # (k,) m, drift-controlled
+    displacement: np.ndarray          # (k, 6) absolute body displacement, m
+    relative_displacement: np.ndarray  # (k, 6) body minus seat, m
+    velocity: np.ndarray              # (k, 6) absolute body velocity, m/s
+    acceleration: np.ndarray          # (k, 6) absolute body acceleration, m/s^2
+
+    def __len__(self) -> int:
+        return int(self.t_ns.size)
+
+
+def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
+                     stale_after_s: float = DEFAULT_STALE_TIMEOUT_S,
+                     stale_policy: str = 'zero',
+                     max_abs_accel_m_s2: float = DEFAULT_MAX_ABS_ACCEL_M_S2,
+                     corner_hz: float = 0.1, gap_reset_s: float = DEFAULT_GAP_RESET_S,
+                     reset: bool = True) -> SampleSimulation:
+    """Iterable of SampleResponse batches for the log ``chunks``; its .problems fill as it runs.
+
+    sim is a seat_occupant_sim.model.Simulator; reset=True starts it from rest.
+    """
+    return SampleSimulation(sim, chunks, stale_after_s=stale_after_s, stale_policy=stale_policy,
+                            max_abs_accel_m_s2=max_abs_accel_m_s2, corner_hz=corner_hz,
+                            gap_reset_s=gap_reset_s, reset=reset)
+
+
+class SampleSimulation:
+    """One pass of a log through a Simulator (see the module docstring); iterate it once."""
+
+    def __init__(self, sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
+                 stale_after_s: float, stale_policy: str, max_abs_accel_m_s2: float,
+                 corner_hz: float, gap_reset_s: float, reset: bool):
+        if not gap_reset_s > stale_after_s:
+            raise ValueError(f'gap_reset_s ({gap_reset_s!r}) must exceed stale_after_s '
+                             f'({stale_after_s!r})')
+        self.problems: list[str] = []
+        self._sim = sim
+        self._chunks = chunks
+        self._dt = float(sim.dt)
+        self._max_abs = float(max_abs_accel_m_s2)
+        self._gap_reset_s = float(gap_reset_s)
+        self._stream = SampleStream(_STREAM_CAPACITY, stale_after_s, stale_policy)
+        self._integrator = SeatIntegrator(self._dt, corner_hz)
+        self._reset_model = reset
+        self._dropped = {'non-finite acceleration': 0,
+                         f'|acceleration| above {self._max_abs:g} m/s^2': 0,
+                         'a duplicated stamp (the first was kept)': 0,
+                         'a stamp older than an earlier sample': 0}
+        self._gaps = 0
+        self._log_origin_ns: int | None = None
+        self._last_stamp: int | None = None
+        self._pending_t = np.empty(0, dtype=np.int64)
+        self._pending_a = np.empty(0)
+        self._k = 0
+        self._current: tuple[float, float, float, np.ndarray] | None = None
+        self._used = False
+
+    def __iter__(self) -> Iterator[SampleResponse]:
+        if self._used:
+            raise RuntimeError('a SampleSimulation runs once; call simulate_samples again')
+        self._used = True
+        for t_ns, accel in self._chunks:
+            t_ns = np.asarray(t_ns, dtype=np.int64).reshape(-1)
+            accel = np.asarray(accel, dtype=np.float64).reshape(-1)
+            if t_ns.shape != accel.shape:
+                raise ValueError(f'chunk arrays differ in length: {t_ns.size} stamps, '
+                                 f'{accel.size} values')
+            for start in range(0, t_ns.size, _SUBCHUNK):
+                stop = start + _SUBCHUNK
+                yield from self._take(*self._clean(t_ns[start:stop], accel[start:stop]))
+        yield from self._emit(flush=True)
+        self._finish()
+
+    def _clean(self, t_ns: np.ndarray, accel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Drop impossible samples (counted); the rest is strictly increasing in stamp."""
+        finite = np.isfinite(accel)
+        absurd = finite & (np.abs(accel) > self._max_abs)
+        valid = finite & ~absurd
+        t_ns, accel = t_ns[valid], accel[valid]
+        previous = np.iinfo(np.int64).min if self._last_stamp is None else self._last_stamp
+        running = np.maximum.accumulate(np.concatenate(([previous], t_ns)))[:-1]
+        keep = t_ns > running
+        names = list(self._dropped)
+        for name, count in zip(names, (np.count_nonzero(~finite), np.count_nonzero(absurd),
+                                       np.count_nonzero(t_ns == running),
+                                       np.count_nonzero(t_ns < running))):
+            self._dropped[name] += int(count)
+        return t_ns[keep], accel[keep]
+
+    def _take(self, t_ns: np.ndarray, accel: np.ndarray) -> Iterator[SampleResponse]:
+        """Queue accepted samples, restarting at long gaps, and emit what can be answered."""
+        if t_ns.size == 0:
+            return
+        if self._log_origin_ns is None:
+            self._log_origin_ns = int(t_ns[0])
+            self._start_segment(int(t_ns[0]), restart_model=self._reset_model)
+        previous = np.concatenate(([self._last_stamp if self._last_stamp is not None
+                                    else t_ns[0]], t_ns[:-1]))
+        gaps_s = (t_ns - previous) * 1e-9
+        self._report_gaps(previous, gaps_s)
+        restarts = set(np.flatnonzero(gaps_s > self._gap_reset_s).tolist())
+        edges = sorted({0, t_ns.size, *restarts})
+        for lo, hi in zip(edges, edges[1:]):
+            if lo in restarts:
+                yield from self._emit(flush=True)
+                self._start_segment(int(t_ns[lo]), restart_model=True)
+            self._stream.extend(t_ns[lo:hi], accel[lo:hi])
+            self._pending_t = np.concatenate((self._pending_t, t_ns[lo:hi]))
+            self._pending_a = np.concatenate((self._pending_a, accel[lo:hi]))
+            self._last_stamp = int(t_ns[hi - 1])
+            yield from self._emit(flush=False)
+
+    def _report_gaps(self, previous: np.ndarray, gaps_s: np.ndarray) -> None:
+        stale = 'at rest' if self._stream.stale_policy == 'zero' else 'held (stale policy hold)'
+        for i in np.flatnonzero(gaps_s > self._stream.stale_after_s):
+            self._gaps += 1
+            if self._gaps > MAX_LISTED_GAPS:
+                continue
+            at = (int(previous[i]) - self._log_origin_ns) * 1e-9
+            if gaps_s[i] > self._gap_reset_s:
+                action = 'model restarted at rest at the next sample'
+            else:
+                action = f'seat held {self._stream.stale_after_s:g} s, then {stale}'
+            self.problems.append(f'gap of {gaps_s[i]:.3f} s after t = {at:.4f} s: {action}')
+
+    def _start_segment(self, origin_ns: int, restart_model: bool) -> None:
+        """Grid index 0 at origin_ns, with the model (optionally) and the seat at rest."""
+        if restart_model:
+            self._sim.reset()
+        self._integrator.reset()
+        self._stream.clear()
+        self._stream.origin_ns = origin_ns
+        self._k = 0
+        self._current = None
+
+    def _emit(self, flush: bool) -> Iterator[SampleResponse]:
+        """Answer the queued samples whose grid point the known samples cover (all if flush)."""
+        if self._pending_t.size == 0:
+            return
+        since_origin_s = (self._pending_t - self._stream.origin_ns) * 1e-9
+        grid = np.rint(since_origin_s / self._dt).astype(np.int64)
+        if flush:
+            count = grid.size
+        else:
+            covered = self._stream.newest_time_s + 1e-12
+            count = int(np.searchsorted(grid * self._dt, covered, side='right'))
+        if count == 0:
+            return
+        response = self._run(self._pending_t[:count], self._pending_a[:count], grid[:count])
+        self._pending_t = self._pending_t[count:]
+        self._pending_a = self._pending_a[count:]
+        yield response
+
+    def _seat_point(self) -> tuple[float, float, float, np.ndarray]:
+        """State at the current grid point when nothing has been stepped yet in this segment."""
+        seat = float(self._stream.values_at(np.array([self._k * self._dt]))[0])
+        return (seat, self._integrator.velocity, self._integrator.displacement,
+                self._sim.relative_acceleration + seat)
+
+    def _run(self, t_ns: np.ndarray, accel: np.ndarray, grid: np.ndarray) -> SampleResponse:
+        """Step the model through the grid points of these samples, recording each state."""
+        count = t_ns.size
+        seat_a, seat_v, seat_d = np.empty(count), np.empty(count), np.empty(count)
+        rel_d, rel_v, body_a = np.empty((count, 6)), np.empty((count, 6)), np.empty((count, 6))
+        sim, dt, i = self._sim, self._dt, 0
+        if self._current is None:
+            self._current = self._seat_point()
+        while True:
+            while i < count and grid[i] == self._k:
+                seat_a[i], seat_v[i], seat_d[i], body_a[i] = self._current
+                rel_d[i], rel_v[i] = sim.displacement, sim.velocity
+                i += 1
+            if i == count:
+                break
+            first = self._k
+            last = min(first + _BLOCK_STEPS, int(grid[-1]))
+            seat = self._stream.values_at((first + 0.5 * np.arange(2 * (last - first) + 1))
+                                          * dt)
+            velocity, displacement = self._integrator.update(seat)
+            while self._k < last:
+                target = int(grid[i]) if i < count and grid[i] <= last else last
+                lo, hi = 2 * (self._k - first), 2 * (target - first)
+                body = sim.advance(seat[lo:hi + 1])
+                self._k = target
+                self._current = (float(seat[hi]), float(velocity[hi]), float(displacement[hi]),
+                                 body[-1].copy())
+                while i < count and grid[i] == self._k:
+                    seat_a[i], seat_v[i], seat_d[i], body_a[i] = self._current
+                    rel_d[i], rel_v[i] = sim.displacement, sim.velocity
+                    i += 1
+            self._stream.drop_before(self._k * dt)
+        origin = self._stream.origin_ns
+        state_t_ns = origin + np.rint(grid * dt * 1e9).astype(np.int64)
+        return SampleResponse(t_ns.copy(), state_t_ns, accel.copy(), seat_a, seat_v, seat_d,
+                              rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None], body_a)
+
+    def _finish(self) -> None:
+        """Summaries of what was dropped and how many gaps were not listed one by one."""
+        if self._log_origin_ns is None:
+            self.problems.append('no valid sample in the log')
+        if self._gaps > MAX_LISTED_GAPS:
+            self.problems.append(f'{self._gaps - MAX_LISTED_GAPS} more gaps longer than '
+                                 f'{self._stream.stale_after_s:g} s not listed')
+        for reason, count in self._dropped.items():
+            if count:
+                self.problems.append(f'dropped {count} sample{"s" if count > 1 else ""} '
+                                     f'with {reason}')
+        if not self._sim.is_finite():
+            self.problems.append('the model state became non-finite')

@@ -1,0 +1,115 @@
+"""Seat input from a topic: gate, sample stream, input delay and stale policy in one place.
+
+The node steps the model at its own fixed rate to the *input time* ``now - delay_s`` (in
+seconds since ``origin_ns``), asking ``seat_acceleration`` for its substep grid. The delay
+lets samples arrive before the model needs them, so the grid is interpolated between
+samples on both sides instead of holding the newest; it costs that much latency of the
+published state. A sample stamped earlier than the grid already stepped is still used from
+then on, and counted as late (raise the delay if that count grows).
+
+The input is STALE when the newest accepted sample is more than stale_timeout_s older than
+the input time; with policy 'zero' the seat is then at rest (the occupant settles), with
+'hold' it keeps the last value. Model time never jumps: the node keeps stepping, and when
+samples resume the grid follows them again from their first stamp.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+
+import numpy as np
+
+from seat_occupant_sim.seat_motion.sample_gate import Rejection, SampleGate
+from seat_occupant_sim.seat_motion.sample_stream import SampleStream
+
+DEFAULT_DELAY_S = 0.01
+DEFAULT_STALE_TIMEOUT_S = 0.1
+
+
+class InputState(enum.Enum):
+    """State of the topic input for diagnostics."""
+
+    NO_DATA = 'no sample accepted yet'
+    OK = 'receiving'
+    STALE = 'no sample within the stale timeout'
+
+
+class TopicInput:
+    """Accepts samples as they arrive and serves seat acceleration at input times.
+
+    Args:
+        origin_ns: clock reading that is input time 0 (e.g. the node's start).
+        gate: the sample validator (a default SampleGate if None).
+        delay_s: how far behind the clock the model is stepped (>= 0).
+        stale_timeout_s: the stale limit (> 0); should exceed the sample period.
+        stale_policy: 'zero' or 'hold'.
+        capacity: samples kept at most.
+    """
+
+    def __init__(self, origin_ns: int, gate: SampleGate | None = None,
+                 delay_s: float = DEFAULT_DELAY_S,
+                 stale_timeout_s: float = DEFAULT_STALE_TIMEOUT_S,
+                 stale_policy: str = 'zero', capacity: int = 16384):
+        if not (math.isfinite(delay_s) and delay_s >= 0.0):
+            raise ValueError(f'delay_s must be finite and >= 0, got {delay_s!r}')
+        self.gate = gate if gate is not None else SampleGate()
+        self.delay_s = float(delay_s)
+        self.stream = SampleStream(capacity, stale_timeout_s, stale_policy, origin_ns)
+        self.late = 0
+        self._stepped_to_s = -math.inf
+
+    def reset(self, origin_ns: int) -> None:
+        """Start over (clock jumped back, or the model was reset): new origin, no samples."""
+        self.stream.clear()
+        self.stream.origin_ns = int(origin_ns)
+        self.gate.reset()
+        self._stepped_to_s = -math.inf
+
+    def offer(self, stamp_ns: int, accel: float, frame_id: str,
+              now_ns: int) -> Rejection | None:
+        """Validate one sample and keep it if accepted; returns the gate's verdict."""
+        reason = self.gate.check(stamp_ns, accel, frame_id, now_ns)
+        if reason is None:
+            if self.stream.seconds(stamp_ns) < self._stepped_to_s:
+                self.late += 1
+            self.stream.append(stamp_ns, accel)
+        return reason
+
+    def input_time_s(self, now_ns: int) -> float:
+        """The time (s since origin) the model should be stepped to at clock reading now_ns."""
+        return self.stream.seconds(now_ns) - self.delay_s
+
+    def seat_acceleration(self, times_s: np.ndarray) -> np.ndarray:
+        """Seat acceleration on the grid times_s (input times); forgets samples behind it."""
+        values = self.stream.values_at(times_s)
+        end = float(np.max(times_s))
+        self._stepped_to_s = max(self._stepped_to_s, end)
+        self.stream.drop_before(end)
+        return values
+
+    def state(self, now_ns: int) -> InputState:
+        """NO_DATA, STALE or OK at clock reading now_ns."""
+        if self.stream.newest_stamp_ns is None:
+            return InputState.NO_DATA
+        if self.stream.is_stale(self.input_time_s(now_ns)):
+            return InputState.STALE
+        return InputState.OK
+
+    def age_s(self, now_ns: int) -> float:
+        """Clock time since the newest accepted sample's stamp (inf if none)."""
+        newest = self.stream.newest_stamp_ns
+        return math.inf if newest is None else (int(now_ns) - newest) * 1e-9
+
+    def diagnostics(self, now_ns: int) -> dict[str, str]:
+        """Key/value pairs for a diagnostic_msgs/DiagnosticStatus."""
+        values = {'state': self.state(now_ns).name,
+                  'stale_policy': self.stream.stale_policy,
+                  'newest_sample_age_s': f'{self.age_s(now_ns):.4f}',
+                  'late_samples': str(self.late),
+                  'overflow_dropped': str(self.stream.overflow_dropped)}
+        values.update({f'rejected_{name.lower()}': str(n)
+                       for name, n in self.gate.counts.items() if name != 'ACCEPTED'})
+        values['accepted'] = str(self.gate.accepted)
+        values.update({f'points_{name}': str(n) for name, n in self.stream.totals.items()})
+        return values

@@ -1,0 +1,84 @@
+"""A test-side ROS node that listens to topics and calls services, spinning on demand."""
+
+import time
+from collections import defaultdict
+
+import rclpy
+from rcl_interfaces.msg import Parameter, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter as RclpyParameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+
+class Probe:
+    """Collects messages per topic; everything runs in the test process's own context."""
+
+    def __init__(self, name: str = 'test_probe') -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.messages: dict[str, list] = defaultdict(list)
+        self.arrivals: dict[str, list] = defaultdict(list)
+
+    def listen(self, msg_type, topic: str, depth: int = 1000) -> list:
+        """Start collecting ``topic``; returns the (growing) list of messages."""
+        def store(msg, topic=topic):
+            self.messages[topic].append(msg)
+            self.arrivals[topic].append(time.monotonic())
+        self.node.create_subscription(
+            msg_type, topic, store,
+            QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE))
+        return self.messages[topic]
+
+    def spin_for(self, seconds: float) -> None:
+        """Process callbacks for ``seconds``."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
+
+    def wait_for(self, predicate, timeout: float, what: str = 'condition') -> None:
+        """Spin until ``predicate()`` is true; AssertionError after ``timeout`` s."""
+        end = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > end:
+                raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def call(self, srv_type, name: str, request, timeout: float = 20.0):
+        """Call a service and return its response."""
+        client = self.node.create_client(srv_type, name)
+        self.wait_for(client.service_is_ready, timeout, f'service {name}')
+        future = client.call_async(request)
+        self.wait_for(future.done, timeout, f'response of {name}')
+        self.node.destroy_client(client)
+        return future.result()
+
+    def set_parameters(self, node_name: str, **values):
+        """Set parameters of ``node_name`` (dotted names via ``__`` for ``.``); the results."""
+        request = SetParameters.Request()
+        for name, value in values.items():
+            request.parameters.append(Parameter(
+                name=name.replace('__', '.'),
+                value=to_parameter_value(value)))
+        return self.call(SetParameters, f'/{node_name}/set_parameters', request).results
+
+    def close(self) -> None:
+        """Shut this context down."""
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def to_parameter_value(value) -> ParameterValue:
+    """Any Python value as a ParameterValue (no type coercion: bad types stay bad)."""
+    return RclpyParameter('x', value=value).get_parameter_value()
+
+
+def diagnostic_values(array, name_part: str) -> dict[str, str]:
+    """key -> value of the first status in a DiagnosticArray whose name contains name_part."""
+    for status in array.status:
+        if name_part in status.name:
+            return {kv.key: kv.value for kv in status.values} | {'_message': status.message,
+                                                                  '_level': status.level}
+    raise KeyError(name_part)

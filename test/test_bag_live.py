@@ -1,0 +1,121 @@
+"""Live replay into a real graph (with /clock), and the occupant node on the logged drive."""
+
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu
+
+from test_bag_fixtures import REPO, T0_NS, imu_log, ros_env, seat_signal
+
+DOMAIN = 151
+
+
+class Listener:
+    """Subscriptions in this process, spun on a thread."""
+
+    def __init__(self) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=DOMAIN)
+        self.node = rclpy.create_node('bag_live_listener', context=self.context)
+        self.received: dict[str, list] = {}
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def listen(self, msg_type, topic: str, qos=QoSProfile(depth=5000)) -> list:
+        messages = self.received.setdefault(topic, [])
+        self.node.create_subscription(msg_type, topic, lambda m: messages.append(
+            (time.monotonic(), m)), qos)
+        return messages
+
+    def _spin(self) -> None:
+        while self.context.ok():
+            try:
+                self.executor.spin_once(timeout_sec=0.05)
+            except Exception:  # shutting down
+                return
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self.thread.join(5)
+
+
+@pytest.fixture
+def listener():
+    node = Listener()
+    yield node
+    node.close()
+
+
+def _replay(*args: str, timeout_s: float = 60.0) -> subprocess.CompletedProcess:
+    code = 'import sys; from seat_occupant_sim.cli import main; sys.exit(main())'
+    return subprocess.run([sys.executable, '-c', code, 'replay', *args], cwd=REPO,
+                          env=ros_env(DOMAIN), capture_output=True, text=True,
+                          timeout=timeout_s)
+
+
+def test_live_replay_publishes_every_sample_at_the_recorded_pace_with_clock(listener,
+                                                                            tmp_path):
+    log = imu_log(tmp_path / 'bag', count=2000)                 # 2 s at 1 kHz
+    samples = listener.listen(Imu, '/seat/imu')
+    clock = listener.listen(Clock, '/clock', QoSProfile(depth=1000))
+    done = _replay(str(log), '--live', '--clock', '50', '--speed', '2')
+    assert done.returncode == 0, done.stderr + done.stdout
+    time.sleep(0.5)
+    assert len(samples) == 2000, done.stdout
+    z = np.array([m.linear_acceleration.z for _, m in samples])
+    assert np.allclose(z - 9.80665, seat_signal(np.arange(2000)))
+    wall = samples[-1][0] - samples[0][0]
+    assert 0.7 < wall < 1.6                                     # 2 s of log at 2x
+    ticks = [m.clock.sec * 10**9 + m.clock.nanosec for _, m in clock]
+    assert len(ticks) >= 90 and ticks == sorted(ticks)
+    assert T0_NS <= ticks[0] and ticks[-1] <= T0_NS + 2 * 10**9
+    assert 'published /seat/imu 2000' in done.stdout
+
+
+def test_live_replay_of_a_log_without_seat_motion_says_so(tmp_path):
+    log = imu_log(tmp_path / 'bag', count=10, topic='/other/imu')
+    done = _replay(str(log), '--live', '--topic', '/seat/imu')
+    assert done.returncode == 2
+    assert 'no topic /seat/imu; topics in the log: /other/imu' in done.stderr
+
+
+def test_occupant_node_with_sim_time_steps_on_the_logged_drive(listener, tmp_path,
+                                                               monkeypatch):
+    pytest.importorskip('seat_occupant_msgs.msg', reason='seat_occupant_msgs is not built')
+    from helpers.node_process import EXECUTABLE, NodeProcess
+    from seat_occupant_msgs.msg import OccupantState
+    if not EXECUTABLE.exists():
+        pytest.skip('occupant_node is not installed (colcon build)')
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
+    log = imu_log(tmp_path / 'bag', count=6000)                 # 6 s of 5 Hz, 2 m/s^2
+    states = listener.listen(OccupantState, '/occupant/state')
+    with NodeProcess(tmp_path, excitation__source='topic', input__topic='/seat/imu',
+                     use_sim_time=True, publish_rate_hz=100.0) as node:
+        deadline = time.monotonic() + 40                        # node up and subscribed
+        while time.monotonic() < deadline and not (
+                listener.node.count_subscribers('/seat/imu')
+                and listener.node.count_publishers('/occupant/state')):
+            time.sleep(0.2)
+        assert node.alive(), node.output()
+        done = _replay(str(log), '--live', '--clock', '200')
+        time.sleep(0.5)
+        output = node.output()
+    assert done.returncode == 0, done.stderr + done.stdout
+    stamps = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _, m in states])
+    seat = np.array([m.seat_acceleration for _, m in states])
+    on_log = (stamps >= T0_NS) & (stamps <= T0_NS + 6 * 10**9)
+    assert on_log.sum() > 200, output[-3000:]                   # ~100 Hz over ~6 s of log
+    assert np.all(np.diff(stamps[on_log]) > 0)
+    assert seat[on_log].max() > 1.5 and seat[on_log].min() < -1.5    # the logged 2 m/s^2 sine
+    assert np.abs(seat[on_log]).max() < 2.1

@@ -1,0 +1,97 @@
+"""The recorder's writer thread: exact drop accounting, and full or unwritable disks."""
+
+import resource
+import signal
+import subprocess
+import sys
+import textwrap
+
+from seat_occupant_sim.bag.queued_writer import QueuedWriter
+from seat_occupant_sim.bag.seat_log import read_seat_motion
+from test_bag_fixtures import GRAVITY, REPO, T0_NS, imu, serialize
+
+PAYLOAD = serialize(imu(T0_NS, GRAVITY))
+
+
+def _balanced(status) -> bool:
+    """After close: every message handed over was written or dropped, in total and per topic."""
+    return status.pending == 0 and status.received == status.written + status.dropped and all(
+        t.received == t.written + t.dropped_queue_full + t.dropped_write_error
+        for t in status.topics)
+
+
+def test_everything_submitted_is_written_and_finalised(tmp_path):
+    writer = QueuedWriter(tmp_path / 'a.mcap', chunk_size=8192)
+    key = writer.add_topic('/seat/imu', 'sensor_msgs/msg/Imu')
+    for k in range(5000):
+        assert writer.submit(key, PAYLOAD, T0_NS + k * 10**6)
+    status = writer.close()
+    assert (status.state, status.error) == ('closed', None)
+    assert (status.received, status.written, status.dropped) == (5000, 5000, 0)
+    assert _balanced(status)
+    log = read_seat_motion(tmp_path / 'a.mcap', time_source='log')
+    assert sum(len(t) for t, _ in log) == 5000 and log.finalised
+
+
+def test_a_full_queue_drops_and_counts_instead_of_blocking(tmp_path):
+    writer = QueuedWriter(tmp_path / 'a.mcap', chunk_size=8192, capacity=100)
+    key = writer.add_topic('/seat/imu', 'sensor_msgs/msg/Imu')
+    accepted = sum(writer.submit(key, PAYLOAD, T0_NS + k) for k in range(20000))
+    status = writer.close()
+    assert status.dropped_queue_full == 20000 - accepted > 0
+    assert status.written == accepted and _balanced(status)
+    assert status.queue_high_water <= 100
+
+
+def test_a_disk_that_is_full_from_the_start_is_reported_and_counted():
+    writer = QueuedWriter('/dev/full', chunk_size=4096, overwrite=True)
+    key = writer.add_topic('/seat/imu', 'sensor_msgs/msg/Imu')
+    for k in range(300):
+        writer.submit(key, PAYLOAD, T0_NS + k)
+    status = writer.close()
+    assert status.state == 'error' and 'No space left on device' in status.error
+    assert (status.written, status.dropped_write_error) == (0, 300) and _balanced(status)
+
+
+def test_an_unwritable_directory_is_reported(tmp_path):
+    writer = QueuedWriter(tmp_path / 'missing' / 'a.mcap', chunk_size=4096)
+    key = writer.add_topic('/seat/imu', 'sensor_msgs/msg/Imu')
+    writer.submit(key, PAYLOAD, T0_NS)
+    status = writer.close()
+    assert status.state == 'error' and 'No such file or directory' in status.error
+    assert status.dropped_write_error == 1
+
+
+def test_disk_full_in_mid_recording_keeps_the_chunks_written_before(tmp_path):
+    """A file-size limit stands in for a full disk: writes past it fail with EFBIG."""
+    script = textwrap.dedent(f'''
+        import sys
+        sys.path.insert(0, {str(REPO)!r}); sys.path.insert(0, {str(REPO / 'test')!r})
+        from seat_occupant_sim.bag.queued_writer import QueuedWriter
+        from test_bag_fixtures import GRAVITY, T0_NS, imu, serialize
+        payload = serialize(imu(T0_NS, GRAVITY))
+        writer = QueuedWriter(sys.argv[1], chunk_size=4096, compression='none')
+        key = writer.add_topic('/seat/imu', 'sensor_msgs/msg/Imu')
+        for k in range(3000):
+            writer.submit(key, payload, T0_NS + k * 10**6)
+        s = writer.close()
+        print(s.state, s.received, s.written, s.dropped_write_error, s.pending)
+        print(s.error)
+    ''')
+    limit = 200_000
+
+    def limit_file_size():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)          # EFBIG instead of a kill
+    path = tmp_path / 'a.mcap'
+    done = subprocess.run([sys.executable, '-c', script, str(path)], capture_output=True,
+                          text=True, timeout=60, preexec_fn=limit_file_size)
+    assert done.returncode == 0, done.stderr
+    counts, error = done.stdout.splitlines()
+    state, received, written, dropped, pending = counts.split()
+    assert state == 'error' and 'File too large' in error
+    assert int(received) == int(written) + int(dropped) == 3000 and int(pending) == 0
+    assert 0 < int(written) < 3000
+    log = read_seat_motion(path, time_source='log')
+    assert sum(len(t) for t, _ in log) == int(written)      # exactly the chunks on disk
+    assert not log.finalised and path.stat().st_size <= limit

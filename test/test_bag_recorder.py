@@ -1,0 +1,189 @@
+"""The recorder process against real rclpy + Fast DDS: 1 kHz round trip, signals, kill -9,
+a full disk. Publishers live in this process; the recorder is its own process, as in use."""
+
+import signal
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from mcap.exceptions import EndOfFile
+from mcap.reader import make_reader
+from mcap.records import Message
+from mcap.stream_reader import StreamReader
+from mcap_ros2.decoder import DecoderFactory
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile
+from rosbags.highlevel import AnyReader
+from sensor_msgs.msg import Imu
+
+from seat_occupant_sim.bag.seat_log import read_seat_motion
+from seat_occupant_sim.ros.recorder import recorder_command
+from test_bag_fixtures import REPO, ros_env
+
+DOMAIN = 150
+try:
+    from seat_occupant_msgs.msg import OccupantState
+    STATE_TYPE = 'seat_occupant_msgs/msg/OccupantState'
+except ImportError:                    # messages not built: record a second Imu topic instead
+    OccupantState, STATE_TYPE = Imu, 'sensor_msgs/msg/Imu'
+
+
+class Graph:
+    """This process's side: publishers of the two recorded topics, a /diagnostics listener."""
+
+    def __init__(self) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=DOMAIN)
+        self.node = rclpy.create_node('bag_test_graph', context=self.context)
+        self.imu_pub = self.node.create_publisher(Imu, 'seat/imu', 10)
+        self.state_pub = self.node.create_publisher(OccupantState, 'occupant/state', 10)
+        self.statuses = []
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._diagnostics,
+                                      QoSProfile(depth=100))
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self) -> None:
+        while self.context.ok():
+            try:
+                self.executor.spin_once(timeout_sec=0.05)
+            except Exception:  # shutting down
+                return
+
+    def _diagnostics(self, array) -> None:
+        self.statuses += [s for s in array.status if s.name == 'occupant_recorder']
+
+    def wait_matched(self, timeout_s: float = 20.0) -> None:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.imu_pub.get_subscription_count() and self.state_pub.get_subscription_count():
+                return
+            time.sleep(0.05)
+        raise AssertionError('the recorder never subscribed')
+
+    def publish(self, count: int, rate_hz: float = 1000.0) -> None:
+        """count messages on each topic, paced at rate_hz; message k carries k."""
+        imu, state = Imu(), OccupantState()
+        start = time.monotonic()
+        for k in range(count):
+            imu.header.stamp.sec, imu.header.stamp.nanosec = divmod(10**18 + k * 10**6, 10**9)
+            imu.linear_acceleration.z = float(k)
+            self.imu_pub.publish(imu)
+            if STATE_TYPE.endswith('OccupantState'):
+                state.sim_time = float(k)
+            else:
+                state.linear_acceleration.z = float(k)
+            self.state_pub.publish(state)
+            delay = start + (k + 1) / rate_hz - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self.thread.join(5)
+
+
+@pytest.fixture(scope='module')
+def graph():
+    g = Graph()
+    yield g
+    g.close()
+
+
+def _recorder(path, **options):
+    command = recorder_command(path, ['seat/imu', ('occupant/state', STATE_TYPE), '/diagnostics'],
+                               exit_with_parent=False, **options)
+    return subprocess.Popen(command, cwd=REPO, env=ros_env(DOMAIN), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def _stop(process, signum, timeout_s=20.0) -> str:
+    process.send_signal(signum)
+    try:
+        return process.communicate(timeout=timeout_s)[0]
+    except subprocess.TimeoutExpired:
+        process.kill()
+        raise AssertionError('recorder did not exit: ' + process.communicate()[0])
+
+
+@pytest.mark.parametrize('signum, count', [(signal.SIGINT, 3000), (signal.SIGTERM, 500)])
+def test_recorded_at_1khz_without_loss_and_decoded_by_independent_readers(graph, tmp_path,
+                                                                          signum, count):
+    path = tmp_path / 'rec.mcap'
+    process = _recorder(path)
+    try:
+        graph.wait_matched()
+        graph.publish(count)
+        time.sleep(1.5)                        # let the last messages and a status arrive
+    finally:
+        output = _stop(process, signum)
+    assert process.returncode == 0, output
+    with AnyReader([path]) as reader:          # needs the summary: the file was finalised
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        z = [reader.deserialize(raw, c.msgtype).linear_acceleration.z
+             for c, _, raw in reader.messages() if c.topic == '/seat/imu']
+    assert counts['/seat/imu'] == counts['/occupant/state'] == count, output
+    assert z == [float(k) for k in range(count)]
+    with open(path, 'rb') as stream:
+        decoded = list(make_reader(stream, decoder_factories=[DecoderFactory()])
+                       .iter_decoded_messages())
+    assert len(decoded) == sum(counts.values())
+    assert 'dropped 0 (queue full 0, write errors 0)' in output
+    status = graph.statuses[-1]
+    values = {kv.key: kv.value for kv in status.values}
+    assert values['dropped'] == '0' and int(values['written']) > 0
+    assert status.level == status.OK, status.message
+
+
+def test_kill_9_leaves_a_file_mcap_reads_up_to_the_last_complete_chunk(graph, tmp_path):
+    path = tmp_path / 'rec.mcap'
+    process = _recorder(path, chunk_size=4096)
+    try:
+        graph.wait_matched()
+        graph.publish(2000)
+        time.sleep(1.5)                        # past the 1 s chunk flush interval
+    finally:
+        process.kill()
+        process.communicate(timeout=10)
+    records = []
+    with open(path, 'rb') as stream:           # mcap's own reader, until the cut
+        try:
+            for record in StreamReader(stream).records:
+                records.append(record)
+        except EndOfFile:
+            pass
+    imu_channel = next(r.id for r in records if getattr(r, 'topic', None) == '/seat/imu')
+    recovered = [r for r in records if isinstance(r, Message) and r.channel_id == imu_channel]
+    assert len(recovered) > 1500                # all but the open chunk (~10 messages)
+    log = read_seat_motion(path, remove_gravity=False)
+    values = np.concatenate([a for _, a in log])
+    assert values.tolist() == [float(k) for k in range(len(values))]
+    assert len(values) == len(recovered)
+    assert not log.finalised and any('not finalised' in p for p in log.problems)
+
+
+def test_a_full_disk_is_reported_on_diagnostics_and_the_recorder_stays_up(graph):
+    graph.statuses.clear()
+    process = _recorder('/dev/full', overwrite=True)
+    try:
+        graph.wait_matched()
+        graph.publish(200)
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and not any(s.level == s.ERROR
+                                                       for s in graph.statuses):
+            time.sleep(0.1)
+        assert process.poll() is None          # still alive, still counting
+    finally:
+        output = _stop(process, signal.SIGTERM)
+    errors = [s for s in graph.statuses if s.level == s.ERROR]
+    assert errors and 'No space left on device' in errors[-1].message
+    values = {kv.key: kv.value for kv in errors[-1].values}
+    assert int(values['dropped_write_error']) > 0 and values['written'] == '0'
+    assert 'No space left on device' in output and process.returncode == 1

@@ -1,0 +1,150 @@
+"""Offline replay of foreign logs: the OUT file, its agreement with the driver, determinism,
+the command line and bad logs."""
+
+import hashlib
+import json
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+
+from seat_occupant_sim.bag.replay import ReplayOptions, run_replay
+from seat_occupant_sim.bag.seat_log import SeatMotionError
+from seat_occupant_sim.cli import main as cli
+from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, Simulator, load_preset
+from seat_occupant_sim.seat_motion import simulate_samples
+from test_bag_fixtures import (GRAVITY, T0_NS, accel_stamped, imu_log, seat_signal,
+                               write_foreign)
+
+PARAMS = load_preset('muksian_nash_1974')
+INTEGRATION = IntegrationParams()
+
+
+@pytest.fixture(scope='module')
+def log(tmp_path_factory):
+    return imu_log(tmp_path_factory.mktemp('foreign') / 'drive', count=3000)
+
+
+def _digest(path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_out_holds_the_input_copy_and_every_occupant_topic_in_log_time(log, tmp_path):
+    before = _digest(log)
+    out = tmp_path / 'out.mcap'
+    summary = run_replay(log, PARAMS, INTEGRATION, options=ReplayOptions(out=out))
+    assert _digest(log) == before                               # input untouched
+    assert summary.samples == 3000 and summary.problems == []
+    with AnyReader([out]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        rows = [(c.topic, t, raw) for c, t, raw in reader.messages()]
+        states = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()
+                  if c.topic == '/occupant/state']
+    assert counts == {'/seat/imu': 3000, '/occupant/state': 3000,
+                      '/occupant/acceleration_ratios': 30, '/occupant/ride_comfort': 9}
+    log_times = [t for _, t, _ in rows]
+    assert log_times == sorted(log_times)                       # file order = log-time order
+    with open(log, 'rb') as stream:
+        originals = [(m.log_time, m.data) for _, _, m in make_reader(stream).iter_messages()]
+    copied = [(t, raw) for topic, t, raw in rows if topic == '/seat/imu']
+    assert copied == originals                                  # byte for byte, same log time
+    state_times = [t for topic, t, _ in rows if topic == '/occupant/state']
+    assert state_times == [t for t, _ in originals]
+    assert np.allclose([s.seat_acceleration for s in states], seat_signal(np.arange(3000)),
+                       atol=1e-9)
+
+
+def test_state_values_are_what_the_offline_driver_computes(log, tmp_path):
+    out = tmp_path / 'out.mcap'
+    run_replay(log, PARAMS, INTEGRATION, options=ReplayOptions(out=out))
+    sim = Simulator(PARAMS, INTEGRATION)
+    sim.set_seat_frequency(None)
+    stamps = T0_NS + np.arange(3000, dtype=np.int64) * 1_000_000
+    logged = (seat_signal(np.arange(3000)) + GRAVITY) - GRAVITY    # as stored, as read
+    responses = list(simulate_samples(sim, [(stamps, logged)]))
+    expected = np.concatenate([r.acceleration for r in responses])
+    with open(out, 'rb') as stream:
+        decoded = [m for _, c, _, m in make_reader(stream, decoder_factories=[DecoderFactory()])
+                   .iter_decoded_messages(topics=['/occupant/state'])]
+    assert np.array_equal(np.array([m.acceleration for m in decoded]), expected)
+    assert decoded[-1].sim_time == pytest.approx(2.999)
+
+
+def test_summary_ratios_and_comfort(log):
+    summary = run_replay(log, PARAMS, INTEGRATION)
+    assert summary.seat_peak == pytest.approx(2.0, abs=1e-3)
+    assert set(summary.peak_ratio) == set(BODY_NAMES)
+    assert 0.8 < summary.peak_ratio['head'] < 1.4               # 5 Hz: near the paper's 1.1
+    report = summary.comfort.to_dict()
+    assert set(report['locations']) == {'seat', 'head', 'torso'}
+    seat_aw = report['locations']['seat']['Wk']['a_w']
+    assert 0.8 < seat_aw / np.sqrt(2.0) < 1.1                   # Wk near 1 at 5 Hz
+    assert summary.out is None and summary.messages_written == 0
+
+
+def test_same_log_and_options_give_the_same_file(log, tmp_path):
+    (tmp_path / 'a').mkdir()
+    (tmp_path / 'b').mkdir()
+    first, second = tmp_path / 'a' / 'out.mcap', tmp_path / 'b' / 'out.mcap'   # one name: the
+    # file name is part of the rosbag2 metadata
+    run_replay(log, PARAMS, INTEGRATION, options=ReplayOptions(out=first))
+    run_replay(log, PARAMS, INTEGRATION, options=ReplayOptions(out=second))
+    assert _digest(first) == _digest(second)
+
+
+def test_accel_stamped_log_without_gravity(tmp_path):
+    path = write_foreign(tmp_path / 'bag', {'/ride/accel': [
+        (T0_NS + k * 10**6, accel_stamped(T0_NS + k * 10**6, float(seat_signal(k))))
+        for k in range(1500)]})
+    out = tmp_path / 'out.mcap'
+    summary = run_replay(path, PARAMS, INTEGRATION, remove_gravity=False,
+                         options=ReplayOptions(out=out))
+    assert summary.topic == '/ride/accel' and summary.samples == 1500
+    with AnyReader([out]) as reader:
+        assert {c.topic: c.msgtype for c in reader.connections}['/ride/accel'] == \
+            'geometry_msgs/msg/AccelStamped'
+
+
+def test_out_never_replaces_the_log_or_an_existing_file(log, tmp_path):
+    with pytest.raises(ValueError, match='refusing to write over it'):
+        run_replay(log, PARAMS, INTEGRATION, options=ReplayOptions(out=log, overwrite=True))
+    existing = tmp_path / 'x.mcap'
+    existing.write_bytes(b'keep')
+    with pytest.raises(FileExistsError):
+        run_replay(log, PARAMS, INTEGRATION, options=ReplayOptions(out=existing))
+    assert existing.read_bytes() == b'keep'
+
+
+def test_truncated_log_is_replayed_as_far_as_it_goes(tmp_path):
+    path = imu_log(tmp_path / 'bag', count=12000)
+    cut = tmp_path / 'cut.mcap'
+    cut.write_bytes(path.read_bytes()[:int(path.stat().st_size * 0.6)])
+    summary = run_replay(cut, PARAMS, INTEGRATION)
+    assert 0 < summary.samples < 12000
+    assert any('cut off' in p for p in summary.problems)
+
+
+def test_command_line_json_summary_and_errors(log, tmp_path, capsys):
+    assert cli(['replay', str(log), '--json', '--no-progress']) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result['samples'] == 3000 and result['topic'] == '/seat/imu'
+    assert result['comfort']['locations']['head']['Wk']['a_w'] > 0
+    assert cli(['replay', str(log), '--topic', 'seat/nothing']) == 2
+    assert 'no topic /seat/nothing; topics in the log: /seat/imu' in capsys.readouterr().err
+    assert cli(['replay', str(log), '--speed', '2']) == 2
+    assert '--speed applies to --live' in capsys.readouterr().err
+    out = tmp_path / 'o.mcap'
+    assert cli(['replay', str(log), '--out', str(out), '--no-progress']) == 0
+    text = capsys.readouterr().out
+    assert 'x real time' in text and f'to {out}' in text and 'Ride comfort' in text
+    assert cli(['replay', str(log), '--out', str(out)]) == 1       # exists: not overwritten
+    assert 'exists' in capsys.readouterr().err
+
+
+def test_not_an_mcap_is_a_clear_error(tmp_path):
+    path = tmp_path / 'x.mcap'
+    path.write_text('hello')
+    with pytest.raises(SeatMotionError, match='not an MCAP file'):
+        run_replay(path, PARAMS, INTEGRATION)

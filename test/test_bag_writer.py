@@ -1,0 +1,206 @@
+"""The writer's files are rosbag2-shaped and decode in independent readers, message by message."""
+
+import struct
+
+import numpy as np
+import pytest
+import yaml
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from mcap_ros2._dynamic import serialize_dynamic
+from rosbags.highlevel import AnyReader
+
+from seat_occupant_sim.bag.definitions import DefinitionSource
+from seat_occupant_sim.bag.fixed_cdr import OCCUPANT_STATE_FIELDS, HeaderedLayout
+from seat_occupant_sim.bag.qos import QosProfile, parse_profiles
+from seat_occupant_sim.bag.writer import Ros2McapWriter
+from test_bag_fixtures import T0_NS, TYPESTORE, imu, serialize
+
+STATE = 'seat_occupant_msgs/msg/OccupantState'
+
+
+def _state(i: int):
+    t = TYPESTORE.types
+    return t[STATE](t['std_msgs/msg/Header'](t['builtin_interfaces/msg/Time'](1, i), 'seat'),
+                    i * 0.5, 1.0, 2.0, 3.0, np.arange(6.0) + i, np.arange(6.0) - i,
+                    np.full(6, i * 0.25), np.arange(6.0) * i)
+
+
+def _write_sample(path, compression='zstd', chunk_size=4096):
+    """Singles, rows (list and array columns) and inserted low-rate messages."""
+    with Ros2McapWriter(path, compression=compression, chunk_size=chunk_size) as writer:
+        imu_id = writer.add_topic('seat/imu', 'sensor_msgs/msg/Imu',
+                                  qos_profiles=[QosProfile(reliability='best_effort')])
+        state_id = writer.add_topic('/occupant/state', STATE)
+        diag_id = writer.add_topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray')
+        expected = []
+        for i in range(50):                                          # single messages
+            message = imu(T0_NS + i, float(i), frame_id='f' * (i % 9))
+            writer.write(imu_id, serialize(message), T0_NS + i * 1000)
+            expected.append(('/seat/imu', T0_NS + i * 1000, message))
+        times = T0_NS + 10**6 + np.arange(300, dtype=np.int64) * 1000
+        imus = [imu(int(t), float(k)) for k, t in enumerate(times)]
+        states = [_state(k) for k in range(300)]
+        state_rows = np.array([np.frombuffer(serialize(s), np.uint8) for s in states])
+        diag = TYPESTORE.types['diagnostic_msgs/msg/DiagnosticArray'](
+            TYPESTORE.types['std_msgs/msg/Header'](
+                TYPESTORE.types['builtin_interfaces/msg/Time'](0, 0), ''), [])
+        writer.write_rows([imu_id, state_id], [[serialize(m) for m in imus], state_rows],
+                          times, after=[(99, diag_id, serialize(diag)),
+                                        (299, diag_id, serialize(diag))])
+        for k, t in enumerate(times):
+            expected += [('/seat/imu', int(t), imus[k]), ('/occupant/state', int(t), states[k])]
+            if k in (99, 299):
+                expected.append(('/diagnostics', int(t), diag))
+    return expected
+
+
+def _same(a, b) -> bool:
+    if hasattr(a, '__msgtype__'):
+        return all(_same(getattr(a, f), getattr(b, f)) for f in a.__dataclass_fields__
+                   if f != '__msgtype__')
+    if isinstance(a, np.ndarray):
+        return np.array_equal(a, b)
+    return a == b
+
+
+@pytest.mark.parametrize('compression', ['none', 'lz4', 'zstd'])
+def test_rosbags_reads_every_message_back_in_file_order(tmp_path, compression):
+    path = tmp_path / 'a.mcap'
+    expected = _write_sample(path, compression)
+    with AnyReader([path]) as reader:
+        got = [(c.topic, t, reader.deserialize(raw, c.msgtype)) for c, t, raw in
+               reader.messages()]
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        qos = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
+    assert len(got) == len(expected)
+    assert all(g[0] == e[0] and g[1] == e[1] and _same(g[2], e[2])
+               for g, e in zip(got, expected))
+    assert counts == {'/seat/imu': 350, '/occupant/state': 300, '/diagnostics': 2}
+    assert qos['/seat/imu'][0].reliability.name == 'BEST_EFFORT'
+
+
+def test_mcap_reader_with_the_ros2_decoder_decodes_every_message(tmp_path):
+    path = tmp_path / 'a.mcap'
+    expected = _write_sample(path)
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        decoded = list(reader.iter_decoded_messages(log_time_order=False))
+    assert len(decoded) == len(expected)
+    for (schema, channel, message, ros), (topic, log_time, want) in zip(decoded, expected):
+        assert (channel.topic, message.log_time, message.publish_time) == (topic, log_time,
+                                                                            log_time)
+        if topic == '/occupant/state':
+            assert list(ros.acceleration) == list(want.acceleration)
+        elif topic == '/seat/imu':
+            assert ros.linear_acceleration.z == want.linear_acceleration.z
+            assert ros.header.frame_id == want.header.frame_id
+
+
+def test_file_has_the_rosbag2_storage_mcap_shape(tmp_path):
+    path = tmp_path / 'a.mcap'
+    _write_sample(path)
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream)
+        header, summary = reader.get_header(), reader.get_summary()
+        metadata = {m.name: m.metadata for m in reader.iter_metadata()}
+    assert header.profile == 'ros2'
+    assert {s.encoding for s in summary.schemas.values()} == {'ros2msg'}
+    assert {s.name for s in summary.schemas.values()} == {
+        'sensor_msgs/msg/Imu', STATE, 'diagnostic_msgs/msg/DiagnosticArray'}
+    for channel in summary.channels.values():
+        assert channel.message_encoding == 'cdr'
+        assert parse_profiles(channel.metadata['offered_qos_profiles'])
+        assert channel.metadata['topic_type_hash'].startswith('RIHS01_') or \
+            channel.topic == '/occupant/state'
+    bag = yaml.safe_load(metadata['rosbag2']['serialized_metadata'])
+    assert bag['version'] == 9 and bag['storage_identifier'] == 'mcap'
+    assert bag['message_count'] == summary.statistics.message_count == 652
+    counts = {t['topic_metadata']['name']: t['message_count']
+              for t in bag['topics_with_message_count']}
+    assert counts == {'/seat/imu': 350, '/occupant/state': 300, '/diagnostics': 2}
+    assert bag['relative_file_paths'] == ['a.mcap']
+    assert metadata['rosbag2']['ROS_DISTRO']
+    assert summary.statistics.chunk_count > 5                     # 4 KiB chunks
+    assert all(i.message_index_offsets for i in summary.chunk_indexes)
+
+
+def test_existing_files_are_not_overwritten(tmp_path):
+    path = tmp_path / 'a.mcap'
+    path.write_bytes(b'precious')
+    with pytest.raises(FileExistsError):
+        Ros2McapWriter(path)
+    assert path.read_bytes() == b'precious'
+    Ros2McapWriter(path, overwrite=True).close()
+    assert path.read_bytes() != b'precious'
+
+
+def test_rows_are_split_at_chunk_boundaries_without_losing_order(tmp_path):
+    path = tmp_path / 'a.mcap'
+    with Ros2McapWriter(path, chunk_size=1024, compression='none') as writer:
+        channel = writer.add_topic('/x', 'sensor_msgs/msg/Imu')
+        times = np.arange(1000, dtype=np.int64) * 10
+        writer.write_rows([channel], [[serialize(imu(int(t), 1.0)) for t in times]], times)
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream)
+        logged = [m.log_time for _, _, m in reader.iter_messages(log_time_order=False)]
+        chunks = reader.get_summary().statistics.chunk_count
+    assert logged == times.tolist()
+    assert chunks > 100
+
+
+def test_fixed_layout_encodes_the_bytes_of_mcap_ros2_and_rosbags():
+    layout = HeaderedLayout('seat_frame', OCCUPANT_STATE_FIELDS)
+    rng = np.random.default_rng(1)
+    columns = {name: rng.normal(size=(4, count) if count > 1 else 4)
+               for name, _, count in OCCUPANT_STATE_FIELDS}
+    stamps = np.array([0, 1, 10**9 + 7, 1_700_000_000_123_456_789])
+    rows = layout.encode(stamps, **columns)
+    text = DefinitionSource().get(STATE).text
+    encode = serialize_dynamic(STATE, text)[STATE]
+    for k in range(4):
+        message = {'header': {'stamp': dict(zip(('sec', 'nanosec'), divmod(int(stamps[k]),
+                                                                             10**9))),
+                              'frame_id': 'seat_frame'}}
+        message.update({name: (values[k].tolist() if values.ndim > 1 else float(values[k]))
+                        for name, values in columns.items()})
+        assert rows[k].tobytes() == bytes(encode(message))
+        decoded = TYPESTORE.deserialize_cdr(rows[k].tobytes(), STATE)
+        assert np.array_equal(decoded.acceleration, columns['acceleration'][k])
+        assert decoded.header.stamp.nanosec == int(stamps[k]) % 10**9
+
+
+def test_fixed_layout_matches_rclpy_serialisation():
+    pytest.importorskip('seat_occupant_msgs.msg', reason='seat_occupant_msgs is not built')
+    from rclpy.serialization import deserialize_message, serialize_message
+    from seat_occupant_msgs.msg import OccupantState
+    message = OccupantState()
+    message.header.frame_id = 'seat'
+    message.header.stamp.sec, message.header.stamp.nanosec = 12, 345
+    message.sim_time = 1.5
+    message.acceleration = [float(i) for i in range(6)]
+    zeros = np.zeros((1, 6))
+    row = HeaderedLayout('seat', OCCUPANT_STATE_FIELDS).encode(
+        np.array([12 * 10**9 + 345]), sim_time=[1.5], seat_displacement=[0.0],
+        seat_velocity=[0.0], seat_acceleration=[0.0], displacement=zeros, velocity=zeros,
+        acceleration=np.arange(6.0)[None], relative_displacement=zeros)
+    ours, theirs = row[0].tobytes(), serialize_message(message)
+    assert deserialize_message(ours, OccupantState) == message
+    padding = range(4 + 12 + len(b'seat\0'), 4 + 24)     # alignment bytes: rclpy leaves junk
+    assert len(ours) == len(theirs)
+    assert [b for i, b in enumerate(ours) if i not in padding] == \
+        [b for i, b in enumerate(theirs) if i not in padding]
+
+
+def test_open_chunk_is_written_by_flush(tmp_path):
+    path = tmp_path / 'a.mcap'
+    writer = Ros2McapWriter(path, chunk_size=1 << 20)
+    channel = writer.add_topic('/x', 'sensor_msgs/msg/Imu')
+    writer.write(channel, serialize(imu(1, 1.0)), 1)
+    before = writer.bytes_written
+    assert writer.open_chunk_counts() == {channel: 1}
+    writer.flush()
+    assert writer.bytes_written > before and writer.open_chunk_counts() == {}
+    writer.abandon()
+    assert path.read_bytes()[:8] == b'\x89MCAP0\r\n'
+    assert struct.unpack_from('<B', path.read_bytes(), 8)[0] == 0x01     # header record

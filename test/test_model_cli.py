@@ -1,0 +1,73 @@
+"""The seat-occupant sweep / response / modes command line: its CSV is a contract."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from seat_occupant_sim.cli import main
+from seat_occupant_sim.cli.model_commands import parse_freqs
+from seat_occupant_sim.model import BODY_NAMES, model_from_options, run_sweep
+
+HEADER = 'frequency_hz,head,back,torso,thorax,diaphragm,abdomen'
+
+
+def read(path):
+    with open(path) as f:
+        return list(csv.reader(f))
+
+
+def test_sweep_csv_matches_the_library(tmp_path):
+    out = tmp_path / 'sweep.csv'
+    assert main(['sweep', '--freqs', '4:6:1', '--no-heart', '--csv', str(out)]) == 0
+    rows = read(out)
+    assert ','.join(rows[0]) == HEADER
+    params, integration = model_from_options({'model.heartbeat.enabled': False,
+                                              'model.diaphragm.enabled': False})
+    expected = run_sweep(params, integration, [4.0, 5.0, 6.0]).peak
+    assert [float(r[0]) for r in rows[1:]] == [4.0, 5.0, 6.0]
+    assert np.allclose([[float(v) for v in r[1:]] for r in rows[1:]], expected, atol=1e-6)
+
+
+def test_fundamental_adds_phase_columns_and_plot_is_written(tmp_path, capsys):
+    plot = tmp_path / 'sweep.png'
+    assert main(['sweep', '--freqs', '2,8', '--ratio', 'fundamental', '--friction', 'karnopp',
+                 '--thorax-anchor', 'back', '--plot', str(plot)]) == 0
+    captured = capsys.readouterr()
+    lines = captured.out.strip().splitlines()
+    assert lines[0] == HEADER + ',' + ','.join(f'{b}_phase_deg' for b in BODY_NAMES)
+    assert len(lines) == 3
+    assert 'sweep' in captured.err                         # the progress bar
+    assert plot.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n' and plot.stat().st_size > 20000
+
+
+def test_response_gives_the_exact_linear_ratios(tmp_path):
+    out = tmp_path / 'response.csv'
+    assert main(['response', '--freqs', '1:30:1', '--csv', str(out)]) == 0
+    rows = read(out)
+    assert ','.join(rows[0]) == HEADER and len(rows) == 31
+    assert main(['response', '--preset', 'muksian_nash_1974']) == 2
+
+
+def test_modes_prints_a_table(capsys):
+    assert main(['modes', '--preset', 'muksian_nash_1974_linear']) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[1].split()[:3] == ['mode', 'f_n', 'Hz']
+    assert [line.split()[0] for line in out[2:8]] == ['1', '2', '3', '4', '5', '6']
+
+
+def test_bad_input_is_refused_with_a_message(capsys, tmp_path):
+    assert main(['sweep', '--preset', 'nobody', '--freqs', '5']) == 2
+    assert 'model.preset' in capsys.readouterr().err
+    assert main(['sweep', '--dt', '1', '--freqs', '5']) == 2
+    assert 'integration.dt' in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(['sweep', '--freqs', '30:1:1'])
+    with pytest.raises(SystemExit):
+        main(['sweep', '--config', str(tmp_path / 'a.yaml'), '--preset', 'muksian_nash_1974'])
+
+
+def test_freqs_syntax():
+    assert parse_freqs('1:30:1') == [float(f) for f in range(1, 31)]
+    assert parse_freqs('0.5:2:0.5') == [0.5, 1.0, 1.5, 2.0]
+    assert parse_freqs('3') == [3.0] and parse_freqs('1,5,12') == [1.0, 5.0, 12.0]

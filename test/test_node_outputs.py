@@ -1,0 +1,116 @@
+"""occupant_node with the shipped YAML, in its own process, over real DDS."""
+
+import math
+import signal
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from std_srvs.srv import Trigger
+
+from helpers.graph import Probe, diagnostic_values
+from helpers.node_process import NodeProcess
+from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
+from seat_occupant_sim.model import load_config_file, run_sweep
+from seat_occupant_sim.ros.node_options import NODE_OPTIONS
+
+RATE_WINDOW_S = 5.0
+
+
+@pytest.fixture
+def probe():
+    probe = Probe()
+    yield probe
+    probe.close()
+
+
+def finite_state(msg) -> bool:
+    values = [msg.sim_time, msg.seat_displacement, msg.seat_velocity, msg.seat_acceleration,
+              *msg.displacement, *msg.velocity, *msg.acceleration, *msg.relative_displacement]
+    return all(math.isfinite(v) for v in values)
+
+
+def test_state_at_the_configured_rate_with_finite_values(tmp_path, probe):
+    states = probe.listen(OccupantState, 'occupant/state')
+    with NodeProcess(tmp_path) as node:
+        probe.wait_for(lambda: len(states) > 20, 60, 'first states')
+        first = len(states)
+        probe.spin_for(RATE_WINDOW_S)
+        received = len(states) - first
+        assert node.alive(), node.output()
+    assert received >= 0.95 * 200 * RATE_WINDOW_S, f'{received} states in {RATE_WINDOW_S} s'
+    assert all(finite_state(m) for m in states)
+    stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in states])
+    assert np.all(np.diff(stamps) > 0), 'stamps must increase'
+    sim_times = np.array([m.sim_time for m in states])
+    assert np.allclose(np.diff(stamps), np.diff(sim_times), atol=1e-6), \
+        'stamps advance with model time'
+    last = states[-1]
+    assert np.allclose(np.array(last.displacement) - last.seat_displacement,
+                       last.relative_displacement)
+
+
+def test_running_head_ratio_settles_on_the_sweep_value_at_5_hz(tmp_path, probe):
+    params, integration = load_config_file('config/occupant.yaml')
+    expected = run_sweep(params, integration, [5.0], g=1.0, ratio='peak').ratios[0]
+    states = probe.listen(OccupantState, 'occupant/state')
+    ratios = probe.listen(AccelerationRatios, 'occupant/acceleration_ratios')
+    with NodeProcess(tmp_path):
+        probe.wait_for(lambda: states and states[-1].sim_time > 8.0, 60, '8 s of model time')
+        probe.wait_for(lambda: len(ratios) > 2, 10, 'ratios')
+    latest = ratios[-1]
+    assert latest.window_s == pytest.approx(2.0)
+    assert latest.definition and latest.sample_count > 0
+    assert latest.peak[0] == pytest.approx(expected[0], rel=0.01)
+    assert np.allclose(latest.peak, expected, rtol=0.01), (list(latest.peak), list(expected))
+
+
+def test_ride_comfort_and_diagnostics_are_published(tmp_path, probe):
+    comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    with NodeProcess(tmp_path):
+        probe.wait_for(lambda: len({m.location for m in comfort}) == 3 and len(diagnostics) >= 3,
+                       60, 'comfort for three locations and diagnostics')
+    locations = {m.location: m for m in comfort}
+    assert set(locations) == {'seat', 'head', 'torso'}
+    seat = locations['seat']
+    assert seat.weighting == 'Wk' and seat.a_w > 0 and seat.duration_s > 0
+    assert all(math.isfinite(getattr(seat, f)) for f in ('a_w', 'mtvv', 'vdv', 'crest_factor'))
+    stepping = diagnostic_values(diagnostics[-1], 'stepping')
+    assert float(stepping['achieved_rate_hz']) > 150
+    assert 'period_error_p99_ms' in stepping and 'overruns_total' in stepping
+    model = diagnostic_values(diagnostics[-1], 'model')
+    assert model['finite'] == 'True'
+
+
+def test_reset_service_restarts_model_time(tmp_path, probe):
+    states = probe.listen(OccupantState, 'occupant/state')
+    with NodeProcess(tmp_path):
+        probe.wait_for(lambda: states and states[-1].sim_time > 2.0, 60, '2 s of model time')
+        response = probe.call(Trigger, '/occupant_node/reset', Trigger.Request())
+        assert response.success
+        count = len(states)
+        probe.wait_for(lambda: len(states) > count + 10, 20, 'states after reset')
+    assert min(m.sim_time for m in states[count:]) < 1.0
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_signal_ends_the_node_cleanly(tmp_path, probe, sig):
+    states = probe.listen(OccupantState, 'occupant/state')
+    node = NodeProcess(tmp_path)
+    probe.wait_for(lambda: len(states) > 10, 60, 'states')
+    assert node.stop(sig) == 0, node.output()
+    assert 'Traceback' not in node.output()
+
+
+def test_every_node_parameter_is_declared_with_a_description(tmp_path, probe):
+    from rcl_interfaces.srv import DescribeParameters
+    with NodeProcess(tmp_path):
+        names = [n.option.name for n in NODE_OPTIONS] + ['model.preset', 'integration.dt']
+        request = DescribeParameters.Request(names=names)
+        response = probe.call(DescribeParameters, '/occupant_node/describe_parameters', request)
+    for descriptor in response.descriptors:
+        assert descriptor.description, descriptor.name
+    numeric = [d for d in response.descriptors if d.type in (2, 3)]  # integer, double
+    assert all(d.floating_point_range or d.integer_range for d in numeric), \
+        [d.name for d in numeric if not (d.floating_point_range or d.integer_range)]

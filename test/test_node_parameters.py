@@ -1,0 +1,97 @@
+"""Parameters of occupant_node: refused with a reason, the node going on on its old value."""
+
+import math
+
+import pytest
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.srv import GetParameters
+from std_srvs.srv import Trigger
+
+from helpers.graph import Probe, diagnostic_values
+from helpers.node_process import NodeProcess
+from seat_occupant_msgs.msg import OccupantState
+
+
+@pytest.fixture
+def probe():
+    probe = Probe()
+    yield probe
+    probe.close()
+
+
+def get(probe, name):
+    response = probe.call(GetParameters, '/occupant_node/get_parameters',
+                          GetParameters.Request(names=[name]))
+    value = response.values[0]
+    return {1: value.bool_value, 2: value.integer_value, 3: value.double_value,
+            4: value.string_value}[value.type]
+
+
+BAD_VALUES = [
+    ('excitation.frequency_hz', 'fast', 'type'),
+    ('excitation.frequency_hz', 1000.0, 'range'),
+    ('excitation.frequency_hz', math.nan, 'nan'),
+    ('excitation.amplitude_g', -1.0, 'range'),
+    ('publish_rate_hz', 0.0, 'range'),
+    ('model.friction_model', 'magic', 'one of'),
+    ('integration.dt', 1.0, 'integration.dt'),
+    ('input.topic', 'elsewhere', 'start-up'),
+    ('ratios.window_s', math.inf, 'inf'),
+]
+
+
+def test_bad_values_are_refused_with_a_reason_and_the_node_goes_on(tmp_path, probe):
+    states = probe.listen(OccupantState, 'occupant/state')
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    with NodeProcess(tmp_path) as node:
+        probe.wait_for(lambda: len(states) > 10, 60, 'states')
+        before = {name: get(probe, name) for name, _, _ in BAD_VALUES}
+        for name, value, reason in BAD_VALUES:
+            result = probe.set_parameters('occupant_node', **{name.replace('.', '__'): value})[0]
+            assert not result.successful, (name, value)
+            assert reason in result.reason, (name, value, result.reason)
+            assert get(probe, name) == before[name]
+        count, reports = len(states), len(diagnostics)
+        probe.wait_for(lambda: len(diagnostics) > reports and len(states) > count + 100, 20,
+                       'states and diagnostics after the refusals')
+        assert node.alive()
+        status = diagnostic_values(diagnostics[-1], 'parameters')
+        assert status['_message'] and 'ratios.window_s' in status['_message']
+    assert all(math.isfinite(v) for m in states for v in m.acceleration)
+
+
+def test_runtime_change_applies_now_and_structural_change_at_reset(tmp_path, probe):
+    probe.listen(OccupantState, 'occupant/state')
+    with NodeProcess(tmp_path):
+        result = probe.set_parameters('occupant_node', excitation__frequency_hz=8.0,
+                                      model__friction_model='karnopp')
+        assert all(r.successful for r in result), [r.reason for r in result]
+        assert get(probe, 'excitation.frequency_hz') == 8.0
+        response = probe.call(Trigger, '/occupant_node/reset', Trigger.Request())
+    assert response.success and 'model.friction_model' in response.message
+
+
+def test_invalid_params_file_values_fall_back_to_defaults(tmp_path, probe):
+    params = yaml.safe_load(open('config/occupant.yaml'))
+    section = params['occupant_node']['ros__parameters']
+    section['publish_rate_hz'] = -5.0
+    section['excitation']['frequency_hz'] = float('nan')
+    section['model']['friction_model'] = 'magic'
+    bad_file = tmp_path / 'bad.yaml'
+    bad_file.write_text(yaml.safe_dump(params))
+    states = probe.listen(OccupantState, 'occupant/state')
+    with NodeProcess(tmp_path, params_file=bad_file) as node:
+        probe.wait_for(lambda: len(states) > 50, 60, 'states despite a bad params file')
+        assert get(probe, 'publish_rate_hz') == 200.0
+        assert get(probe, 'model.friction_model') != 'magic'
+        output = node.output()
+    for name in ('publish_rate_hz', 'excitation.frequency_hz', 'model.friction_model'):
+        assert f'parameter refused: {name}' in output, output
+
+
+def test_integer_in_a_params_file_is_taken_for_a_float_parameter(tmp_path, probe):
+    states = probe.listen(OccupantState, 'occupant/state')
+    with NodeProcess(tmp_path, excitation__frequency_hz=4):
+        probe.wait_for(lambda: len(states) > 10, 60, 'states')
+        assert get(probe, 'excitation.frequency_hz') == 4.0

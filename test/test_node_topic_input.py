@@ -1,0 +1,85 @@
+"""occupant_node driven by sensor_msgs/Imu from another process, good and bad samples."""
+
+import math
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+
+from helpers.graph import Probe, diagnostic_values
+from helpers.node_process import NodeProcess
+from helpers.seat_publisher import G, ImuSinusoid
+from seat_occupant_msgs.msg import AccelerationRatios, OccupantState
+from seat_occupant_sim.model import load_config_file, run_sweep
+
+TOPIC_MODE = dict(excitation__source='topic', input__frame_id='seat')
+
+
+@pytest.fixture
+def probe():
+    probe = Probe()
+    yield probe
+    probe.close()
+
+
+def test_imu_sinusoid_with_gravity_gives_the_sweep_ratios(tmp_path, probe):
+    params, integration = load_config_file('config/occupant.yaml')
+    expected = run_sweep(params, integration, [5.0], g=1.0, ratio='peak').ratios[0]
+    states = probe.listen(OccupantState, 'occupant/state')
+    ratios = probe.listen(AccelerationRatios, 'occupant/acceleration_ratios')
+    ImuSinusoid(probe)
+    with NodeProcess(tmp_path, **TOPIC_MODE) as node:
+        probe.wait_for(lambda: states and states[-1].sim_time > 8.0, 60, '8 s of model time')
+        probe.wait_for(lambda: len(ratios) > 2, 10, 'ratios')
+        assert node.alive()
+    latest = ratios[-1]
+    assert latest.seat_peak == pytest.approx(G, rel=0.01), 'gravity removed, 1 g peak'
+    assert latest.peak[0] == pytest.approx(expected[0], rel=0.01)
+
+
+def test_bad_samples_are_rejected_counted_and_never_reach_the_model(tmp_path, probe):
+    states = probe.listen(OccupantState, 'occupant/state')
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    seat = ImuSinusoid(probe, rate_hz=200.0)
+    with NodeProcess(tmp_path, **TOPIC_MODE, input__max_rate_hz=400.0) as node:
+        probe.wait_for(lambda: states and states[-1].sim_time > 1.0, 60, 'running on input')
+        bad = [(0, math.nan, None), (0, math.inf, None), (0, 1e6, None),
+               (-2 * 10**8, G, None),             # older than the newest: out of order
+               (60 * 10**9, G, None),             # a minute in the future
+               (0, G, 'base_link')]               # wrong frame
+        for offset_ns, z, frame in bad:           # spaced: the input QoS keeps only the newest
+            seat.publish(probe.node.get_clock().now().nanoseconds + offset_ns, z, frame)
+            probe.spin_for(0.1)
+        now = probe.node.get_clock().now().nanoseconds
+        for i in range(2000):                      # a flood: 2000 samples 10 ns apart
+            seat.publish(now + 10 * i, G)
+        probe.spin_for(3.0)
+        assert node.alive(), node.output()
+        counts = diagnostic_values(diagnostics[-1], 'seat input')
+    for reason in ('non_finite', 'absurd', 'out_of_order', 'future', 'wrong_frame', 'flood'):
+        assert int(counts[f"rejected_{reason}"]) >= 1, (reason, sorted(counts.items()))
+    accel = np.array([m.acceleration for m in states] + [[m.seat_acceleration] * 6
+                                                           for m in states])
+    assert np.isfinite(accel).all()
+    assert np.abs(accel).max() < 10 * G, 'no impossible sample reached the model'
+    output = node.output()
+    assert 'rejected (NON_FINITE:' in output and 'rejected (ABSURD:' in output
+
+
+def test_stale_input_is_reported_and_the_seat_is_taken_at_rest(tmp_path, probe):
+    states = probe.listen(OccupantState, 'occupant/state')
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    seat = ImuSinusoid(probe)
+    with NodeProcess(tmp_path, **TOPIC_MODE, input__timeout_s=0.3) as node:
+        probe.wait_for(lambda: states and states[-1].sim_time > 1.0, 60, 'running on input')
+        seat.paused = True
+        probe.spin_for(2.5)
+        status = diagnostic_values(diagnostics[-1], 'seat input')
+        assert 'stale' in status['_message']
+        assert node.alive()
+        recent = states[-50:]
+        assert all(m.seat_acceleration == 0.0 for m in recent)
+        seat.paused = False
+        count = len(states)
+        probe.spin_for(2.0)
+    assert any(m.seat_acceleration != 0.0 for m in states[count:]), 'input resumes'

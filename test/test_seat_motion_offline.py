@@ -1,0 +1,180 @@
+"""simulate_samples against the real Simulator: the sweep at 5 Hz, a direct run, bad logs."""
+
+import tracemalloc
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from seat_occupant_sim.model import IntegrationParams, load_preset, run_sweep, Simulator
+from seat_occupant_sim.seat_motion import (
+    SampleStream, SeatIntegrator, Sinusoid, simulate_samples)
+
+T0 = 1_700_000_000_000_000_000
+MS = 1_000_000
+
+
+@pytest.fixture(scope='module')
+def params():
+    preset = load_preset('muksian_nash_1974')
+    return replace(preset, heartbeat=replace(preset.heartbeat, enabled=False),
+                   diaphragm=replace(preset.diaphragm, enabled=False))
+
+
+@pytest.fixture(scope='module')
+def integration():
+    return IntegrationParams()
+
+
+@pytest.fixture
+def sim(params, integration):
+    return Simulator(params, integration)
+
+
+def sampled(source, duration_s, rate_hz=1000.0, jitter=0.0, seed=0):
+    """Stamps (ns) and values of a source sampled at rate_hz with optional stamp jitter."""
+    period_ns = 1e9 / rate_hz
+    rng = np.random.default_rng(seed)
+    count = int(duration_s * rate_hz)
+    offsets = np.arange(count) * period_ns + jitter * period_ns * rng.uniform(-0.5, 0.5, count)
+    stamps = T0 + np.rint(offsets).astype(np.int64)
+    return stamps, source.acceleration((stamps - T0) * 1e-9)
+
+
+def chunked(stamps, values, size):
+    return [(stamps[i:i + size], values[i:i + size]) for i in range(0, stamps.size, size)]
+
+
+def joined(responses, field):
+    return np.concatenate([getattr(r, field) for r in responses])
+
+
+def test_a_sampled_5_hz_sinusoid_reproduces_the_sweeps_head_ar(sim, params, integration):
+    stamps, values = sampled(Sinusoid(5.0, 1.0), 5.0)
+    run = simulate_samples(sim, chunked(stamps, values, 777))
+    responses = list(run)
+    assert run.problems == []
+    t = (joined(responses, 't_ns') - T0) * 1e-9
+    np.testing.assert_array_equal(joined(responses, 't_ns'), stamps)
+    late = t > 4.0                                      # settled (~3 s), one whole second
+    head = joined(responses, 'acceleration')[late, 0]
+    seat = joined(responses, 'seat_acceleration')[late]
+    sweep = run_sweep(params, integration, [5.0])
+    assert np.max(np.abs(head)) / np.max(np.abs(seat)) == pytest.approx(sweep.peak[0, 0],
+                                                                        rel=0.01)
+
+
+def test_every_state_equals_a_direct_run_on_the_interpolated_grid(params, integration):
+    stamps, values = sampled(Sinusoid(7.0, 0.8), 0.6, rate_hz=500.0, jitter=0.6, seed=2)
+    responses = list(simulate_samples(Simulator(params, integration),
+                                      chunked(stamps, values, 64)))
+    direct = Simulator(params, integration)
+    dt = direct.dt
+    stream = SampleStream(origin_ns=int(stamps[0]), stale_after_s=0.1)
+    stream.extend(stamps, values)
+    grid = np.rint((stamps - stamps[0]) * 1e-9 / dt).astype(np.int64)
+    k = 0
+    integrator = SeatIntegrator(dt)
+    rel_d, rel_v, acc, seat_v = [], [], [], [0.0]
+    for target in grid:
+        if target > k:
+            seat = stream.values_at((k + 0.5 * np.arange(2 * (target - k) + 1)) * dt)
+            body = direct.advance(seat)[-1].copy()
+            seat_v.append(integrator.update(seat)[0][-1])
+            k = int(target)
+        else:
+            body = direct.relative_acceleration + values[0]
+        rel_d.append(direct.displacement)
+        rel_v.append(direct.velocity)
+        acc.append(body)
+    np.testing.assert_allclose(joined(responses, 'relative_displacement'), rel_d,
+                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(joined(responses, 'acceleration'), acc, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(joined(responses, 'seat_velocity'), seat_v, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(joined(responses, 'velocity'),
+                               np.array(rel_v) + np.array(seat_v)[:, None], rtol=0, atol=1e-12)
+    state_t = joined(responses, 'state_t_ns')
+    assert np.max(np.abs(state_t - stamps)) <= 0.5 * dt * 1e9 + 1
+
+
+def test_chunking_does_not_change_the_answer(params, integration):
+    stamps, values = sampled(Sinusoid(3.0, 0.5), 1.0, rate_hz=400.0, jitter=0.3)
+    results = []
+    for size in (1, 37, 10_000):
+        responses = list(simulate_samples(Simulator(params, integration),
+                                          chunked(stamps, values, size)))
+        results.append(joined(responses, 'displacement'))
+    np.testing.assert_array_equal(results[0], results[1])
+    np.testing.assert_array_equal(results[0], results[2])
+
+
+def test_impossible_samples_are_dropped_reported_and_never_reach_the_model(params,
+                                                                           integration):
+    stamps, values = sampled(Sinusoid(4.0, 0.5), 0.5, rate_hz=200.0)
+    clean = list(simulate_samples(Simulator(params, integration), [(stamps, values)]))
+    bad_t = np.insert(stamps, [10, 20, 30, 40, 40],
+                      [stamps[9], stamps[20] + 1, stamps[25], stamps[39] + 2, stamps[39] + 3])
+    bad_a = np.insert(values, [10, 20, 30, 40, 40], [0.1, np.nan, 0.2, 1e6, -np.inf])
+    run = simulate_samples(Simulator(params, integration), chunked(bad_t, bad_a, 13))
+    dirty = list(run)
+    np.testing.assert_array_equal(joined(dirty, 't_ns'), stamps)
+    np.testing.assert_array_equal(joined(dirty, 'displacement'), joined(clean, 'displacement'))
+    assert 'dropped 2 samples with non-finite acceleration' in run.problems
+    assert 'dropped 1 sample with |acceleration| above 196.133 m/s^2' in run.problems
+    assert 'dropped 1 sample with a duplicated stamp (the first was kept)' in run.problems
+    assert 'dropped 1 sample with a stamp older than an earlier sample' in run.problems
+
+
+def test_a_gap_puts_the_seat_at_rest_and_the_occupant_settles(params, integration):
+    stamps, values = sampled(Sinusoid(5.0, 1.0), 4.0)
+    keep = ((stamps - T0) < 1500 * MS) | ((stamps - T0) >= 3500 * MS)     # 2 s without data
+    stamps, values = stamps[keep], values[keep]
+    run = simulate_samples(Simulator(params, integration), [(stamps, values)])
+    responses = list(run)
+    assert run.problems == ['gap of 2.001 s after t = 1.4990 s: seat held 0.1 s, then at rest']
+    after = np.searchsorted(joined(responses, 't_ns'), T0 + 3500 * MS)
+    moving = np.max(np.abs(joined(responses, 'relative_displacement')[after - 1]))
+    settled = np.max(np.abs(joined(responses, 'relative_displacement')[after]))
+    assert settled < 0.03 * moving                       # 2 s at rest: the occupant settled
+    held = simulate_samples(Simulator(params, integration), [(stamps, values)],
+                            stale_policy='hold')
+    responses = list(held)
+    assert 'then held' in held.problems[0]
+    sagging = np.max(np.abs(joined(responses, 'relative_displacement')[after]))
+    assert sagging > 10 * settled                        # a held acceleration is a load
+
+
+def test_a_very_long_gap_restarts_the_model_like_a_fresh_run(params, integration):
+    first_t, first_a = sampled(Sinusoid(5.0, 1.0), 0.5)
+    second_t, second_a = sampled(Sinusoid(6.0, 0.5), 0.5, seed=1)
+    second_t = second_t + 3600 * 10**9
+    run = simulate_samples(Simulator(params, integration),
+                           [(first_t, first_a), (second_t, second_a)])
+    responses = list(run)
+    assert len(run.problems) == 1 and 'model restarted at rest' in run.problems[0]
+    fresh = list(simulate_samples(Simulator(params, integration), [(second_t, second_a)]))
+    tail = joined(responses, 'displacement')[first_t.size:]
+    np.testing.assert_array_equal(tail, joined(fresh, 'displacement'))
+
+
+def test_an_empty_log_is_reported(sim):
+    run = simulate_samples(sim, [(np.array([], dtype=np.int64), np.array([]))])
+    assert list(run) == []
+    assert run.problems == ['no valid sample in the log']
+
+
+def test_memory_stays_flat_in_the_log_length(params, integration):
+    def chunks(duration_s):
+        for k in range(int(duration_s)):                  # one 1 kHz second per chunk
+            stamps = T0 + (k * 1000 + np.arange(1000, dtype=np.int64)) * MS
+            yield stamps, np.sin(2 * np.pi * 5.0 * (stamps - T0) * 1e-9)
+
+    peaks = []
+    for duration_s in (2.0, 12.0):
+        sim = Simulator(params, integration)
+        tracemalloc.start()
+        for _ in simulate_samples(sim, chunks(duration_s)):
+            pass
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    assert peaks[1] < 1.5 * peaks[0]
