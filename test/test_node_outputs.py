@@ -114,3 +114,20 @@ def test_every_node_parameter_is_declared_with_a_description(tmp_path, probe):
     numeric = [d for d in response.descriptors if d.type in (2, 3)]  # integer, double
     assert all(d.floating_point_range or d.integer_range for d in numeric), \
         [d.name for d in numeric if not (d.floating_point_range or d.integer_range)]
+
+
+def test_live_seat_comfort_equals_batch_evaluation_of_the_same_signal(tmp_path, probe):
+    from seat_occupant_sim.comfort import evaluate
+    from seat_occupant_sim.seat_motion import Sinusoid
+    comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
+    with NodeProcess(tmp_path):
+        probe.wait_for(lambda: any(m.location == 'seat' and m.duration_s > 3.0 for m in comfort),
+                       60, '3 s of seat comfort figures')
+    live = next(m for m in comfort if m.location == 'seat' and m.duration_s > 3.0)
+    dt = 1e-4
+    samples = round(live.duration_s / dt)
+    seat = Sinusoid(5.0, 1.0).acceleration(dt * np.arange(1, samples + 1))
+    batch = evaluate(seat, 1.0 / dt, 'Wk')
+    for name in ('a_w', 'vdv', 'mtvv', 'crest_factor'):
+        assert getattr(live, name) == pytest.approx(getattr(batch, name), rel=1e-6), name
+    assert live.comfort == ' / '.join(batch.comfort)

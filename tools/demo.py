@@ -24,6 +24,7 @@ def main() -> int:
     """Start the node, print ratios once a second, stop it; the node's exit status."""
     recording = ROOT / 'recordings' / 'demo.mcap'
     recording.parent.mkdir(exist_ok=True)
+    recording.unlink(missing_ok=True)  # the recorder refuses to overwrite a file
     node_cmd = [str(NODE), '--ros-args', '--params-file', str(ROOT / 'config' / 'occupant.yaml'),
                 '-p', 'recording.enabled:=true', '-p', f'recording.path:={recording}']
     process = subprocess.Popen(node_cmd)
@@ -35,13 +36,16 @@ def main() -> int:
     listener.create_subscription(RideComfort, 'occupant/ride_comfort',
                                  lambda m: latest.__setitem__(m.location, m), 10)
     print('time  ' + ' '.join(f'{name:>9}' for name in BODY_NAMES) + '   (peak AR, running)')
-    start = time.monotonic()
-    next_print = start + 1.0
+    deadline = time.monotonic() + 60.0  # start-up (compiled code loads) counts apart
     try:
+        while 'ratios' not in latest and time.monotonic() < deadline and process.poll() is None:
+            rclpy.spin_once(listener, timeout_sec=0.05)
+        start = time.monotonic()
+        next_print = start
         while time.monotonic() - start < DURATION_S and process.poll() is None:
             rclpy.spin_once(listener, timeout_sec=0.05)
             if time.monotonic() >= next_print and 'ratios' in latest:
-                next_print += 1.0
+                next_print = time.monotonic() + 1.0
                 peaks = ' '.join(f'{r:9.3f}' for r in latest['ratios'].peak)
                 print(f'{time.monotonic() - start:4.0f}s ' + peaks, flush=True)
     finally:

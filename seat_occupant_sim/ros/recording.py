@@ -27,7 +27,9 @@ class RecorderProcess:
         self.path = path
         self.topics = topics
         from seat_occupant_sim.ros.recorder import recorder_command  # only when recording
-        command = recorder_command(path, topics, chunk_size, compression)
+        command = recorder_command(
+            path, topics, chunk_size, compression,
+            use_sim_time=bool(node.get_parameter('use_sim_time').value))
         self.process = subprocess.Popen(command)
         self.started = time.monotonic()
 
@@ -37,7 +39,12 @@ class RecorderProcess:
         if not settings['recording.enabled']:
             return None
         path = Path(settings['recording.path'] or default_path())
-        topics = [(node.resolve_topic_name(t), type_of(t)) for t in settings['recording.topics']]
+        unknown = [t for t in settings['recording.topics'] if t not in OUTPUT_TYPES]
+        if unknown:
+            node.get_logger().error(f'recording.topics: not outputs of this node, left out: '
+                                    f'{unknown}; known: {sorted(OUTPUT_TYPES)}')
+        topics = [(node.resolve_topic_name(t), OUTPUT_TYPES[t])
+                  for t in settings['recording.topics'] if t in OUTPUT_TYPES]
         if settings['excitation.source'] == 'topic':
             input_type = ('sensor_msgs/msg/Imu' if settings['input.type'] == 'imu'
                           else 'geometry_msgs/msg/AccelStamped')
@@ -82,11 +89,6 @@ OUTPUT_TYPES = {
     'occupant/ride_comfort': 'seat_occupant_msgs/msg/RideComfort',
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
 }
-
-
-def type_of(topic: str) -> str:
-    """Message type of one of the node's output topics."""
-    return OUTPUT_TYPES[topic]
 
 
 def default_path() -> str:
