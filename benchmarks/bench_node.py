@@ -87,8 +87,9 @@ def main() -> None:
     args = parser.parse_args()
     rclpy.init()
     listener = rclpy.create_node('bench_node_listener')
-    print(f'{args.seconds:g} s per rate after {WARM_UP_S:g} s warm-up; period error |dt - T| in ms '
-          '(node: worst 1 s window p99/max from /diagnostics; sub: arrival intervals here)')
+    print(f'{args.seconds:g} s per rate after {WARM_UP_S:g} s warm-up; '
+          'period error |dt - T| in ms (node: worst 1 s window p99/max from /diagnostics; '
+          'sub: arrival intervals here)')
     print(f'{"rate":>6} {"recv Hz":>8} {"node Hz":>8} {"node p50":>8} {"node p99":>8} '
           f'{"node max":>8} {"sub p50":>8} {"sub p99":>8} {"sub max":>8} {"CPU %":>6} '
           f'{"tick us":>7} {"overruns":>8} {"skipped s":>9}')

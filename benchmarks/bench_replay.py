@@ -78,7 +78,20 @@ samples = sum(len(t) for t, _ in read_seat_motion(log))
 read_s = time.perf_counter() - started
 params, integration = model_from_options({})
 summary = run_replay(log, params, integration, options=ReplayOptions(out=out, overwrite=True))
-print(json.dumps({'read_s': read_s, 'samples': samples, **summary.to_dict()}))
+driver_s = None
+if out is None:                    # the offline driver alone, on the samples held in memory
+    import numpy as np
+    from seat_occupant_sim.model import Simulator
+    from seat_occupant_sim.seat_motion import simulate_samples
+    blocks = list(read_seat_motion(log))
+    sim = Simulator(params, integration)
+    sim.set_seat_frequency(None)
+    started = time.perf_counter()
+    for _ in simulate_samples(sim, blocks):
+        pass
+    driver_s = time.perf_counter() - started
+print(json.dumps({'read_s': read_s, 'driver_s': driver_s, 'samples': samples,
+                  **summary.to_dict()}))
 '''
 
 
@@ -103,7 +116,8 @@ def report_replay(label: str, r: dict) -> None:
           f'({r["times_real_time_after_startup"]:.0f}x after the {r["startup_s"]:.2f} s '
           f'model start-up); peak RSS {r["peak_rss_mib"]:.0f} MiB; reading alone '
           f'{r["read_s"]:.2f} s ({r["samples"] / r["read_s"] / 1e6:.2f} M samples/s)'
-          + (f'; wrote {r["messages_written"]} messages' if r['out'] else ''))
+          + (f'; wrote {r["messages_written"]} messages' if r['out'] else '')
+          + (f'; offline driver + model alone {r["driver_s"]:.2f} s' if r['driver_s'] else ''))
 
 
 def bench_replay(minutes: float, directory: Path) -> None:

@@ -8,5 +8,16 @@ not hear each other.
 import os
 import random
 
+import pytest
+
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(random.Random(os.getpid()).randint(10, 99)))
+
+
+@pytest.fixture
+def probe():
+    """A ROS node in this test process (own context) that listens and calls services."""
+    from helpers.graph import Probe
+    probe = Probe()
+    yield probe
+    probe.close()

@@ -8,20 +8,13 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
-from helpers.graph import Probe, diagnostic_values
+from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
 from seat_occupant_sim.model import load_config_file, run_sweep
 from seat_occupant_sim.ros.node_options import NODE_OPTIONS
 
 RATE_WINDOW_S = 5.0
-
-
-@pytest.fixture
-def probe():
-    probe = Probe()
-    yield probe
-    probe.close()
 
 
 def finite_state(msg) -> bool:

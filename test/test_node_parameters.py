@@ -2,22 +2,14 @@
 
 import math
 
-import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.srv import GetParameters
 from std_srvs.srv import Trigger
 
-from helpers.graph import Probe, diagnostic_values
+from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState
-
-
-@pytest.fixture
-def probe():
-    probe = Probe()
-    yield probe
-    probe.close()
 
 
 def get(probe, name):

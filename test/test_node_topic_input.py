@@ -6,20 +6,13 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 
-from helpers.graph import Probe, diagnostic_values
+from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
 from helpers.seat_publisher import G, ImuSinusoid
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState
 from seat_occupant_sim.model import load_config_file, run_sweep
 
 TOPIC_MODE = dict(excitation__source='topic', input__frame_id='seat')
-
-
-@pytest.fixture
-def probe():
-    probe = Probe()
-    yield probe
-    probe.close()
 
 
 def test_imu_sinusoid_with_gravity_gives_the_sweep_ratios(tmp_path, probe):

@@ -2,6 +2,8 @@
 
 Input is an MCAP log (the seat topic) or one column of a CSV time series; the report covers
 the seat and, unless ``--seat-only``, the head and torso the occupant model predicts for it.
+The ISO filters (scipy.signal) and the occupant run are imported inside the handler, so the
+other sub-commands do not pay for them.
 """
 
 import argparse
@@ -11,10 +13,7 @@ import sys
 
 import numpy as np
 
-from seat_occupant_sim.comfort import minimum_sample_rate, WEIGHTINGS
-from seat_occupant_sim.comfort.occupant import run_occupant
-from seat_occupant_sim.comfort.report import comfort_report
-from seat_occupant_sim.comfort.series import to_uniform
+from seat_occupant_sim.comfort.weightings import WEIGHTINGS
 from seat_occupant_sim.model import load_config_file, model_from_options
 
 PROG = 'seat-occupant comfort'
@@ -56,6 +55,10 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Handler: 0 on success, 2 with a one-line error on bad input."""
+    from seat_occupant_sim.comfort.digital import minimum_sample_rate
+    from seat_occupant_sim.comfort.occupant import run_occupant
+    from seat_occupant_sim.comfort.report import comfort_report
+    from seat_occupant_sim.comfort.series import to_uniform
     try:
         weightings = _weightings(args.weighting)
         chunks, fs, source, notes = _load_seat(args)

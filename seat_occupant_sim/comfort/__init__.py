@@ -1,17 +1,32 @@
-"""ISO 2631-1:1997 ride comfort: frequency weightings and metrics, with no ROS import."""
+"""ISO 2631-1:1997 ride comfort: frequency weightings and metrics, with no ROS import.
 
-from seat_occupant_sim.comfort.annex_c import COMFORT_BANDS, comfort_reactions, ComfortBand
-from seat_occupant_sim.comfort.axes import AXIS_FACTORS, AxisFactor, vibration_total
-from seat_occupant_sim.comfort.digital import (design_sos, digital_response,
-                                               minimum_sample_rate, weight, WeightingFilter)
-from seat_occupant_sim.comfort.metrics import (ComfortFigures, ComfortMeter, ComfortMeterBank,
-                                               evaluate)
-from seat_occupant_sim.comfort.weightings import (PARAMETERS, weighting_magnitude,
-                                                  weighting_response, WEIGHTINGS)
+The names below load on first use (PEP 562): importing one submodule, e.g. weightings for the
+list of WEIGHTINGS in a command's help, then does not pull in scipy.signal for the filters.
+"""
 
-__all__ = [
-    'AXIS_FACTORS', 'AxisFactor', 'COMFORT_BANDS', 'ComfortBand', 'ComfortFigures',
-    'ComfortMeter', 'ComfortMeterBank', 'PARAMETERS', 'WEIGHTINGS', 'WeightingFilter',
-    'comfort_reactions', 'design_sos', 'digital_response', 'evaluate', 'minimum_sample_rate',
-    'vibration_total', 'weight', 'weighting_magnitude', 'weighting_response',
-]
+from importlib import import_module
+
+_SOURCES = {
+    'COMFORT_BANDS': 'annex_c', 'ComfortBand': 'annex_c', 'comfort_reactions': 'annex_c',
+    'AXIS_FACTORS': 'axes', 'AxisFactor': 'axes', 'vibration_total': 'axes',
+    'WeightingFilter': 'digital', 'design_sos': 'digital', 'digital_response': 'digital',
+    'minimum_sample_rate': 'digital', 'weight': 'digital',
+    'ComfortFigures': 'metrics', 'ComfortMeter': 'metrics', 'ComfortMeterBank': 'metrics',
+    'evaluate': 'metrics',
+    'PARAMETERS': 'weightings', 'WEIGHTINGS': 'weightings', 'weighting_magnitude': 'weightings',
+    'weighting_response': 'weightings',
+}
+
+__all__ = sorted(_SOURCES)
+
+
+def __getattr__(name: str):
+    if name not in _SOURCES:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    value = getattr(import_module(f'{__name__}.{_SOURCES[name]}'), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -18,7 +18,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
-from seat_occupant_sim.comfort import ComfortMeter
+from seat_occupant_sim.comfort import ComfortMeterBank
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
                                      model_from_options)
 from seat_occupant_sim.model.running_ratios import RunningRatios
@@ -105,7 +105,8 @@ class OccupantNode(Node):
         self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
         self.ratios = RunningRatios(self.settings['ratios.window_s'])
         weighting = self.settings['comfort.weighting']
-        self.comfort = [ComfortMeter(weighting, 1.0 / self.dt) for _ in COMFORT_LOCATIONS]
+        self.comfort = ComfortMeterBank(weighting, 1.0 / self.dt, len(COMFORT_LOCATIONS))
+        self.comfort_pending: list[np.ndarray] = []
         self.topic_mode = self.settings['excitation.source'] == 'topic'
         self.source = None if self.topic_mode else build_source(self.settings)
         self.integrator = SeatIntegrator(self.dt) if self.topic_mode else None
@@ -187,8 +188,8 @@ class OccupantNode(Node):
             return
         seat_ends = seat[2::2]
         self.ratios.update(self.sim.time, seat_ends, accel)
-        for meter, (_, body) in zip(self.comfort, COMFORT_LOCATIONS):
-            meter.update(seat_ends if body is None else accel[:, body])
+        self.comfort_pending.append(np.column_stack(
+            [seat_ends if body is None else accel[:, body] for _, body in COMFORT_LOCATIONS]))
         fill_state(self.state_msg, self.planner.stamp_ns(self.sim.time), self.sim.time,
                    self._seat_kinematics(seat), self.sim.displacement,
                    self.sim.velocity, accel[-1])
@@ -215,10 +216,18 @@ class OccupantNode(Node):
     def _publish_comfort(self) -> None:
         if not self.started:
             return
+        self._flush_comfort()
         stamp = self.planner.stamp_ns(self.sim.time)
-        for meter, (location, _) in zip(self.comfort, COMFORT_LOCATIONS):
-            fill_comfort(self.comfort_msg, stamp, location, meter.figures())
+        for figures, (location, _) in zip(self.comfort.figures(), COMFORT_LOCATIONS):
+            fill_comfort(self.comfort_msg, stamp, location, figures)
             self.comfort_pub.publish(self.comfort_msg)
+
+    def _flush_comfort(self) -> None:
+        """Filter the ticks' samples in one call: the per-call cost of the weighting filters
+        is what counts at tick rate (three calls a tick were 70 % of a 1 kHz tick)."""
+        if self.comfort_pending:
+            self.comfort.update(np.concatenate(self.comfort_pending))
+            self.comfort_pending.clear()
 
     def _log_ratios(self) -> None:
         peak = ', '.join(f'{n} {r:.3f}' for n, r in zip(BODY_NAMES, self.ratios.peak()))
@@ -372,8 +381,8 @@ class OccupantNode(Node):
     def _reset_state(self) -> None:
         self.sim.reset()
         self.ratios.reset()
-        for meter in self.comfort:
-            meter.reset()
+        self.comfort_pending.clear()
+        self.comfort.reset()
         if self.integrator is not None:
             self.integrator.reset()
         self.started = False
