@@ -5,7 +5,7 @@ import signal
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from std_srvs.srv import Trigger
 
 from helpers.graph import diagnostic_values
@@ -124,3 +124,19 @@ def test_live_seat_comfort_equals_batch_evaluation_of_the_same_signal(tmp_path, 
     for name in ('a_w', 'vdv', 'mtvv', 'crest_factor'):
         assert getattr(live, name) == pytest.approx(getattr(batch, name), rel=1e-6), name
     assert live.comfort == ' / '.join(batch.comfort)
+
+
+def test_a_diverging_model_is_reported_reset_and_the_node_goes_on(tmp_path, probe):
+    """dt = 4 ms is past RK4's stability limit for the back (3 dampers: c/m ~ 1600 1/s)."""
+    states = probe.listen(OccupantState, 'occupant/state')
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    with NodeProcess(tmp_path, integration__dt=0.004) as node:
+        probe.wait_for(lambda: any(diagnostic_values(d, 'model')['divergence_resets'] != '0'
+                                   for d in diagnostics), 60, 'a divergence reset')
+        count = len(states)
+        probe.wait_for(lambda: len(states) > count + 20, 20, 'states after the reset')
+        assert node.alive()
+    assert 'went non-finite' in node.output()
+    status = next(diagnostic_values(d, 'model') for d in reversed(diagnostics))
+    assert status['_level'] == DiagnosticStatus.ERROR
+    assert all(finite_state(m) for m in states)

@@ -28,6 +28,7 @@ BAD_VALUES = [
     ('publish_rate_hz', 0.0, 'range'),
     ('model.friction_model', 'magic', 'one of'),
     ('integration.dt', 1.0, 'integration.dt'),
+    ('integration.dt', 0.01, 'comfort weighting'),
     ('input.topic', 'elsewhere', 'start-up'),
     ('ratios.window_s', math.inf, 'inf'),
 ]

@@ -36,20 +36,29 @@ def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
         publishers: dict[int, object] = {}
         playback.on_start = lambda: _wait_for_subscribers(
             [p for p in [clock_pub, *publishers.values()] if p], wait_for_subscribers_s)
-        clock = Clock()
-        for kind, item, value in playback.events():
-            if kind == 'topic':                     # value: the channel id
-                publishers[value] = _publisher(node, item, report)
-            elif kind == 'clock':                   # value: the log time
-                clock.clock.sec, clock.clock.nanosec = divmod(value, 1_000_000_000)
-                clock_pub.publish(clock)
-            else:
-                channel, data = item
-                publisher = publishers.get(channel)
-                if publisher is not None:
-                    publisher.publish(data)
+        clock, unpublished, interrupted = Clock(), 0, False
+        try:
+            for kind, item, value in playback.events():
+                if kind == 'topic':                 # value: the channel id
+                    publishers[value] = _publisher(node, item, report)
+                elif kind == 'clock':               # value: the log time
+                    clock.clock.sec, clock.clock.nanosec = divmod(value, 1_000_000_000)
+                    clock_pub.publish(clock)
+                else:
+                    channel, data = item
+                    publisher = publishers.get(channel)
+                    if publisher is not None:
+                        publisher.publish(data)
+                    else:
+                        unpublished += 1
+        except KeyboardInterrupt:
+            interrupted = True
         node.destroy_node()
-        return playback.stats, playback.problems
+        problems = list(playback.problems) + (['interrupted'] if interrupted else [])
+        if unpublished:
+            problems.append(f'{unpublished} messages of types not installed here were not '
+                            'published')
+        return playback.stats, problems
     finally:
         rclpy.try_shutdown()
 

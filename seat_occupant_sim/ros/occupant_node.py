@@ -18,7 +18,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
-from seat_occupant_sim.comfort import ComfortMeterBank
+from seat_occupant_sim.comfort import ComfortMeterBank, minimum_sample_rate
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
                                      model_from_options)
 from seat_occupant_sim.model.running_ratios import RunningRatios
@@ -92,9 +92,8 @@ class OccupantNode(Node):
 
     def _build_simulation(self) -> None:
         """(Re)create model, seat motion and accumulators from the current settings."""
-        model_values = {k: v for k, v in self.settings.items() if k in MODEL_OPTIONS_NAMES}
         try:
-            params, integration = model_from_options(model_values)
+            params, integration = model_for(self.settings)
         except ParameterError as error:
             self.get_logger().error(f'model parameters refused ({error}); using the defaults')
             self.parameter_problems.append(f'model: {error}; using the defaults')
@@ -423,10 +422,26 @@ class OccupantNode(Node):
 MODEL_OPTIONS_NAMES = frozenset(o.name for o in MODEL_OPTIONS)
 
 
+def model_for(values: dict):
+    """(ModelParams, IntegrationParams) of the settings, or ParameterError.
+
+    The comfort filters run at the substep rate 1/dt, so dt is also bounded by what the
+    comfort weighting needs.
+    """
+    params, integration = model_from_options(
+        {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES})
+    weighting = values['comfort.weighting']
+    if 1.0 / integration.dt < minimum_sample_rate(weighting):
+        raise ParameterError(
+            f'integration.dt = {integration.dt:g} s is too long for the {weighting} comfort '
+            f'weighting, which needs dt <= {1.0 / minimum_sample_rate(weighting):g} s')
+    return params, integration
+
+
 def cross_check(values: dict) -> str | None:
     """Checks that need several values at once; the reason, or None."""
     try:
-        model_from_options({k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES})
+        model_for(values)
     except ParameterError as error:
         return str(error)
     if values['excitation.random.band_low_hz'] >= values['excitation.random.band_high_hz']:
