@@ -7,6 +7,7 @@ parameters, a reset service and diagnostics.
 
 import sys
 import time
+import traceback
 
 import numpy as np
 import rclpy
@@ -59,6 +60,7 @@ class OccupantNode(Node):
         self.settings = current_values(self, self.options.values())
         self.pending_reset: set[str] = set()
         self.divergences = 0
+        self.tick_errors = 0
         self.last_rejection_log: dict = {}
 
         self.epoch_ns = self.get_clock().now().nanoseconds
@@ -158,6 +160,17 @@ class OccupantNode(Node):
     # --- the tick --------------------------------------------------------------------
 
     def _tick(self) -> None:
+        """One timer period; an unexpected error is reported and the model restarted,
+        never allowed to end the node."""
+        try:
+            self._step_to_clock()
+        except Exception:  # noqa: BLE001 - a live node reports and goes on
+            self.tick_errors += 1
+            self.get_logger().error(f'tick failed (#{self.tick_errors}), model restarted:\n'
+                                    f'{traceback.format_exc()}', throttle_duration_sec=5.0)
+            self._reset_state()
+
+    def _step_to_clock(self) -> None:
         start = time.perf_counter()
         now_ns = self.get_clock().now().nanoseconds
         if self.topic_mode:
@@ -278,10 +291,12 @@ class OccupantNode(Node):
     def _model_status(self):
         values = diag.key_values([('finite', self.sim.is_finite()),
                                   ('divergence_resets', self.divergences),
+                                  ('tick_errors', self.tick_errors),
                                   ('pending_until_reset', ','.join(sorted(self.pending_reset)))])
-        if self.divergences:
+        if self.divergences or self.tick_errors:
             return diag.status('occupant_node: model', diag.ERROR,
-                               f'state went non-finite {self.divergences} time(s); reset', values)
+                               f'state went non-finite {self.divergences} time(s), tick failed '
+                               f'{self.tick_errors} time(s); restarted each time', values)
         return diag.status('occupant_node: model', diag.OK, 'finite', values)
 
     def _parameter_status(self):
