@@ -28,7 +28,7 @@ setup(
         'console_scripts': [
             'occupant_node = seat_occupant_sim.ros.occupant_node:main',
             'occupant_recorder = seat_occupant_sim.ros.recorder:main',
-            'seat-occupant = seat_occupant_sim.cli:main',
+            'seat-occupant = seat_occupant_sim.cli:run',
         ],
     },
 )

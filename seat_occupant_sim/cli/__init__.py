@@ -1,6 +1,7 @@
 """The ``seat-occupant`` command: one sub-command per job, each from its own module."""
 
 import argparse
+import gc
 import sys
 
 from seat_occupant_sim.cli import comfort_command, model_commands, replay_command
@@ -24,5 +25,12 @@ def main(argv: list[str] | None = None) -> int:
     return int(args.func(args) or 0)
 
 
-if __name__ == '__main__':
-    sys.exit(main())
+def run() -> None:
+    """Console-script entry: main(), then exit without tearing down every object.
+
+    gc.freeze() before exit skips the collector's last pass over numba's and
+    matplotlib's many objects (~0.25 s of a 2 s sweep); tests call main() instead.
+    """
+    status = main()
+    gc.freeze()
+    sys.exit(status)

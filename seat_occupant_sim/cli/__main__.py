@@ -1,7 +1,5 @@
 """`python -m seat_occupant_sim.cli` runs the seat-occupant command."""
 
-import sys
+from seat_occupant_sim.cli import run
 
-from seat_occupant_sim.cli import main
-
-sys.exit(main())
+run()
