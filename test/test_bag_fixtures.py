@@ -88,6 +88,17 @@ def imu_log(directory: Path, count: int = 3000, topic: str = '/seat/imu',
                                              for s, v in zip(stamps, values)]})
 
 
+def occupant_msgs():
+    """The generated seat_occupant_msgs.msg module, or skip (the package is not built)."""
+    import pytest
+    try:
+        from seat_occupant_msgs import msg
+        msg.OccupantState
+    except (ImportError, AttributeError):
+        pytest.skip('seat_occupant_msgs is not built (colcon build, source install/setup.bash)')
+    return msg
+
+
 def ros_env(domain: int, **extra: str) -> dict[str, str]:
     """Environment of a child process: loopback DDS on ``domain``, the repo importable."""
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',

@@ -13,7 +13,7 @@ from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
-from test_bag_fixtures import REPO, T0_NS, imu_log, ros_env, seat_signal
+from test_bag_fixtures import REPO, T0_NS, imu_log, occupant_msgs, ros_env, seat_signal
 
 DOMAIN = 151
 
@@ -69,7 +69,7 @@ def test_live_replay_publishes_every_sample_at_the_recorded_pace_with_clock(list
     log = imu_log(tmp_path / 'bag', count=2000)                 # 2 s at 1 kHz
     samples = listener.listen(Imu, '/seat/imu')
     clock = listener.listen(Clock, '/clock', QoSProfile(depth=1000))
-    done = _replay(str(log), '--live', '--clock', '50', '--speed', '2')
+    done = _replay(str(log), '--live', '--clock', '50', '--speed', '2', '--delay', '2.5')
     assert done.returncode == 0, done.stderr + done.stdout
     time.sleep(0.5)
     assert len(samples) == 2000, done.stdout
@@ -92,9 +92,8 @@ def test_live_replay_of_a_log_without_seat_motion_says_so(tmp_path):
 
 def test_occupant_node_with_sim_time_steps_on_the_logged_drive(listener, tmp_path,
                                                                monkeypatch):
-    pytest.importorskip('seat_occupant_msgs.msg', reason='seat_occupant_msgs is not built')
+    OccupantState = occupant_msgs().OccupantState
     from helpers.node_process import EXECUTABLE, NodeProcess
-    from seat_occupant_msgs.msg import OccupantState
     if not EXECUTABLE.exists():
         pytest.skip('occupant_node is not installed (colcon build)')
     monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))

@@ -10,6 +10,8 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
+from test_bag_fixtures import occupant_msgs
+
 DOMAIN = 152
 
 
@@ -26,7 +28,7 @@ def graph():
 def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped(graph,
                                                                                  tmp_path,
                                                                                  monkeypatch):
-    pytest.importorskip('seat_occupant_msgs.msg', reason='seat_occupant_msgs is not built')
+    occupant_msgs()
     from helpers.node_process import EXECUTABLE, NodeProcess
     if not EXECUTABLE.exists():
         pytest.skip('occupant_node is not installed (colcon build)')

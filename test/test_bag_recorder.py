@@ -3,8 +3,10 @@ a full disk. Publishers live in this process; the recorder is its own process, a
 
 import signal
 import subprocess
+import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -59,13 +61,20 @@ class Graph:
     def _diagnostics(self, array) -> None:
         self.statuses += [s for s in array.status if s.name == 'occupant_recorder']
 
-    def wait_matched(self, timeout_s: float = 20.0) -> None:
+    def wait_recording(self, process=None, timeout_s: float = 30.0) -> None:
+        """Until the recorder's own status says it subscribed to every topic (a subscription
+        count alone may include others' subscribers) and our writers see a reader."""
+        self.statuses.clear()
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            if self.imu_pub.get_subscription_count() and self.state_pub.get_subscription_count():
+            if any({kv.key: kv.value for kv in s.values}.get('waiting_for') == ''
+                   for s in self.statuses) and self.imu_pub.get_subscription_count():
+                time.sleep(0.3)                 # our writers matched its readers: settle
                 return
+            if process is not None and process.poll() is not None:
+                break
             time.sleep(0.05)
-        raise AssertionError('the recorder never subscribed')
+        raise AssertionError('the recorder never reported recording every topic')
 
     def publish(self, count: int, rate_hz: float = 1000.0) -> None:
         """count messages on each topic, paced at rate_hz; message k carries k."""
@@ -119,7 +128,7 @@ def test_recorded_at_1khz_without_loss_and_decoded_by_independent_readers(graph,
     path = tmp_path / 'rec.mcap'
     process = _recorder(path)
     try:
-        graph.wait_matched()
+        graph.wait_recording(process)
         graph.publish(count)
         time.sleep(1.5)                        # let the last messages and a status arrive
     finally:
@@ -146,7 +155,7 @@ def test_kill_9_leaves_a_file_mcap_reads_up_to_the_last_complete_chunk(graph, tm
     path = tmp_path / 'rec.mcap'
     process = _recorder(path, chunk_size=4096)
     try:
-        graph.wait_matched()
+        graph.wait_recording(process)
         graph.publish(2000)
         time.sleep(1.5)                        # past the 1 s chunk flush interval
     finally:
@@ -170,10 +179,9 @@ def test_kill_9_leaves_a_file_mcap_reads_up_to_the_last_complete_chunk(graph, tm
 
 
 def test_a_full_disk_is_reported_on_diagnostics_and_the_recorder_stays_up(graph):
-    graph.statuses.clear()
     process = _recorder('/dev/full', overwrite=True)
     try:
-        graph.wait_matched()
+        graph.wait_recording(process)
         graph.publish(200)
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline and not any(s.level == s.ERROR
@@ -187,3 +195,26 @@ def test_a_full_disk_is_reported_on_diagnostics_and_the_recorder_stays_up(graph)
     values = {kv.key: kv.value for kv in errors[-1].values}
     assert int(values['dropped_write_error']) > 0 and values['written'] == '0'
     assert 'No space left on device' in output and process.returncode == 1
+
+
+def test_the_recorder_finalises_when_its_parent_dies(graph, tmp_path):
+    path = tmp_path / "odd name's.mcap"                  # quoting survives the command line
+    command = recorder_command(path, ['seat/imu'], exit_with_parent=True)
+    parent = subprocess.Popen(
+        [sys.executable, '-c', 'import subprocess, sys, time; '
+         'p = subprocess.Popen(sys.argv[1:]); print(p.pid, flush=True); time.sleep(600)',
+         *command], cwd=REPO, env=ros_env(DOMAIN), stdout=subprocess.PIPE, text=True)
+    child = int(parent.stdout.readline())
+    try:
+        graph.wait_recording()
+        graph.publish(300)
+        time.sleep(0.5)
+    finally:
+        parent.kill()                                   # kill -9: no chance to stop the child
+        parent.wait(10)
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and Path(f'/proc/{child}').exists():
+        time.sleep(0.1)
+    assert not Path(f'/proc/{child}').exists(), 'the recorder outlived its parent'
+    with AnyReader([path]) as reader:                   # finalised: the summary is there
+        assert {c.topic: c.msgcount for c in reader.connections}['/seat/imu'] == 300

@@ -15,7 +15,7 @@ from seat_occupant_sim.bag.seat_log import SeatMotionError
 from seat_occupant_sim.cli import main as cli
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, Simulator, load_preset
 from seat_occupant_sim.seat_motion import simulate_samples
-from test_bag_fixtures import (GRAVITY, T0_NS, accel_stamped, imu_log, seat_signal,
+from test_bag_fixtures import (GRAVITY, T0_NS, accel_stamped, imu, imu_log, seat_signal,
                                write_foreign)
 
 PARAMS = load_preset('muksian_nash_1974')
@@ -40,8 +40,11 @@ def test_out_holds_the_input_copy_and_every_occupant_topic_in_log_time(log, tmp_
     with AnyReader([out]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
         rows = [(c.topic, t, raw) for c, t, raw in reader.messages()]
-        states = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()
-                  if c.topic == '/occupant/state']
+        decoded = [(c.topic, reader.deserialize(raw, c.msgtype)) for c, _, raw in
+                   reader.messages()]
+    states = [m for topic, m in decoded if topic == '/occupant/state']
+    ratios = [m for topic, m in decoded if topic == '/occupant/acceleration_ratios']
+    comfort = [m for topic, m in decoded if topic == '/occupant/ride_comfort']
     assert counts == {'/seat/imu': 3000, '/occupant/state': 3000,
                       '/occupant/acceleration_ratios': 30, '/occupant/ride_comfort': 9}
     log_times = [t for _, t, _ in rows]
@@ -54,6 +57,12 @@ def test_out_holds_the_input_copy_and_every_occupant_topic_in_log_time(log, tmp_
     assert state_times == [t for t, _ in originals]
     assert np.allclose([s.seat_acceleration for s in states], seat_signal(np.arange(3000)),
                        atol=1e-9)
+    last = ratios[-1]
+    assert (last.definition, last.window_s, last.sample_count) == (
+        'sliding_window_abs_accel', 2.0, 2000)                  # 2 s of 1 kHz samples
+    assert last.seat_peak == pytest.approx(2.0, abs=1e-3) and 0.8 < last.peak[0] < 1.4
+    assert [m.location for m in comfort[-3:]] == ['seat', 'head', 'torso']
+    assert comfort[-1].duration_s == pytest.approx(3.0, abs=0.01) and comfort[-1].a_w > 0
 
 
 def test_state_values_are_what_the_offline_driver_computes(log, tmp_path):
@@ -148,3 +157,18 @@ def test_not_an_mcap_is_a_clear_error(tmp_path):
     path.write_text('hello')
     with pytest.raises(SeatMotionError, match='not an MCAP file'):
         run_replay(path, PARAMS, INTEGRATION)
+
+
+def test_samples_the_driver_rejects_are_reported_and_left_out_consistently(tmp_path):
+    messages = [(T0_NS + k * 10**6, imu(T0_NS + k * 10**6, GRAVITY + (500.0 if k == 700 else
+                                                                      float(seat_signal(k)))))
+                for k in range(1500)]
+    path = write_foreign(tmp_path / 'bag', {'/seat/imu': messages})
+    out = tmp_path / 'out.mcap'
+    summary = run_replay(path, PARAMS, INTEGRATION, options=ReplayOptions(out=out))
+    assert summary.samples == 1499
+    assert any('|acceleration| above' in p for p in summary.problems), summary.problems
+    assert any('1 input samples were not answered' in p for p in summary.problems)
+    with AnyReader([out]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts['/seat/imu'] == counts['/occupant/state'] == 1499

@@ -11,10 +11,11 @@ from mcap_ros2._dynamic import serialize_dynamic
 from rosbags.highlevel import AnyReader
 
 from seat_occupant_sim.bag.definitions import DefinitionSource
-from seat_occupant_sim.bag.fixed_cdr import OCCUPANT_STATE_FIELDS, HeaderedLayout
+from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPANT_STATE_FIELDS,
+                                             HeaderedLayout)
 from seat_occupant_sim.bag.qos import QosProfile, parse_profiles
 from seat_occupant_sim.bag.writer import Ros2McapWriter
-from test_bag_fixtures import T0_NS, TYPESTORE, imu, serialize
+from test_bag_fixtures import T0_NS, TYPESTORE, imu, occupant_msgs, serialize
 
 STATE = 'seat_occupant_msgs/msg/OccupantState'
 
@@ -140,13 +141,28 @@ def test_rows_are_split_at_chunk_boundaries_without_losing_order(tmp_path):
     with Ros2McapWriter(path, chunk_size=1024, compression='none') as writer:
         channel = writer.add_topic('/x', 'sensor_msgs/msg/Imu')
         times = np.arange(1000, dtype=np.int64) * 10
-        writer.write_rows([channel], [[serialize(imu(int(t), 1.0)) for t in times]], times)
+        writer.write_rows([channel], [[serialize(imu(int(t), 1.0, frame_id='f' * (t % 7)))
+                                       for t in times]], times)   # unequal sizes
     with open(path, 'rb') as stream:
         reader = make_reader(stream)
         logged = [m.log_time for _, _, m in reader.iter_messages(log_time_order=False)]
         chunks = reader.get_summary().statistics.chunk_count
     assert logged == times.tolist()
     assert chunks > 100
+
+
+def test_ratio_layout_with_its_constant_string_encodes_like_mcap_ros2():
+    layout = HeaderedLayout('seat', ACCELERATION_RATIOS_FIELDS)
+    row = layout.encode([5 * 10**9 + 3], window_s=[2.0], peak=np.arange(6.0)[None],
+                        rms=np.ones((1, 6)), seat_peak=[1.5], seat_rms=[0.5],
+                        sample_count=[123])
+    ratios = 'seat_occupant_msgs/msg/AccelerationRatios'
+    encode = serialize_dynamic(ratios, DefinitionSource().get(ratios).text)[ratios]
+    assert row[0].tobytes() == bytes(encode({
+        'header': {'stamp': {'sec': 5, 'nanosec': 3}, 'frame_id': 'seat'},
+        'definition': 'sliding_window_abs_accel', 'window_s': 2.0,
+        'peak': [0.0, 1.0, 2.0, 3.0, 4.0, 5.0], 'rms': [1.0] * 6, 'seat_peak': 1.5,
+        'seat_rms': 0.5, 'sample_count': 123}))
 
 
 def test_fixed_layout_encodes_the_bytes_of_mcap_ros2_and_rosbags():
@@ -171,9 +187,8 @@ def test_fixed_layout_encodes_the_bytes_of_mcap_ros2_and_rosbags():
 
 
 def test_fixed_layout_matches_rclpy_serialisation():
-    pytest.importorskip('seat_occupant_msgs.msg', reason='seat_occupant_msgs is not built')
+    OccupantState = occupant_msgs().OccupantState
     from rclpy.serialization import deserialize_message, serialize_message
-    from seat_occupant_msgs.msg import OccupantState
     message = OccupantState()
     message.header.frame_id = 'seat'
     message.header.stamp.sec, message.header.stamp.nanosec = 12, 345

@@ -26,7 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from seat_occupant_sim.bag.definitions import MessageDefinition
-from seat_occupant_sim.bag.fixed_cdr import OCCUPANT_STATE_FIELDS, HeaderedLayout
+from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPANT_STATE_FIELDS,
+                                             HeaderedLayout)
 from seat_occupant_sim.bag.qos import parse_profiles
 from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog
 from seat_occupant_sim.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_COMPRESSION, Ros2McapWriter
@@ -59,6 +60,11 @@ class ReplayOptions:
     weighting: str = 'Wk'
     compression: str = DEFAULT_COMPRESSION
     chunk_size: int = DEFAULT_CHUNK_SIZE
+
+    def __post_init__(self) -> None:
+        for name in ('ratios_window_s', 'ratios_rate_hz', 'comfort_rate_hz'):
+            if not getattr(self, name) > 0:
+                raise ValueError(f'{name} must be positive, got {getattr(self, name)!r}')
 
 
 @dataclass
@@ -192,6 +198,7 @@ class _Outputs:
         self.ratios_id = self.writer.add_topic(RATIOS_TOPIC, RATIOS_TYPE)
         self.comfort_id = self.writer.add_topic(COMFORT_TOPIC, COMFORT_TYPE)
         self.layout = HeaderedLayout(options.frame_id, OCCUPANT_STATE_FIELDS)
+        self.ratios_layout = HeaderedLayout(options.frame_id, ACCELERATION_RATIOS_FIELDS)
         self.frame_id = options.frame_id
 
 
@@ -234,7 +241,7 @@ class _Replay:
         self.comfort_cadence = _Cadence(options.comfort_rate_hz)
         self.meters: ComfortMeterBank | None = None
         self.driver_problems: list[str] = []
-        self.unmatched = 0
+        self.unanswered = 0
         self.samples = 0
         self.origin: int | None = None
         self.last_row: tuple[int, int] | None = None     # (state stamp, log time) of last row
@@ -265,14 +272,14 @@ class _Replay:
         stamps = np.concatenate([b.t_ns for b in pending])
         found = np.searchsorted(stamps, t_ns)
         matched = (found < len(stamps)) & (stamps[np.minimum(found, len(stamps) - 1)] == t_ns)
-        self.unmatched += int(np.count_nonzero(~matched))
         found = found[matched]
+        used = int(found[-1]) + 1 if len(found) else 0
+        self.unanswered += used - len(found)           # rows the driver's gate rejected
         log_times = np.concatenate([b.log_time_ns for b in pending])[found]
         payloads = None
         if pending[0].payloads is not None:
             every = [p for b in pending for p in b.payloads]
             payloads = [every[i] for i in found.tolist()]
-        used = int(found[-1]) + 1 if len(found) else 0
         self._drop_pending(used)
         return log_times, payloads, matched
 
@@ -350,15 +357,15 @@ class _Replay:
         out = self.outputs
         if out is None:
             return []
-        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-        header = {'stamp': {'sec': sec, 'nanosec': nanosec}, 'frame_id': out.frame_id}
         if kind == 'ratios':
             ratios = self.ratios
-            return [(out.ratios_id, out.writer.encode(RATIOS_TYPE, {
-                'header': header, 'definition': ratios.definition,
-                'window_s': ratios.window_s, 'peak': _finite(ratios.peak()),
-                'rms': _finite(ratios.rms()), 'seat_peak': _finite(ratios.seat_peak),
-                'seat_rms': _finite(ratios.seat_rms), 'sample_count': ratios.sample_count}))]
+            row = out.ratios_layout.encode(
+                [stamp_ns], window_s=[ratios.window_s], peak=[_finite(ratios.peak())],
+                rms=[_finite(ratios.rms())], seat_peak=[_finite(ratios.seat_peak)],
+                seat_rms=[_finite(ratios.seat_rms)], sample_count=[ratios.sample_count])
+            return [(out.ratios_id, row[0].tobytes())]
+        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+        header = {'stamp': {'sec': sec, 'nanosec': nanosec}, 'frame_id': out.frame_id}
         messages = []
         for (location, _), figures in zip(COMFORT_LOCATIONS, self.meters.figures()):
             fields = {name: _finite(getattr(figures, name)) for name in (
@@ -389,9 +396,9 @@ class _Replay:
                 notes=('seat, head and torso rated at the log\'s nominal rate '
                        f'{self.meters.fs:.6g} Hz as sampled (gaps not resampled)',))
         problems = log.problems + self.driver_problems
-        if self.unmatched:
-            problems.append(f'{self.unmatched} answers of the model had no input row (not '
-                            'written)')
+        if self.unanswered:
+            problems.append(f'{self.unanswered} input samples were not answered by the model '
+                            '(see the dropped samples above); they are not in OUT')
         writer = self.outputs.writer if self.outputs is not None else None
         return ReplaySummary(
             log=str(log.path), topic=log.topic or '', type_name=log.type_name or '',

@@ -92,7 +92,7 @@ class SeatMotionLog:
         self.remove_gravity, self.time_source, self.block_size = (
             remove_gravity, time_source, block_size)
         self.requested = _absolute(topic) if topic else None
-        self.problems: list[str] = []
+        self._pass: tuple[McapScan, _Samples] | None = None
         self.stats = SeatLogStats()
         self.topic: str | None = None
         self.type_name: str | None = None
@@ -114,7 +114,7 @@ class SeatMotionLog:
     def blocks(self, keep_payloads: bool = False) -> Iterator[SeatBlock]:
         """Accepted samples in blocks of ``block_size`` (the last may be shorter); raises
         SeatMotionError at the end if the log held no replayable seat motion."""
-        self.problems, self.stats = [], SeatLogStats()
+        self.stats = SeatLogStats()
         scan = McapScan(self.path)
         wanted: set[int] = set()
         if self._summary is not None and self.topic is not None:
@@ -131,6 +131,7 @@ class SeatMotionLog:
 
         scan.on_channel = on_channel
         samples = _Samples(self, keep_payloads)
+        self._pass = (scan, samples)
         try:
             for batch in scan.batches(wanted):
                 yield from samples.add(batch)
@@ -144,10 +145,17 @@ class SeatMotionLog:
                 self._choose(seen, final=True)    # raises naming the topics that were found
             except SeatMotionError as err:
                 raise SeatMotionError('; '.join([str(err)] + scan.problems)) from None
-        self.problems = scan.problems + samples.describe()
         if self.stats.samples == 0:
             raise SeatMotionError(f'{self.path}: topic {self.topic} holds no usable samples'
                                   + (': ' + '; '.join(self.problems) if self.problems else ''))
+
+    @property
+    def problems(self) -> list[str]:
+        """What was wrong in the current or last pass, one sentence each, as it reads."""
+        if self._pass is None:
+            return []
+        scan, samples = self._pass
+        return scan.problems + samples.describe()
 
     def _channels_from_summary(self) -> list[Channel] | None:
         """Channels from the summary, if the file was finalised (cheap: seeks to the end)."""

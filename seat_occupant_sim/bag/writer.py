@@ -221,36 +221,25 @@ class Ros2McapWriter:
             return
         if len(columns) != len(channel_ids):
             raise ValueError('one column per channel id')
-        framed = []
-        for c, (channel_id, column) in enumerate(zip(channel_ids, columns)):
+        for c, column in enumerate(columns):
             if len(column) != rows:
                 raise ValueError(f'column {c} has {len(column)} payloads for {rows} rows')
-            framed.append(_frame(channel_id, column, log_times))
-            self._by_channel[channel_id].count += rows
-        per_row = sum(len(pieces) for pieces, _ in framed)
-        parts: list[bytes] = [b''] * (rows * per_row)
-        slot = 0
-        for pieces, _ in framed:
-            for piece in pieces:
-                parts[slot::per_row] = piece
-                slot += 1
-        sizes = np.stack([size for _, size in framed], axis=1)    # (rows, columns)
-        offsets = np.cumsum(sizes.ravel()).reshape(sizes.shape) - sizes   # within the call
-        row_end = offsets[:, -1] + sizes[:, -1]
-        self.message_count += rows * len(columns)
         inserts = sorted(after, key=lambda item: item[0])
         if inserts and not 0 <= inserts[0][0] <= inserts[-1][0] < rows:
             raise ValueError(f'an insert row is outside 0..{rows - 1}')
+        framed = _Framed(channel_ids, [_uniform(c) for c in columns], log_times)
+        for channel_id in channel_ids:
+            self._by_channel[channel_id].count += rows
+        self.message_count += rows * len(columns)
         first = 0
         for stop in [row + 1 for row, _, _ in inserts] + [rows]:
             while first < stop:                                   # split at chunk boundaries
-                base = offsets[first, 0]
+                base = framed.offsets[first, 0]
                 room = self.chunk_size - self._chunk.size
-                last = min(stop, max(first + 1,
-                                     int(np.searchsorted(row_end - base, room, 'right'))))
-                self._append_rows(channel_ids, parts[first * per_row:last * per_row],
-                                  offsets[first:last] - base, log_times[first:last],
-                                  int(row_end[last - 1] - base))
+                last = min(stop, max(first + 1, int(np.searchsorted(framed.row_end - base,
+                                                                    room, 'right'))))
+                self._append_rows(channel_ids, framed.piece(first, last),
+                                  framed.offsets[first:last] - base, log_times[first:last])
                 first = last
                 if self._chunk.size >= self.chunk_size:
                     self._finish_chunk()
@@ -258,15 +247,15 @@ class Ros2McapWriter:
                 _, channel_id, payload = inserts.pop(0)
                 self.write(channel_id, payload, int(log_times[stop - 1]))
 
-    def _append_rows(self, channel_ids: Sequence[int], parts: list[bytes], offsets: np.ndarray,
-                     log_times: np.ndarray, size: int) -> None:
+    def _append_rows(self, channel_ids: Sequence[int], data: bytes, offsets: np.ndarray,
+                     log_times: np.ndarray) -> None:
         chunk = self._chunk
         for c, channel_id in enumerate(channel_ids):
             chunk.row_times[channel_id].append(log_times)
             chunk.row_offsets[channel_id].append(offsets[:, c] + chunk.size)
-        chunk.parts.append(b''.join(parts))
-        chunk.size += size
-        chunk.count += len(parts)
+        chunk.parts.append(data)
+        chunk.size += len(data)
+        chunk.count += offsets.size
         chunk.start = min(chunk.start, int(log_times.min()))
         chunk.end = max(chunk.end, int(log_times.max()))
 
@@ -422,32 +411,77 @@ class Ros2McapWriter:
         return yaml.safe_dump(metadata, default_flow_style=False, sort_keys=False)
 
 
-def _frame(channel_id: int, column: Any, log_times: np.ndarray
-           ) -> tuple[list[list[bytes]], np.ndarray]:
-    """Message records of one column as pieces per row (record, or header and payload) and
-    the record size of each row, framed with numpy."""
-    rows = len(log_times)
-    fixed = isinstance(column, np.ndarray)
-    if fixed:
-        if column.ndim != 2 or column.dtype != np.uint8:
-            raise ValueError('an array column must be 2-D uint8 (one payload a row)')
-        table = np.empty(rows, np.dtype(_HEAD_DTYPE.descr + [('payload', 'u1',
-                                                               (column.shape[1],))]))
-        table['payload'] = column
-        lengths = np.full(rows, column.shape[1], np.int64)
-    else:
-        table = np.empty(rows, _HEAD_DTYPE)
-        lengths = np.fromiter(map(len, column), np.int64, rows)
-    table['opcode'] = Opcode.MESSAGE
-    table['length'] = 22 + lengths
-    table['channel'] = channel_id
-    table['sequence'] = 0
-    table['log_time'] = log_times
-    table['publish_time'] = log_times
-    raw, size = table.tobytes(), table.itemsize
-    records = [raw[i:i + size] for i in range(0, rows * size, size)]
-    sizes = _HEAD_DTYPE.itemsize + lengths
-    return ([records], sizes) if fixed else ([records, list(column)], sizes)
+class _Framed:
+    """Message records of a block of rows, ready to be cut into chunk-sized pieces.
+
+    When every column is fixed-size (the usual case: one frame_id per topic) all records are
+    one numpy table and a piece is a slice of its bytes; otherwise each row is a header and
+    payload per column, joined per piece.
+    """
+
+    def __init__(self, channel_ids: Sequence[int], columns: list, log_times: np.ndarray):
+        rows = len(log_times)
+        if all(isinstance(c, np.ndarray) for c in columns):
+            fields = []
+            for c, column in enumerate(columns):
+                if column.ndim != 2 or column.dtype != np.uint8:
+                    raise ValueError('an array column must be 2-D uint8 (one payload a row)')
+                fields += [(f'{name}{c}', kind) for name, kind in _HEAD_DTYPE.descr]
+                fields.append((f'payload{c}', 'u1', (column.shape[1],)))
+            table = np.empty(rows, np.dtype(fields))
+            for c, (channel_id, column) in enumerate(zip(channel_ids, columns)):
+                _fill_heads(table, str(c), channel_id, column.shape[1], log_times)
+                table[f'payload{c}'] = column
+            self._raw, self._row = table.tobytes(), table.itemsize
+            sizes = np.array([_HEAD_DTYPE.itemsize + c.shape[1] for c in columns], np.int64)
+            starts = np.cumsum(sizes) - sizes
+            self.offsets = np.arange(rows, dtype=np.int64)[:, None] * self._row + starts
+            self.row_end = (np.arange(rows, dtype=np.int64) + 1) * self._row
+        else:
+            self._raw, sizes, pieces = None, [], []
+            for channel_id, column in zip(channel_ids, columns):
+                lengths = (np.full(rows, column.shape[1], np.int64)
+                           if isinstance(column, np.ndarray)
+                           else np.fromiter(map(len, column), np.int64, rows))
+                heads = np.empty(rows, _HEAD_DTYPE)
+                _fill_heads(heads, '', channel_id, lengths, log_times)
+                raw, size = heads.tobytes(), _HEAD_DTYPE.itemsize
+                pieces += [[raw[i:i + size] for i in range(0, rows * size, size)],
+                           [bytes(row) for row in column] if isinstance(column, np.ndarray)
+                           else list(column)]
+                sizes.append(size + lengths)
+            self._per_row = len(pieces)
+            self._parts: list[bytes] = [b''] * (rows * self._per_row)
+            for slot, piece in enumerate(pieces):
+                self._parts[slot::self._per_row] = piece
+            sizes = np.stack(sizes, axis=1)
+            self.offsets = np.cumsum(sizes.ravel()).reshape(sizes.shape) - sizes
+            self.row_end = self.offsets[:, -1] + sizes[:, -1]
+
+    def piece(self, first: int, last: int) -> bytes:
+        """The records of rows first..last-1."""
+        if self._raw is not None:
+            return self._raw[first * self._row:last * self._row]
+        return b''.join(self._parts[first * self._per_row:last * self._per_row])
+
+
+def _fill_heads(table: np.ndarray, suffix: str, channel_id: int, lengths, log_times) -> None:
+    table[f'opcode{suffix}'] = Opcode.MESSAGE
+    table[f'length{suffix}'] = 22 + np.asarray(lengths)
+    table[f'channel{suffix}'] = channel_id
+    table[f'sequence{suffix}'] = 0
+    table[f'log_time{suffix}'] = log_times
+    table[f'publish_time{suffix}'] = log_times
+
+
+def _uniform(column: Any) -> Any:
+    """A list of equal-length payloads as a 2-D uint8 array (the fast path), else unchanged."""
+    if isinstance(column, np.ndarray) or not column:
+        return column
+    size = len(column[0])
+    if size and all(len(p) == size for p in column):
+        return np.frombuffer(b''.join(column), np.uint8).reshape(len(column), size)
+    return column
 
 
 def _message_index(channel_id: int, t: np.ndarray, o: np.ndarray) -> bytes:

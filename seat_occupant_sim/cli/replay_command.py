@@ -37,6 +37,9 @@ def register(subparsers) -> None:
     parser.add_argument('--clock', type=float, nargs='?', const=DEFAULT_CLOCK_HZ, metavar='HZ',
                         help=f'--live: publish /clock in log time (default {DEFAULT_CLOCK_HZ:g}'
                              ' Hz when given without a rate)')
+    parser.add_argument('--delay', type=float, default=1.0, metavar='S',
+                        help='--live: once subscribers are seen, wait S s more before the '
+                             'first message, so their side of the match completes (default 1)')
     parser.add_argument('--publish', choices=('seat', 'all'), default='seat',
                         help='--live: only the seat-motion topic (default) or every topic')
     parser.add_argument('--axis', default='z', help="vertical axis of the seat motion: x, y or "
@@ -63,19 +66,19 @@ def run(args: argparse.Namespace) -> int:
         if args.speed is not None:
             raise _Usage('--speed applies to --live; offline replay always runs at full speed')
         return _offline(args)
-    except _Usage as err:
-        print(f'seat-occupant replay: {err}', file=sys.stderr)
-        return 2
-    except SeatMotionError as err:
+    except (_Usage, SeatMotionError) as err:
         print(f'seat-occupant replay: {err}', file=sys.stderr)
         return 2
     except (FileExistsError, ValueError, OSError) as err:
         print(f'seat-occupant replay: {err}', file=sys.stderr)
         return 1
+    except KeyboardInterrupt:          # OUT, if any, is finalised with what was replayed
+        print('seat-occupant replay: interrupted', file=sys.stderr)
+        return 130
 
 
 class _Usage(Exception):
-    pass
+    """Options that do not go together."""
 
 
 def _offline(args: argparse.Namespace) -> int:
@@ -121,7 +124,7 @@ def _live(args: argparse.Namespace) -> int:
 
     speed = None if args.max else (args.speed or 1.0)
     stats, problems = play(str(args.log), select=select, speed=speed, clock_rate_hz=args.clock,
-                           report=lambda line: print(line, file=sys.stderr))
+                           settle_s=args.delay, report=lambda line: print(line, file=sys.stderr))
     result = {'log': str(args.log), 'published': stats.published,
               'clock_ticks': stats.clock_ticks, 'speed': speed,
               'log_duration_s': ((stats.last_log_time - stats.first_log_time) * 1e-9

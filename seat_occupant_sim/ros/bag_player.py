@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -20,14 +21,19 @@ from rosgraph_msgs.msg import Clock
 from seat_occupant_sim.bag.playback import LogPlayback, PlaybackStats, PlaybackTopic
 
 NODE_NAME = 'occupant_bag_player'
-SETTLE_S = 0.5
+SETTLE_S = 1.0
+PUBLISH_DEPTH = 1000
+ACK_TIMEOUT_S = 2.0
 
 
 def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
          clock_rate_hz: float | None, wait_for_subscribers_s: float = 2.0,
-         args: list[str] | None = None,
+         settle_s: float = SETTLE_S, args: list[str] | None = None,
          report: Callable[[str], None] = print) -> tuple[PlaybackStats, list[str]]:
-    """Publish the selected topics of the log; returns what was published and the problems."""
+    """Publish the selected topics of the log; returns what was published and the problems.
+
+    Before the first message: up to ``wait_for_subscribers_s`` for each publisher to see a
+    subscriber, then ``settle_s`` more (see _wait_for_subscribers)."""
     rclpy.init(args=args)
     try:
         node = Node(NODE_NAME)
@@ -35,7 +41,8 @@ def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
         playback = LogPlayback(path, select, speed, clock_rate_hz)
         publishers: dict[int, object] = {}
         playback.on_start = lambda: _wait_for_subscribers(
-            [p for p in [clock_pub, *publishers.values()] if p], wait_for_subscribers_s)
+            [p for p in [clock_pub, *publishers.values()] if p], wait_for_subscribers_s,
+            settle_s)
         clock, unpublished, interrupted = Clock(), 0, False
         try:
             for kind, item, value in playback.events():
@@ -53,6 +60,9 @@ def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
                         unpublished += 1
         except KeyboardInterrupt:
             interrupted = True
+        for publisher in [clock_pub, *publishers.values()]:
+            if publisher is not None:       # reliable: let the last messages be acknowledged
+                publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
         node.destroy_node()
         problems = list(playback.problems) + (['interrupted'] if interrupted else [])
         if unpublished:
@@ -75,24 +85,27 @@ def _publisher(node: Node, topic: PlaybackTopic, report: Callable[[str], None]):
 
 
 def _qos(topic: PlaybackTopic) -> QoSProfile:
-    """The recorded offer (reliability, durability), history keep-last 10 like rosbag2."""
+    """The recorded offer's reliability and durability. History keep-last PUBLISH_DEPTH, not
+    rosbag2's 10: a reliable writer can only resend what its history still holds, and a
+    1 kHz topic to a subscriber on a loaded machine lost most samples with 10 (seen here)."""
     offer = topic.qos_profiles[0] if topic.qos_profiles else None
     reliable = offer is None or offer.reliability != 'best_effort'
     latched = offer is not None and offer.durability == 'transient_local'
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=PUBLISH_DEPTH,
                       reliability=ReliabilityPolicy.RELIABLE if reliable
                       else ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
                       else DurabilityPolicy.VOLATILE)
 
 
-def _wait_for_subscribers(publishers: list, timeout_s: float) -> None:
-    """Wait (at most ``timeout_s``) for every publisher to see a subscriber, then SETTLE_S
+def _wait_for_subscribers(publishers: list, timeout_s: float, settle_s: float) -> None:
+    """Wait (at most ``timeout_s``) for every publisher to see a subscriber, then ``settle_s``
     more: a writer sees the match before the reader does, and a volatile reader drops what
-    arrives from a writer it does not know yet (measured: the first ~1.5 s of a 1 kHz topic)."""
+    arrives from a writer it does not know yet (seen here on a loaded machine: the first
+    0.3-1.3 s of a 1 kHz topic lost with 0.5 s of settling)."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline and not all(p.get_subscription_count()
                                                    for p in publishers):
         time.sleep(0.05)
     if all(p.get_subscription_count() for p in publishers):
-        time.sleep(SETTLE_S)
+        time.sleep(settle_s)
