@@ -1,5 +1,6 @@
 """Live replay into a real graph (with /clock), and the occupant node on the logged drive."""
 
+import os
 import subprocess
 import sys
 import threading
@@ -15,7 +16,7 @@ from sensor_msgs.msg import Imu
 
 from test_bag_fixtures import REPO, T0_NS, imu_log, occupant_msgs, ros_env, seat_signal
 
-DOMAIN = 151
+DOMAIN = int(os.environ['ROS_DOMAIN_ID'])  # this test run's own domain (conftest.py)
 
 
 class Listener:

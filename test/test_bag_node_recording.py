@@ -1,5 +1,6 @@
 """occupant_node with recording on: node -> recorder child -> MCAP -> independent readers."""
 
+import os
 import time
 
 import numpy as np
@@ -12,7 +13,7 @@ from rosbags.highlevel import AnyReader
 
 from test_bag_fixtures import occupant_msgs
 
-DOMAIN = 152
+DOMAIN = int(os.environ['ROS_DOMAIN_ID'])  # this test run's own domain (conftest.py)
 
 
 @pytest.fixture

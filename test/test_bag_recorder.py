@@ -1,6 +1,7 @@
 """The recorder process against real rclpy + Fast DDS: 1 kHz round trip, signals, kill -9,
 a full disk. Publishers live in this process; the recorder is its own process, as in use."""
 
+import os
 import signal
 import subprocess
 import sys
@@ -26,7 +27,7 @@ from seat_occupant_sim.bag.seat_log import read_seat_motion
 from seat_occupant_sim.ros.recorder import recorder_command
 from test_bag_fixtures import REPO, ros_env
 
-DOMAIN = 150
+DOMAIN = int(os.environ['ROS_DOMAIN_ID'])  # this test run's own domain (conftest.py)
 try:
     from seat_occupant_msgs.msg import OccupantState
     STATE_TYPE = 'seat_occupant_msgs/msg/OccupantState'

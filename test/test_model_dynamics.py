@@ -11,6 +11,7 @@ from seat_occupant_sim.model import IntegrationParams, Simulator, load_preset, m
 from seat_occupant_sim.model.dynamics import body_forces, relative_accelerations
 from seat_occupant_sim.model.forcing import heart_rate_hz, pulse_force
 from seat_occupant_sim.model.friction import FrictionWarning, stable_step_limit
+from seat_occupant_sim.model.simulator import BACKENDS
 from seat_occupant_sim.model.topology import BACK, TORSO
 
 LB = 4.4482216152605
@@ -214,3 +215,20 @@ def test_absolute_acceleration_is_relative_plus_seat():
     out = sim.advance(seat)
     assert np.allclose(out[-1], sim.relative_acceleration + seat[-1])
     assert np.allclose(sim.last_displacements[-1], sim.displacement)
+
+
+@pytest.mark.parametrize('backend', BACKENDS)
+def test_last_states_of_one_long_advance_equal_those_of_step_by_step_calls(backend):
+    seat = sinusoid(4.0, 30, 1e-4)
+    whole, steps = (Simulator(load_preset('muksian_nash_1974'), backend=backend)
+                    for _ in range(2))
+    whole.advance(seat)
+    d, v = [], []
+    for s in range(30):
+        steps.advance(seat[2 * s:2 * s + 3])
+        d.append(steps.displacement)
+        v.append(steps.velocity)
+    assert whole.last_velocities.shape == whole.last_displacements.shape == (30, 6)
+    np.testing.assert_allclose(whole.last_displacements, d, rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(whole.last_velocities, v, rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(whole.last_velocities[-1], whole.velocity)

@@ -31,6 +31,7 @@ from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPAN
 from seat_occupant_sim.bag.qos import parse_profiles
 from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog
 from seat_occupant_sim.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_COMPRESSION, Ros2McapWriter
+from seat_occupant_sim.comfort.digital import minimum_sample_rate
 from seat_occupant_sim.comfort.metrics import ComfortMeterBank
 from seat_occupant_sim.comfort.report import ComfortReport, LocationFigures, build_report
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams, Simulator
@@ -240,6 +241,7 @@ class _Replay:
         self.ratio_cadence = _Cadence(options.ratios_rate_hz)
         self.comfort_cadence = _Cadence(options.comfort_rate_hz)
         self.meters: ComfortMeterBank | None = None
+        self.comfort_off: str | None = None          # why comfort cannot be rated, if so
         self.driver_problems: list[str] = []
         self.unanswered = 0
         self.samples = 0
@@ -323,12 +325,18 @@ class _Replay:
 
     def _periodic(self, r, log_times: np.ndarray) -> list[tuple[int, int, bytes]]:
         """Update ratios and comfort meters; messages due, as (after row, channel, payload)."""
-        if self.meters is None:
+        if self.meters is None and self.comfort_off is None:
             period = self.log.stats.nominal_period_s
             if period is None:
                 period = float(np.median(np.diff(r.t_ns))) * 1e-9 if len(r.t_ns) > 1 else 1e-3
-            self.meters = ComfortMeterBank(self.options.weighting, 1.0 / period,
-                                           len(COMFORT_LOCATIONS))
+            needed = minimum_sample_rate(self.options.weighting)
+            if 1.0 / period < needed:
+                self.comfort_off = (f'ride comfort not computed: the seat is sampled at '
+                                    f'{1.0 / period:.6g} Hz, below the {needed:g} Hz that '
+                                    f'{self.options.weighting} needs (ratios are unaffected)')
+            else:
+                self.meters = ComfortMeterBank(self.options.weighting, 1.0 / period,
+                                               len(COMFORT_LOCATIONS))
         comfort = np.column_stack([r.sample_acceleration if body is None
                                    else r.acceleration[:, body]
                                    for _, body in COMFORT_LOCATIONS])
@@ -340,7 +348,7 @@ class _Replay:
                     if kind == 'ratios':
                         self.ratios.update((int(r.state_t_ns[row - 1]) - self.origin) * 1e-9,
                                            r.sample_acceleration[lo:row], r.acceleration[lo:row])
-                    else:
+                    elif self.meters is not None:
                         self.meters.update(comfort[lo:row])
                     lo = row
                 if row < len(r.t_ns):
@@ -355,7 +363,7 @@ class _Replay:
     def _messages(self, kind: str, stamp_ns: int) -> list[tuple[int, bytes]]:
         """The ratio message or the comfort messages (one per location) at ``stamp_ns``."""
         out = self.outputs
-        if out is None:
+        if out is None or (kind == 'comfort' and self.meters is None):
             return []
         if kind == 'ratios':
             ratios = self.ratios
@@ -396,6 +404,8 @@ class _Replay:
                 notes=('seat, head and torso rated at the log\'s nominal rate '
                        f'{self.meters.fs:.6g} Hz as sampled (gaps not resampled)',))
         problems = log.problems + self.driver_problems
+        if self.comfort_off is not None:
+            problems.append(self.comfort_off)
         if self.unanswered:
             problems.append(f'{self.unanswered} input samples were not answered by the model '
                             '(see the dropped samples above); they are not in OUT')

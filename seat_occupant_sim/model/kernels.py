@@ -124,8 +124,9 @@ def advance(w, seat, phase0, heart_hz, dt, method, q, nodes, acc_out, disp_out):
     """n = (len(seat) - 1) // 2 steps of dt from the state w[5] (updated in place).
 
     seat: seat acceleration at t, t + dt/2, ..., t + n dt. phase0: heart phase (beats) at t.
-    Fills acc_out[:n] (absolute accelerations) and disp_out[:n] (relative displacements) at
-    each step's end; leaves the derivative at the end in w[0] (its [6:] is y'').
+    Fills acc_out[:n] (absolute accelerations) and disp_out[:n] (the first disp_out.shape[1]
+    state entries: 6 = relative displacements, 12 = and relative velocities) at each step's
+    end; leaves the derivative at the end in w[0] (its [6:] is y'').
     """
     n = (seat.shape[0] - 1) // 2
     a10 = TAB_A[method, 1, 0] * dt
@@ -158,6 +159,7 @@ def advance(w, seat, phase0, heart_hz, dt, method, q, nodes, acc_out, disp_out):
         derivative(w, 5, seat[2 * s + 2], phase + beats_per_step, heart_hz, q, nodes, 0)
         for i in range(6):
             acc_out[s, i] = w[0, 6 + i] + seat[2 * s + 2]
+        for i in range(disp_out.shape[1]):
             disp_out[s, i] = w[5, i]
 
 

@@ -48,7 +48,7 @@ class Simulator:
         self._state = self._work[STATE_ROW]          # views into the workspace
         self._rel_acc = self._work[0, 6:]
         self._acc = np.zeros((1, 6))
-        self._disp = np.zeros((1, 6))
+        self._states = np.zeros((1, 12))             # relative state at each step's end
         self._seat_hz: float | None = None
         self._heart_hz = params.heart_rate_bpm / 60.0
         self._advance = self._advance_python
@@ -94,7 +94,15 @@ class Simulator:
     @property
     def last_displacements(self) -> np.ndarray:
         """(n, 6) relative displacements at the end of each step of the last advance (a view)."""
-        return self._disp[:self._n_last]
+        return self._states[:self._n_last, :6]
+
+    @property
+    def last_velocities(self) -> np.ndarray:
+        """(n, 6) relative velocities at the end of each step of the last advance (a view).
+
+        With last_displacements, a long advance can be sampled at any of its steps.
+        """
+        return self._states[:self._n_last, 6:]
 
     def reset(self) -> None:
         """Back to static equilibrium at rest relative to the seat; time and pulses restart."""
@@ -124,7 +132,7 @@ class Simulator:
                              f'got shape {seat_acc.shape}')
         n = size >> 1
         if n > self._acc.shape[0]:
-            self._acc, self._disp = np.zeros((n, 6)), np.zeros((n, 6))
+            self._acc, self._states = np.zeros((n, 6)), np.zeros((n, 12))
         self._advance(seat_acc, n)
         self._time += n * self._dt
         self._phase = (self._phase + self._heart_hz * self._dt * n) % PHASE_WRAP_BEATS
@@ -150,13 +158,13 @@ class Simulator:
         other.__dict__.update(self.__dict__)
         other._work = self._work.copy()
         other._state, other._rel_acc = other._work[STATE_ROW], other._work[0, 6:]
-        other._acc, other._disp = self._acc.copy(), self._disp.copy()
+        other._acc, other._states = self._acc.copy(), self._states.copy()
         other._advance = getattr(other, self._advance.__name__)
         return other
 
     def _advance_numba(self, seat_acc: np.ndarray, n: int) -> None:
         self._kernel(self._work, seat_acc, self._phase, self._heart_hz, self._dt, self._method,
-                     self._packed.q, self._packed.nodes, self._acc, self._disp)
+                     self._packed.q, self._packed.nodes, self._acc, self._states)
 
     def _advance_python(self, seat_acc: np.ndarray, n: int) -> None:
         params, dt, hz = self.params, self._dt, self._heart_hz
@@ -173,6 +181,6 @@ class Simulator:
             x = rk_step(self.integration.method, f, x, dt, k1)
             k1 = state_derivative(params, x, seat[2 * s + 2], phase + hz * dt, hz)
             self._acc[s] = [a + seat[2 * s + 2] for a in k1[6:]]
-            self._disp[s] = x[:6]
+            self._states[s] = x
         self._state[:] = x
         self._rel_acc[:] = k1[6:]

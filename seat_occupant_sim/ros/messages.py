@@ -7,8 +7,10 @@ ros2-from-pypi.md), so each publisher owns one message that is refilled.
 
 import numpy as np
 from builtin_interfaces.msg import Time
+from sensor_msgs.msg import Imu
 
 from seat_occupant_sim.ros.tick_planner import NS
+from seat_occupant_sim.seat_motion import STANDARD_GRAVITY
 
 
 def set_stamp(stamp: Time, stamp_ns: int) -> None:
@@ -56,3 +58,18 @@ def _finite(value: float) -> float:
     """NaN (e.g. a ratio before any signal) goes out as 0.0, which readers can plot."""
     value = float(value)
     return value if np.isfinite(value) else 0.0
+
+
+def new_seat_imu(frame_id: str) -> Imu:
+    """An Imu that carries only linear acceleration (REP 145: -1 marks the rest unknown)."""
+    msg = Imu()
+    msg.header.frame_id = frame_id
+    msg.orientation_covariance[0] = -1.0
+    msg.angular_velocity_covariance[0] = -1.0
+    return msg
+
+
+def fill_seat_imu(msg: Imu, stamp: Time, seat_acceleration: float) -> None:
+    """The seat's vertical acceleration as an accelerometer reads it: +g at rest."""
+    msg.header.stamp = stamp
+    msg.linear_acceleration.z = float(seat_acceleration) + STANDARD_GRAVITY

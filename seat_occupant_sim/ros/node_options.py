@@ -62,6 +62,9 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
          minimum=0.02, maximum=500.0),
     _opt('excitation.random.seed', 0, 'Seed of the random ride (same seed, same ride).',
          minimum=0, maximum=2**31 - 1),
+    _opt('excitation.publish_seat_input', True, 'Publish the internal seat motion on '
+         'occupant/seat_input as sensor_msgs/Imu (z reads +g at rest, REP 145), so '
+         'recordings hold the input and replay like any logged drive.', applies='startup'),
     # Seat motion from a topic.
     _opt('input.topic', 'seat/imu', 'Seat motion topic when excitation.source is topic.',
          applies='startup'),

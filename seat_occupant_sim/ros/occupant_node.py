@@ -16,6 +16,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
@@ -24,10 +25,11 @@ from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, 
                                      model_from_options)
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.ros import diagnostics as diag
-from seat_occupant_sim.ros.messages import fill_comfort, fill_ratios, fill_state
+from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu, fill_state,
+                                            new_seat_imu)
 from seat_occupant_sim.ros.node_options import NODE_OPTIONS
 from seat_occupant_sim.ros.parameter_binding import check_value, current_values, declare_options
-from seat_occupant_sim.ros.recording import RecorderProcess
+from seat_occupant_sim.ros.recording import SEAT_INPUT_TOPIC, RecorderProcess
 from seat_occupant_sim.ros.seat_input import TopicSeatSubscriber, topic_input_from
 from seat_occupant_sim.ros.seat_sources import build_source
 from seat_occupant_sim.ros.tick_planner import NS, TickPlanner
@@ -75,6 +77,10 @@ class OccupantNode(Node):
                                                 'occupant/acceleration_ratios', 10)
         self.comfort_pub = self.create_publisher(RideComfort, 'occupant/ride_comfort', 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.seat_pub = None
+        if self.settings['excitation.publish_seat_input'] and not self.topic_mode:
+            self.seat_pub = self.create_publisher(Imu, SEAT_INPUT_TOPIC, qos)
+            self.seat_msg = new_seat_imu(self.settings['frame_id'])
         self.state_msg = OccupantState()
         self.state_msg.header.frame_id = self.settings['frame_id']
         self.ratios_msg = AccelerationRatios()
@@ -176,8 +182,8 @@ class OccupantNode(Node):
         if self.topic_mode:
             now_ns -= round(self.settings['input.delay_s'] * NS)
         if not self.started:
-            if now_ns <= 0:
-                return  # use_sim_time and no /clock yet
+            if now_ns <= 0 or (self.recorder is not None and not self.recorder.ready()):
+                return  # use_sim_time and no /clock yet, or the recorder is not listening yet
             self.planner.restart(now_ns)
             self.started = True
             return
@@ -206,6 +212,9 @@ class OccupantNode(Node):
                    self._seat_kinematics(seat), self.sim.displacement,
                    self.sim.velocity, accel[-1])
         self.state_pub.publish(self.state_msg)
+        if self.seat_pub is not None and not self.topic_mode:
+            fill_seat_imu(self.seat_msg, self.state_msg.header.stamp, seat[-1])
+            self.seat_pub.publish(self.seat_msg)
         self.tick_stats.tick(start, time.perf_counter(), self._period())
 
     def _diverged(self) -> None:

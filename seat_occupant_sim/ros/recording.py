@@ -16,6 +16,9 @@ from pathlib import Path
 from seat_occupant_sim.ros import diagnostics as diag
 
 STOP_TIMEOUT_S = 20.0
+READY_TIMEOUT_S = 10.0
+RECORDER_NODE = 'occupant_recorder'
+SEAT_INPUT_TOPIC = 'occupant/seat_input'
 
 
 class RecorderProcess:
@@ -28,10 +31,11 @@ class RecorderProcess:
         self.topics = topics
         from seat_occupant_sim.ros.recorder import recorder_command  # only when recording
         command = recorder_command(
-            path, topics, chunk_size, compression,
+            path, topics, chunk_size, compression, node_name=RECORDER_NODE,
             use_sim_time=bool(node.get_parameter('use_sim_time').value))
         self.process = subprocess.Popen(command)
         self.started = time.monotonic()
+        self.is_ready = False
 
     @classmethod
     def start_if_enabled(cls, node, settings: dict) -> 'RecorderProcess | None':
@@ -49,6 +53,8 @@ class RecorderProcess:
             input_type = ('sensor_msgs/msg/Imu' if settings['input.type'] == 'imu'
                           else 'geometry_msgs/msg/AccelStamped')
             topics.insert(0, (node.resolve_topic_name(settings['input.topic']), input_type))
+        elif settings['excitation.publish_seat_input']:
+            topics.insert(0, (node.resolve_topic_name(SEAT_INPUT_TOPIC), 'sensor_msgs/msg/Imu'))
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             return cls(node, path, topics, settings['recording.chunk_size'],
@@ -57,6 +63,23 @@ class RecorderProcess:
             node.get_logger().error(f'recording disabled: cannot start the recorder for '
                                     f'{path}: {error}')
             return None
+
+    def ready(self) -> bool:
+        """True once the recorder subscribes to occupant/state (or it died, or waiting
+        timed out): the node holds its first step until then, so the file starts with it."""
+        if self.is_ready:
+            return True
+        subscribers = self.node.get_subscriptions_info_by_topic(
+            self.node.resolve_topic_name('occupant/state'))
+        waited = time.monotonic() - self.started
+        if any(info.node_name == RECORDER_NODE for info in subscribers):
+            self.node.get_logger().info(f'recorder subscribed after {waited:.2f} s')
+            self.is_ready = True
+        elif self.process.poll() is not None or waited > READY_TIMEOUT_S:
+            self.node.get_logger().warning(f'recorder not subscribed after {waited:.1f} s; '
+                                           'stepping without waiting for it')
+            self.is_ready = True
+        return self.is_ready
 
     def describe(self) -> str:
         """One line for the start-up log."""

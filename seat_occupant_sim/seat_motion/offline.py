@@ -210,37 +210,40 @@ class SampleSimulation:
                 self._sim.relative_acceleration + seat)
 
     def _run(self, t_ns: np.ndarray, accel: np.ndarray, grid: np.ndarray) -> SampleResponse:
-        """Step the model through the grid points of these samples, recording each state."""
+        """Step the model through the grid points of these samples, recording each state.
+
+        One Simulator.advance per block of grid steps (a call per sample would cost more in
+        Python than the model does); each sample takes the state at the end of its step.
+        """
         count = t_ns.size
         seat_a, seat_v, seat_d = np.empty(count), np.empty(count), np.empty(count)
         rel_d, rel_v, body_a = np.empty((count, 6)), np.empty((count, 6)), np.empty((count, 6))
-        sim, dt, i = self._sim, self._dt, 0
+        sim, dt = self._sim, self._dt
         if self._current is None:
             self._current = self._seat_point()
-        while True:
-            while i < count and grid[i] == self._k:
-                seat_a[i], seat_v[i], seat_d[i], body_a[i] = self._current
-                rel_d[i], rel_v[i] = sim.displacement, sim.velocity
-                i += 1
-            if i == count:
-                break
+        i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
+        seat_a[:i], seat_v[:i], seat_d[:i], body_a[:i] = self._current
+        rel_d[:i], rel_v[:i] = sim.displacement, sim.velocity
+        while i < count:
             first = self._k
             last = min(first + _BLOCK_STEPS, int(grid[-1]))
             seat = self._stream.values_at((first + 0.5 * np.arange(2 * (last - first) + 1))
                                           * dt)
             velocity, displacement = self._integrator.update(seat)
-            while self._k < last:
-                target = int(grid[i]) if i < count and grid[i] <= last else last
-                lo, hi = 2 * (self._k - first), 2 * (target - first)
-                body = sim.advance(seat[lo:hi + 1])
-                self._k = target
-                self._current = (float(seat[hi]), float(velocity[hi]), float(displacement[hi]),
-                                 body[-1].copy())
-                while i < count and grid[i] == self._k:
-                    seat_a[i], seat_v[i], seat_d[i], body_a[i] = self._current
-                    rel_d[i], rel_v[i] = sim.displacement, sim.velocity
-                    i += 1
-            self._stream.drop_before(self._k * dt)
+            body = sim.advance(seat)
+            j = int(np.searchsorted(grid, last, side='right'))
+            steps = grid[i:j] - first                               # 1 .. last - first
+            seat_a[i:j] = seat[2 * steps]
+            seat_v[i:j] = velocity[2 * steps]
+            seat_d[i:j] = displacement[2 * steps]
+            body_a[i:j] = body[steps - 1]
+            rel_d[i:j] = sim.last_displacements[steps - 1]
+            rel_v[i:j] = sim.last_velocities[steps - 1]
+            self._k = last
+            self._current = (float(seat[-1]), float(velocity[-1]), float(displacement[-1]),
+                             body[-1].copy())
+            self._stream.drop_before(last * dt)
+            i = j
         origin = self._stream.origin_ns
         state_t_ns = origin + np.rint(grid * dt * 1e9).astype(np.int64)
         return SampleResponse(t_ns.copy(), state_t_ns, accel.copy(), seat_a, seat_v, seat_d,
