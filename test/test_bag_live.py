@@ -3,52 +3,32 @@
 import os
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
 import pytest
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
+from helpers.graph import SpunNode
 from test_bag_fixtures import REPO, T0_NS, imu_log, occupant_msgs, ros_env, seat_signal
 
 DOMAIN = int(os.environ['ROS_DOMAIN_ID'])  # this test run's own domain (conftest.py)
 
 
-class Listener:
+class Listener(SpunNode):
     """Subscriptions in this process, spun on a thread."""
 
     def __init__(self) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN)
-        self.node = rclpy.create_node('bag_live_listener', context=self.context)
         self.received: dict[str, list] = {}
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
+        super().__init__('bag_live_listener')
 
     def listen(self, msg_type, topic: str, qos=QoSProfile(depth=5000)) -> list:
         messages = self.received.setdefault(topic, [])
         self.node.create_subscription(msg_type, topic, lambda m: messages.append(
             (time.monotonic(), m)), qos)
         return messages
-
-    def _spin(self) -> None:
-        while self.context.ok():
-            try:
-                self.executor.spin_once(timeout_sec=0.05)
-            except Exception:  # shutting down
-                return
-
-    def close(self) -> None:
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-        self.thread.join(5)
 
 
 @pytest.fixture

@@ -5,26 +5,24 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from mcap.exceptions import EndOfFile
 from mcap.reader import make_reader
 from mcap.records import Message
 from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import Imu
 
 from seat_occupant_sim.bag.seat_log import read_seat_motion
 from seat_occupant_sim.ros.recorder import recorder_command
+from helpers.graph import SpunNode
 from test_bag_fixtures import REPO, ros_env
 
 DOMAIN = int(os.environ['ROS_DOMAIN_ID'])  # this test run's own domain (conftest.py)
@@ -35,29 +33,16 @@ except ImportError:                    # messages not built: record a second Imu
     OccupantState, STATE_TYPE = Imu, 'sensor_msgs/msg/Imu'
 
 
-class Graph:
+class Graph(SpunNode):
     """This process's side: publishers of the two recorded topics, a /diagnostics listener."""
 
     def __init__(self) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN)
-        self.node = rclpy.create_node('bag_test_graph', context=self.context)
+        self.statuses = []
+        super().__init__('bag_test_graph')
         self.imu_pub = self.node.create_publisher(Imu, 'seat/imu', 10)
         self.state_pub = self.node.create_publisher(OccupantState, 'occupant/state', 10)
-        self.statuses = []
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._diagnostics,
                                       QoSProfile(depth=100))
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _spin(self) -> None:
-        while self.context.ok():
-            try:
-                self.executor.spin_once(timeout_sec=0.05)
-            except Exception:  # shutting down
-                return
 
     def _diagnostics(self, array) -> None:
         self.statuses += [s for s in array.status if s.name == 'occupant_recorder']
@@ -93,11 +78,6 @@ class Graph:
             delay = start + (k + 1) / rate_hz - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
-
-    def close(self) -> None:
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-        self.thread.join(5)
 
 
 @pytest.fixture(scope='module')

@@ -1,23 +1,13 @@
 """``seat-occupant comfort`` on CSV input: seat figures, JSON shape, one-line errors."""
 
-import argparse
 import json
 import math
 
 import numpy as np
 import pytest
 
-from seat_occupant_sim.cli import comfort_command
+from helpers.cli import run_comfort
 from seat_occupant_sim.comfort import evaluate
-
-
-def run(argv, capsys):
-    parser = argparse.ArgumentParser(prog='seat-occupant')
-    comfort_command.register(parser.add_subparsers(dest='command', required=True))
-    args = parser.parse_args(['comfort', *argv])
-    code = args.func(args)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture
@@ -33,7 +23,7 @@ def csv_file(tmp_path):
 
 def test_csv_seat_only_json(csv_file, capsys):
     path, seat, fs = csv_file
-    code, out, err = run(['--csv', str(path), '--column', 'az', '--rate', str(fs),
+    code, out, err = run_comfort(['--csv', str(path), '--column', 'az', '--rate', str(fs),
                           '--weighting', 'Wk,Wd', '--seat-only', '--json'], capsys)
     assert code == 0 and err == ''
     data = json.loads(out)
@@ -48,7 +38,7 @@ def test_csv_seat_only_json(csv_file, capsys):
 
 def test_csv_scale_and_text(csv_file, capsys):
     path, seat, fs = csv_file
-    code, out, _ = run(['--csv', str(path), '--column', 'az_g', '--rate', str(fs),
+    code, out, _ = run_comfort(['--csv', str(path), '--column', 'az_g', '--rate', str(fs),
                         '--scale', '9.80665', '--seat-only', '--settle', '5'], capsys)
     assert code == 0
     expected = evaluate(seat, fs, 'Wk', settle_s=5.0)
@@ -65,22 +55,22 @@ def test_csv_scale_and_text(csv_file, capsys):
 ])
 def test_errors_are_one_line(csv_file, capsys, argv, message):
     path, _, _ = csv_file
-    code, out, err = run(['--csv', str(path), *argv], capsys)
+    code, out, err = run_comfort(['--csv', str(path), *argv], capsys)
     assert code == 2 and out == ''
     assert err.count('\n') == 1 and message in err and err.startswith('seat-occupant comfort:')
 
 
 def test_needs_exactly_one_input(csv_file, capsys):
     path, _, _ = csv_file
-    code, _, err = run([], capsys)
+    code, _, err = run_comfort([], capsys)
     assert code == 2 and 'either an MCAP log or --csv' in err
-    code, _, err = run([str(path), '--csv', str(path)], capsys)
+    code, _, err = run_comfort([str(path), '--csv', str(path)], capsys)
     assert code == 2 and 'either an MCAP log or --csv' in err
 
 
 def test_bad_csv_values(tmp_path, capsys):
     path = tmp_path / 'bad.csv'
     path.write_text('az\n0.1\nnan\n0.3\n')
-    code, _, err = run(['--csv', str(path), '--column', 'az', '--rate', '500', '--seat-only'],
+    code, _, err = run_comfort(['--csv', str(path), '--column', 'az', '--rate', '500', '--seat-only'],
                        capsys)
     assert code == 2 and 'NaN' in err

@@ -1,13 +1,12 @@
 """The predicted occupant in the comfort report: model response, CSV and MCAP through the CLI."""
 
-import argparse
 import json
 import math
 
 import numpy as np
 import pytest
 
-from seat_occupant_sim.cli import comfort_command
+from helpers.cli import run_comfort
 from seat_occupant_sim.comfort import evaluate
 from seat_occupant_sim.comfort.occupant import run_occupant
 from seat_occupant_sim.model import BODY_NAMES, model_from_options
@@ -40,21 +39,12 @@ def test_linear_occupant_follows_the_exact_frequency_response(f_hz):
         assert fig.a_w / seat_fig.a_w == pytest.approx(gains[BODY_NAMES.index(body)], rel=2e-3)
 
 
-def run_cli(argv, capsys):
-    parser = argparse.ArgumentParser(prog='seat-occupant')
-    comfort_command.register(parser.add_subparsers(dest='command', required=True))
-    args = parser.parse_args(['comfort', *argv])
-    code = args.func(args)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def test_csv_report_has_seat_and_occupant(tmp_path, capsys):
     t_ns, seat = seat_tone(5.0, 12.0)
     path = tmp_path / 'ride.csv'
     np.savetxt(path, np.column_stack([t_ns * 1e-9, seat]), delimiter=',', header='t,az',
                comments='', fmt='%.17g')
-    code, out, err = run_cli(['--csv', str(path), '--column', 'az', '--rate', str(FS),
+    code, out, err = run_comfort(['--csv', str(path), '--column', 'az', '--rate', str(FS),
                               '--json'], capsys)
     assert code == 0, err
     data = json.loads(out)
@@ -91,10 +81,10 @@ def test_mcap_log_gives_the_csv_figures(tmp_path, capsys):
     write_seat_log(log, t_ns, seat)
     csv_path = tmp_path / 'ride.csv'
     np.savetxt(csv_path, seat, header='az', comments='', fmt='%.17g')
-    code, out, err = run_cli([str(log), '--json', '--weighting', 'Wk,Wb'], capsys)
+    code, out, err = run_comfort([str(log), '--json', '--weighting', 'Wk,Wb'], capsys)
     assert code == 0, err
     from_log = json.loads(out)
-    code, out, err = run_cli(['--csv', str(csv_path), '--column', 'az', '--rate', str(FS),
+    code, out, err = run_comfort(['--csv', str(csv_path), '--column', 'az', '--rate', str(FS),
                               '--json', '--weighting', 'Wk,Wb'], capsys)
     assert code == 0, err
     from_csv = json.loads(out)
@@ -105,5 +95,5 @@ def test_mcap_log_gives_the_csv_figures(tmp_path, capsys):
                 from_csv['locations'][location][weighting]
             for key in ('a_w', 'mtvv', 'vdv', 'crest_factor'):
                 assert a[key] == pytest.approx(b[key], rel=1e-6), (location, weighting, key)
-    code, out, err = run_cli([str(log), '--topic', '/nope'], capsys)
+    code, out, err = run_comfort([str(log), '--topic', '/nope'], capsys)
     assert code == 2 and err.count('\n') == 1

@@ -1,5 +1,6 @@
 """A test-side ROS node that listens to topics and calls services, spinning on demand."""
 
+import threading
 import time
 from collections import defaultdict
 
@@ -82,3 +83,29 @@ def diagnostic_values(array, name_part: str) -> dict[str, str]:
             return {kv.key: kv.value for kv in status.values} | {'_message': status.message,
                                                                   '_level': status.level}
     raise KeyError(name_part)
+
+
+class SpunNode:
+    """A node in a context of its own, spun on a background thread (for tests that block)."""
+
+    def __init__(self, name: str) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self) -> None:
+        while self.context.ok():
+            try:
+                self.executor.spin_once(timeout_sec=0.05)
+            except Exception:  # noqa: BLE001 - the context is shutting down
+                return
+
+    def close(self) -> None:
+        """Destroy the node, shut the context down, join the thread."""
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self.thread.join(5)
