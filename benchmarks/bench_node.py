@@ -3,8 +3,12 @@
 Starts the installed occupant_node (what `ros2 run` executes) with the shipped
 YAML for each rate, listens from this process (another process than the node),
 and prints one row per rate. Period error is measured twice: by the node itself
-(its timer, from /diagnostics) and at this subscriber (arrival intervals, which
+(its tick starts, from /diagnostics) and at this subscriber (arrival intervals, which
 include DDS transport). CPU is the node process's user+system time over the run.
+Overruns are the ticks that took longer than a period during the measured seconds;
+'ref overruns' are those of stall_reference.py, a ROS-free loop with the node's tick
+shape run alongside, i.e. the machine's own stalls (this VM stops a process for
+1-20 ms now and then).
 
     tools/ros_env.sh python benchmarks/bench_node.py [--seconds 30] [--rates 200,500,1000]
 """
@@ -13,6 +17,7 @@ import argparse
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -25,6 +30,7 @@ from seat_occupant_msgs.msg import OccupantState
 ROOT = Path(__file__).resolve().parents[1]
 NODE = ROOT / 'install' / 'seat_occupant_sim' / 'lib' / 'seat_occupant_sim' / 'occupant_node'
 WARM_UP_S = 3.0
+REFERENCE_BUSY_US = 150.0  # about the node's mean tick at 1 kHz
 
 
 def cpu_seconds(pid: int) -> float:
@@ -54,9 +60,13 @@ def run(rate: float, seconds: float, listener) -> dict:
     arrivals.clear()
     diagnostics.clear()
     cpu0, t0 = cpu_seconds(node.pid), time.monotonic()
+    reference = subprocess.Popen(
+        [sys.executable, str(Path(__file__).with_name('stall_reference.py')), str(rate),
+         str(REFERENCE_BUSY_US), str(seconds)], stdout=subprocess.PIPE, text=True)
     while time.monotonic() - t0 < seconds:
         rclpy.spin_once(listener, timeout_sec=0.01)
     cpu1, t1 = cpu_seconds(node.pid), time.monotonic()
+    reference_overruns = int(reference.communicate(timeout=30)[0].split()[1])
     node.send_signal(signal.SIGINT)
     node.wait(30)
     listener.destroy_subscription(state_sub)
@@ -74,7 +84,8 @@ def run(rate: float, seconds: float, listener) -> dict:
         'sub_p50': np.percentile(error_ms, 50), 'sub_p99': np.percentile(error_ms, 99),
         'sub_max': error_ms.max(), 'cpu': 100 * (cpu1 - cpu0) / (t1 - t0),
         'tick_us': np.median([s['tick_time_mean_us'] for s in stepping]) if stepping else 0,
-        'overruns': int(stepping[-1]['overruns_total']) if stepping else -1,
+        'overruns': int(sum(s['overruns_in_window'] for s in stepping)) if stepping else -1,
+        'ref_overruns': reference_overruns,
         'skipped_s': stepping[-1]['skipped_model_time_s'] if stepping else -1,
     }
 
@@ -92,13 +103,14 @@ def main() -> None:
           'sub: arrival intervals here)')
     print(f'{"rate":>6} {"recv Hz":>8} {"node Hz":>8} {"node p50":>8} {"node p99":>8} '
           f'{"node max":>8} {"sub p50":>8} {"sub p99":>8} {"sub max":>8} {"CPU %":>6} '
-          f'{"tick us":>7} {"overruns":>8} {"skipped s":>9}')
+          f'{"tick us":>7} {"overruns":>8} {"ref overruns":>12} {"skipped s":>9}')
     for rate in (float(r) for r in args.rates.split(',')):
         r = run(rate, args.seconds, listener)
         print(f'{r["rate"]:6.0f} {r["received_hz"]:8.1f} {r["node_rate_hz"]:8.1f} '
               f'{r["node_p50"]:8.3f} {r["node_p99"]:8.3f} {r["node_max"]:8.3f} '
               f'{r["sub_p50"]:8.3f} {r["sub_p99"]:8.3f} {r["sub_max"]:8.3f} {r["cpu"]:6.1f} '
-              f'{r["tick_us"]:7.0f} {r["overruns"]:8d} {r["skipped_s"]:9.4f}', flush=True)
+              f'{r["tick_us"]:7.0f} {r["overruns"]:8d} {r["ref_overruns"]:12d} '
+              f'{r["skipped_s"]:9.4f}', flush=True)
     listener.destroy_node()
     rclpy.try_shutdown()
 

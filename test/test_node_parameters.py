@@ -9,7 +9,7 @@ from std_srvs.srv import Trigger
 
 from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
-from seat_occupant_msgs.msg import OccupantState
+from seat_occupant_msgs.msg import AccelerationRatios, OccupantState
 
 
 def get(probe, name):
@@ -88,3 +88,20 @@ def test_integer_in_a_params_file_is_taken_for_a_float_parameter(tmp_path, probe
     with NodeProcess(tmp_path, excitation__frequency_hz=4):
         probe.wait_for(lambda: len(states) > 10, 60, 'states')
         assert get(probe, 'excitation.frequency_hz') == 4.0
+
+
+def test_rates_change_at_run_time(tmp_path, probe):
+    states = probe.listen(OccupantState, 'occupant/state')
+    ratios = probe.listen(AccelerationRatios, 'occupant/acceleration_ratios')
+    with NodeProcess(tmp_path):
+        probe.wait_for(lambda: len(states) > 20, 60, 'states')
+        result = probe.set_parameters('occupant_node', publish_rate_hz=50.0,
+                                      ratios__rate_hz=2.0)
+        assert all(r.successful for r in result), [r.reason for r in result]
+        probe.spin_for(0.5)
+        first_state, first_ratio = len(states), len(ratios)
+        probe.spin_for(4.0)
+    state_hz = (len(states) - first_state) / 4.0
+    ratio_hz = (len(ratios) - first_ratio) / 4.0
+    assert 40.0 <= state_hz <= 52.0, state_hz
+    assert 1.5 <= ratio_hz <= 2.75, ratio_hz

@@ -13,6 +13,7 @@ _SOURCES = {
     'minimum_sample_rate': 'digital', 'weight': 'digital',
     'ComfortFigures': 'metrics', 'ComfortMeter': 'metrics', 'ComfortMeterBank': 'metrics',
     'evaluate': 'metrics',
+    'TickFeed': 'tick_feed',
     'PARAMETERS': 'weightings', 'WEIGHTINGS': 'weightings', 'weighting_magnitude': 'weightings',
     'weighting_response': 'weightings',
 }

@@ -126,7 +126,8 @@ def advance(w, seat, phase0, heart_hz, dt, method, q, nodes, acc_out, disp_out):
     seat: seat acceleration at t, t + dt/2, ..., t + n dt. phase0: heart phase (beats) at t.
     Fills acc_out[:n] (absolute accelerations) and disp_out[:n] (the first disp_out.shape[1]
     state entries: 6 = relative displacements, 12 = and relative velocities) at each step's
-    end; leaves the derivative at the end in w[0] (its [6:] is y'').
+    end; leaves the derivative at the end in w[0] (its [6:] is y''). Returns whether the
+    final state and derivative are finite (checked here: it costs the caller a numpy call).
     """
     n = (seat.shape[0] - 1) // 2
     a10 = TAB_A[method, 1, 0] * dt
@@ -161,6 +162,10 @@ def advance(w, seat, phase0, heart_hz, dt, method, q, nodes, acc_out, disp_out):
             acc_out[s, i] = w[0, 6 + i] + seat[2 * s + 2]
         for i in range(disp_out.shape[1]):
             disp_out[s, i] = w[5, i]
+    for i in range(12):
+        if not (np.isfinite(w[5, i]) and np.isfinite(w[0, i])):
+            return False
+    return True
 
 
 @njit(cache=True, nogil=True, error_model='numpy')

@@ -7,6 +7,7 @@ one compiled call without allocating; 'python' is the readable reference over dy
 Both keep the state in the same workspace layout (integrators.WORK_SHAPE).
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,12 +108,14 @@ class Simulator:
     def reset(self) -> None:
         """Back to static equilibrium at rest relative to the seat; time and pulses restart."""
         self._work[:] = 0.0
+        self._finite = True
         self._time = 0.0
         self._phase = 0.0
         self._n_last = 0
 
     def is_finite(self) -> bool:
-        return bool(np.isfinite(self._state).all() and np.isfinite(self._rel_acc).all())
+        """Whether the state and its derivative are finite (a diverged model is not)."""
+        return self._finite
 
     def set_seat_frequency(self, f_hz: float | None) -> None:
         """Seat frequency for the heart-rate law (paper eq. 15); None: params.heart_rate_bpm."""
@@ -149,6 +152,7 @@ class Simulator:
         self._time = state.time
         self._state[:] = state.x
         self._rel_acc[:] = state.relative_acceleration
+        self._finite = bool(np.isfinite(self._state).all() and np.isfinite(self._rel_acc).all())
         self._phase = state.heart_phase_beats
         self.set_seat_frequency(state.seat_hz)
 
@@ -163,7 +167,7 @@ class Simulator:
         return other
 
     def _advance_numba(self, seat_acc: np.ndarray, n: int) -> None:
-        self._kernel(self._work, seat_acc, self._phase, self._heart_hz, self._dt, self._method,
+        self._finite = self._kernel(self._work, seat_acc, self._phase, self._heart_hz, self._dt, self._method,
                      self._packed.q, self._packed.nodes, self._acc, self._states)
 
     def _advance_python(self, seat_acc: np.ndarray, n: int) -> None:
@@ -184,3 +188,4 @@ class Simulator:
             self._states[s] = x
         self._state[:] = x
         self._rel_acc[:] = k1[6:]
+        self._finite = all(math.isfinite(v) for v in x + k1)

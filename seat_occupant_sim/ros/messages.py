@@ -25,10 +25,10 @@ def fill_state(msg, stamp_ns: int, sim_time: float, seat: tuple[float, float, fl
     set_stamp(msg.header.stamp, stamp_ns)
     msg.sim_time = sim_time
     msg.seat_displacement, msg.seat_velocity, msg.seat_acceleration = seat
-    msg.displacement = relative_displacement + seat[0]
-    msg.velocity = relative_velocity + seat[1]
-    msg.acceleration = acceleration
-    msg.relative_displacement = relative_displacement
+    np.add(relative_displacement, seat[0], out=msg.displacement)  # in place: the fields'
+    np.add(relative_velocity, seat[1], out=msg.velocity)          # setters check each value
+    msg.acceleration[:] = acceleration
+    msg.relative_displacement[:] = relative_displacement
 
 
 def fill_ratios(msg, stamp_ns: int, ratios) -> None:
@@ -69,7 +69,7 @@ def new_seat_imu(frame_id: str) -> Imu:
     return msg
 
 
-def fill_seat_imu(msg: Imu, stamp: Time, seat_acceleration: float) -> None:
+def fill_seat_imu(msg: Imu, stamp_ns: int, seat_acceleration: float) -> None:
     """The seat's vertical acceleration as an accelerometer reads it: +g at rest."""
-    msg.header.stamp = stamp
+    set_stamp(msg.header.stamp, stamp_ns)
     msg.linear_acceleration.z = float(seat_acceleration) + STANDARD_GRAVITY

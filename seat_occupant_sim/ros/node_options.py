@@ -26,7 +26,7 @@ def _opt(name, default, description, applies='runtime', **limits) -> NodeOption:
 
 
 NODE_OPTIONS: tuple[NodeOption, ...] = (
-    _opt('publish_rate_hz', 200.0, 'Rate of the stepping timer and of occupant/state, Hz.',
+    _opt('publish_rate_hz', 200.0, 'Rate of the stepping loop and of occupant/state, Hz.',
          minimum=1.0, maximum=2000.0),
     _opt('frame_id', 'seat', 'frame_id stamped on the outputs.', applies='startup'),
     _opt('state_qos_depth', 10, 'History depth of the reliable occupant/state publisher.',

@@ -5,9 +5,12 @@ ratios and comfort do the work; this file wires them to a timer, topics,
 parameters, a reset service and diagnostics.
 """
 
+import gc
 import sys
+import threading
 import time
 import traceback
+from functools import wraps
 
 import numpy as np
 import rclpy
@@ -20,7 +23,7 @@ from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
-from seat_occupant_sim.comfort import ComfortMeterBank, minimum_sample_rate
+from seat_occupant_sim.comfort import ComfortMeterBank, TickFeed, minimum_sample_rate
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
                                      model_from_options)
 from seat_occupant_sim.model.running_ratios import RunningRatios
@@ -28,6 +31,8 @@ from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu, fill_state,
                                             new_seat_imu)
 from seat_occupant_sim.ros.node_options import NODE_OPTIONS
+from seat_occupant_sim.ros.output_schedule import OutputSchedule
+from seat_occupant_sim.ros.pacing import start_pacer
 from seat_occupant_sim.ros.parameter_binding import check_value, current_values, declare_options
 from seat_occupant_sim.ros.recording import SEAT_INPUT_TOPIC, RecorderProcess
 from seat_occupant_sim.ros.seat_input import TopicSeatSubscriber, topic_input_from
@@ -35,9 +40,16 @@ from seat_occupant_sim.ros.seat_sources import build_source
 from seat_occupant_sim.ros.tick_planner import NS, TickPlanner
 from seat_occupant_sim.seat_motion import InputState, SeatIntegrator
 
-COMFORT_LOCATIONS = (('seat', None), ('head', BODY_NAMES.index('head')),
-                     ('torso', BODY_NAMES.index('torso')))
+COMFORT_LOCATIONS = ('seat', 'head', 'torso')
+COMFORT_BODIES = [BODY_NAMES.index(name) for name in COMFORT_LOCATIONS[1:]]
 REJECTION_LOG_PERIOD_S = 5.0
+# How long a thread may keep the GIL while another waits for it (Python's default: 5 ms).
+# A waking stepping thread otherwise waits out the executor's Python work, and a tick at
+# 1 kHz comes up to a period late.
+SWITCH_INTERVAL_S = 2e-4
+LISTENERS_PERIOD_S = 0.1  # a new subscriber gets state within this (see _count_listeners)
+GC_PERIOD_S = 1.0  # see collect_garbage_between_ticks
+COMFORT_FILTER_PERIOD_S = 0.05  # how often the buffered ticks go through the comfort filters
 APPLIES_NOTE = {'runtime': '', 'reset': '(Takes effect at the next ~/reset.)',
                 'startup': '(Read at start-up.)'}
 
@@ -47,13 +59,14 @@ class OccupantNode(Node):
 
     def __init__(self) -> None:
         super().__init__('occupant_node')
+        self.lock = threading.RLock()  # the stepping thread against every other callback
         self.options = {o.name: o for o in MODEL_OPTIONS}
         self.options.update({n.option.name: n.option for n in NODE_OPTIONS})
         self.applies = {o.name: 'reset' for o in MODEL_OPTIONS}
         self.applies.update({n.option.name: n.applies for n in NODE_OPTIONS})
         self.parameter_problems: list[str] = []
-        self.add_pre_set_parameters_callback(self._note_refusals)
-        self.add_on_set_parameters_callback(self._validate)
+        self.add_pre_set_parameters_callback(self._locked(self._note_refusals))
+        self.add_on_set_parameters_callback(self._locked(self._validate))
         self.parameter_problems += declare_options(
             self, self.options.values(),
             {name: APPLIES_NOTE[when] for name, when in self.applies.items()})
@@ -87,14 +100,16 @@ class OccupantNode(Node):
         self.ratios_msg.header.frame_id = self.settings['frame_id']
         self.comfort_msg = RideComfort()
         self.comfort_msg.header.frame_id = self.settings['frame_id']
-        self.create_service(Trigger, '~/reset', self._on_reset)
+        self.create_service(Trigger, '~/reset', self._locked(self._on_reset))
 
-        self.node_timers = {}
-        self._start_timers()
         self.diag_window_start = time.monotonic()
-        self.add_post_set_parameters_callback(self._apply)
+        self.add_post_set_parameters_callback(self._locked(self._apply))
         self.recorder = RecorderProcess.start_if_enabled(self, self.settings)
         self._log_startup()
+        self.outputs = OutputSchedule()
+        self._count_listeners()
+        self.pacer = None
+        self._start_timers()
 
     # --- model and seat motion -------------------------------------------------------
 
@@ -112,8 +127,9 @@ class OccupantNode(Node):
         self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
         self.ratios = RunningRatios(self.settings['ratios.window_s'])
         weighting = self.settings['comfort.weighting']
-        self.comfort = ComfortMeterBank(weighting, 1.0 / self.dt, len(COMFORT_LOCATIONS))
-        self.comfort_pending: list[np.ndarray] = []
+        self.comfort = TickFeed(ComfortMeterBank(weighting, 1.0 / self.dt,
+                                                 len(COMFORT_LOCATIONS)),
+                                capacity=2 * round(COMFORT_FILTER_PERIOD_S / self.dt))
         self.topic_mode = self.settings['excitation.source'] == 'topic'
         self.source = None if self.topic_mode else build_source(self.settings)
         self.integrator = SeatIntegrator(self.dt) if self.topic_mode else None
@@ -129,7 +145,7 @@ class OccupantNode(Node):
         """Fresh input state (limits from the settings); one subscription for the node's life."""
         self.topic_input = topic_input_from(self.settings, self.epoch_ns)
         if self.subscriber is None:
-            self.subscriber = TopicSeatSubscriber(self, self.settings, self.topic_input,
+            self.subscriber = TopicSeatSubscriber(self, self.settings, self.topic_input, self.lock,
                                                   self._on_rejected_sample)
         self.subscriber.input = self.topic_input
 
@@ -165,12 +181,24 @@ class OccupantNode(Node):
 
     # --- the tick --------------------------------------------------------------------
 
+    def _on_tick(self) -> None:
+        """The pacer's callback (under the lock): a model step, then the outputs now due."""
+        self._tick()
+        try:
+            self.outputs.run_due(self.pacer.now_ns())
+        except Exception:  # noqa: BLE001 - a live node reports and goes on
+            if self.context.ok():
+                self.get_logger().error(f'publishing an output failed:\n'
+                                        f'{traceback.format_exc()}', throttle_duration_sec=5.0)
+
     def _tick(self) -> None:
-        """One timer period; an unexpected error is reported and the model restarted,
-        never allowed to end the node."""
+        """One period's model step; an unexpected error is reported and the model
+        restarted, never allowed to end the node."""
         try:
             self._step_to_clock()
         except Exception:  # noqa: BLE001 - a live node reports and goes on
+            if not self.context.ok():
+                return  # shutting down: the publishers are going
             self.tick_errors += 1
             self.get_logger().error(f'tick failed (#{self.tick_errors}), model restarted:\n'
                                     f'{traceback.format_exc()}', throttle_duration_sec=5.0)
@@ -178,7 +206,7 @@ class OccupantNode(Node):
 
     def _step_to_clock(self) -> None:
         start = time.perf_counter()
-        now_ns = self.get_clock().now().nanoseconds
+        now_ns = self.pacer.now_ns()
         if self.topic_mode:
             now_ns -= round(self.settings['input.delay_s'] * NS)
         if not self.started:
@@ -186,8 +214,9 @@ class OccupantNode(Node):
                 return  # use_sim_time and no /clock yet, or the recorder is not listening yet
             self.planner.restart(now_ns)
             self.started = True
+            self._count_listeners()
             return
-        if now_ns < self.planner.stamp_ns(self.sim.time) - NS:
+        if now_ns < self.planner.origin_ns + round(self.sim.time * NS) - NS:
             self.get_logger().warning('clock jumped back by more than 1 s: model time '
                                       're-anchored to the clock (state kept)')
             self.planner.origin_ns = now_ns - round(self.sim.time * NS)
@@ -206,16 +235,23 @@ class OccupantNode(Node):
             return
         seat_ends = seat[2::2]
         self.ratios.update(self.sim.time, seat_ends, accel)
-        self.comfort_pending.append(np.column_stack(
-            [seat_ends if body is None else accel[:, body] for _, body in COMFORT_LOCATIONS]))
-        fill_state(self.state_msg, self.planner.stamp_ns(self.sim.time), self.sim.time,
-                   self._seat_kinematics(seat), self.sim.displacement,
-                   self.sim.velocity, accel[-1])
-        self.state_pub.publish(self.state_msg)
-        if self.seat_pub is not None and not self.topic_mode:
-            fill_seat_imu(self.seat_msg, self.state_msg.header.stamp, seat[-1])
+        self.comfort.add(seat_ends, accel[:, COMFORT_BODIES])
+        seat_now = self._seat_kinematics(seat)
+        stamp_ns = self.planner.stamp_ns(self.sim.time)
+        if self.state_heard:
+            fill_state(self.state_msg, stamp_ns, self.sim.time, seat_now, self.sim.displacement,
+                       self.sim.velocity, accel[-1])
+            self.state_pub.publish(self.state_msg)
+        if self.seat_heard:
+            fill_seat_imu(self.seat_msg, stamp_ns, seat[-1])
             self.seat_pub.publish(self.seat_msg)
         self.tick_stats.tick(start, time.perf_counter(), self._period())
+
+    def _count_listeners(self) -> None:
+        """Whether anyone subscribes to the per-tick topics; nobody: no message is built.
+        Refreshed at LISTENERS_PERIOD_S, since asking every tick cost ~7 us a topic."""
+        self.state_heard = self.state_pub.get_subscription_count() > 0
+        self.seat_heard = self.seat_pub is not None and self.seat_pub.get_subscription_count() > 0
 
     def _diverged(self) -> None:
         self.divergences += 1
@@ -234,21 +270,16 @@ class OccupantNode(Node):
             fill_ratios(self.ratios_msg, self.planner.stamp_ns(self.sim.time), self.ratios)
             self.ratios_pub.publish(self.ratios_msg)
 
+    def _filter_comfort(self) -> None:
+        self.comfort.flush()  # self.comfort is replaced when a reset rebuilds the model
+
     def _publish_comfort(self) -> None:
         if not self.started:
             return
-        self._flush_comfort()
         stamp = self.planner.stamp_ns(self.sim.time)
-        for figures, (location, _) in zip(self.comfort.figures(), COMFORT_LOCATIONS):
+        for figures, location in zip(self.comfort.figures(), COMFORT_LOCATIONS):
             fill_comfort(self.comfort_msg, stamp, location, figures)
             self.comfort_pub.publish(self.comfort_msg)
-
-    def _flush_comfort(self) -> None:
-        """Filter the ticks' samples in one call: the per-call cost of the weighting filters
-        is what counts at tick rate (three calls a tick were 70 % of a 1 kHz tick)."""
-        if self.comfort_pending:
-            self.comfort.update(np.concatenate(self.comfort_pending))
-            self.comfort_pending.clear()
 
     def _log_ratios(self) -> None:
         peak = ', '.join(f'{n} {r:.3f}' for n, r in zip(BODY_NAMES, self.ratios.peak()))
@@ -363,6 +394,8 @@ class OccupantNode(Node):
         """Take accepted values: at once, or at the next reset."""
         changed = set()
         for parameter in parameters:
+            if parameter.name == 'use_sim_time':
+                self._restart_pacer()
             if parameter.name not in self.options:
                 continue
             option = self.options[parameter.name]
@@ -387,24 +420,49 @@ class OccupantNode(Node):
             self.get_logger().info('takes effect at the next ~/reset: '
                                    + ', '.join(sorted(self.pending_reset & changed)))
 
+    def _locked(self, callback):
+        """``callback`` run under the node's lock (the tick runs on a thread of its own)."""
+        @wraps(callback)
+        def locked(*args):
+            with self.lock:
+                return callback(*args)
+        return locked
+
     def _start_timers(self) -> None:
-        for timer in self.node_timers.values():
-            self.destroy_timer(timer)
+        """(Re)time the stepping pacer and the slower outputs from the settings."""
         s = self.settings
-        self.node_timers = {
-            'tick': self.create_timer(1.0 / s['publish_rate_hz'], self._tick),
-            'ratios': self.create_timer(1.0 / s['ratios.rate_hz'], self._publish_ratios),
-            'comfort': self.create_timer(1.0 / s['comfort.rate_hz'], self._publish_comfort),
-            'diagnostics': self.create_timer(1.0 / s['diagnostics.rate_hz'],
-                                             self._publish_diagnostics),
-        }
-        if s['log.ratios_period_s'] > 0:
-            self.node_timers['log'] = self.create_timer(s['log.ratios_period_s'], self._log_ratios)
+        if self.pacer is None:
+            self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
+        else:
+            self.pacer.set_period(self._period())
+        self.outputs.set('ratios', 1.0 / s['ratios.rate_hz'], self._publish_ratios)
+        self.outputs.set('comfort', 1.0 / s['comfort.rate_hz'], self._publish_comfort)
+        self.outputs.set('comfort_filter', COMFORT_FILTER_PERIOD_S, self._filter_comfort)
+        self.outputs.set('listeners', LISTENERS_PERIOD_S, self._count_listeners)
+        self.outputs.set('diagnostics', 1.0 / s['diagnostics.rate_hz'],
+                         self._publish_diagnostics)
+        self.outputs.set('log', s['log.ratios_period_s'], self._log_ratios)
+        if not gc.isenabled():
+            self.outputs.set('gc', GC_PERIOD_S, lambda: gc.collect(1))
+
+    def collect_garbage_between_ticks(self) -> None:
+        """Python's collector runs whenever allocations trigger it, i.e. inside ticks: a
+        collection of the young generations took 1.5 ms and the first full one 17 ms here
+        (17 ticks at 1 kHz). So the start-up objects are frozen out of collections, and
+        the young generations are collected between ticks, once a second."""
+        gc.freeze()
+        gc.disable()
+        with self.lock:
+            self._start_timers()
+
+    def _restart_pacer(self) -> None:
+        """use_sim_time changed: the tick moves between its thread and a ROS timer."""
+        self.pacer.stop(wait=False)  # under the lock, which the thread may be waiting for
+        self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
 
     def _reset_state(self) -> None:
         self.sim.reset()
         self.ratios.reset()
-        self.comfort_pending.clear()
         self.comfort.reset()
         if self.integrator is not None:
             self.integrator.reset()
@@ -438,7 +496,9 @@ class OccupantNode(Node):
             + (', ' + self.recorder.describe() if self.recorder else ''))
 
     def shutdown(self) -> None:
-        """Stop the recorder child (it finalises its file) before the node goes."""
+        """Stop stepping, then the recorder child (it finalises its file), before the node
+        goes."""
+        self.pacer.stop()
         if self.recorder is not None:
             self.recorder.stop()
 
@@ -478,18 +538,20 @@ def cross_check(values: dict) -> str | None:
 def main(args: list[str] | None = None) -> int:
     """Run the node until SIGINT/SIGTERM; exit status 0 on a clean stop."""
     rclpy.init(args=args if args is not None else sys.argv)
-    node = OccupantNode()
-    # rclpy.experimental.EventsExecutor would be cheaper, but on these wheels its timers
-    # never fire and it ignores SIGINT (checked here), so the standard executor it is.
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
+    node = None
     try:
+        node = OccupantNode()  # a signal may come while it starts: stepping already runs
+        node.collect_garbage_between_ticks()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        node.shutdown()
-        node.destroy_node()
+        if node is not None:
+            node.shutdown()
+            node.destroy_node()
         rclpy.try_shutdown()
     return 0
 

@@ -37,8 +37,10 @@ def sensor_qos(depth: int) -> QoSProfile:
 class TopicSeatSubscriber:
     """Subscribes (sensor-data QoS) and offers every sample to a TopicInput by its stamp."""
 
-    def __init__(self, node: Node, settings: dict, topic_input: TopicInput, on_reject) -> None:
+    def __init__(self, node: Node, settings: dict, topic_input: TopicInput, lock,
+                 on_reject) -> None:
         self.node = node
+        self.lock = lock  # the node's: the stepping thread reads the same TopicInput
         self.settings = settings
         self.input = topic_input
         self.on_reject = on_reject
@@ -47,6 +49,10 @@ class TopicSeatSubscriber:
             sensor_qos(settings['input.qos_depth']))
 
     def _receive(self, msg) -> None:
+        with self.lock:
+            self._offer(msg)
+
+    def _offer(self, msg) -> None:
         stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         accel = vertical_reading(msg, self.settings['input.axis'])
         if self.settings['input.remove_gravity']:
