@@ -1,16 +1,15 @@
 """MCAP in the rosbag2 shape, without rclpy: message definitions, a writer, a damage-tolerant
-seat-motion reader, offline replay and the playback timing of live replay."""
+seat-motion reader, offline replay and the playback timing of live replay.
 
-from seat_occupant_sim.bag.definitions import (DefinitionNotFound, DefinitionSource,
-                                               MessageDefinition)
-from seat_occupant_sim.bag.qos import QosProfile
-from seat_occupant_sim.bag.queued_writer import QueuedWriter, WriterStatus
-from seat_occupant_sim.bag.seat_log import (SeatBlock, SeatMotionError, SeatMotionLog,
-                                            read_seat_motion)
-from seat_occupant_sim.bag.writer import Ros2McapWriter
+The names below load on first use (PEP 562), so a command that needs one submodule (the
+CLI's seat message types, say) does not import the mcap reader and writer with it.
+"""
 
-__all__ = [
-    'DefinitionNotFound', 'DefinitionSource', 'MessageDefinition', 'QosProfile', 'QueuedWriter',
-    'Ros2McapWriter', 'SeatBlock', 'SeatMotionError', 'SeatMotionLog', 'WriterStatus',
-    'read_seat_motion',
-]
+from seat_occupant_sim.lazy_exports import lazy_exports
+
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
+    'DefinitionNotFound': 'definitions', 'DefinitionSource': 'definitions',
+    'MessageDefinition': 'definitions', 'QosProfile': 'qos', 'QueuedWriter': 'queued_writer',
+    'WriterStatus': 'queued_writer', 'SeatBlock': 'seat_log', 'SeatMotionError': 'seat_log',
+    'SeatMotionLog': 'seat_log', 'read_seat_motion': 'seat_log', 'Ros2McapWriter': 'writer',
+})

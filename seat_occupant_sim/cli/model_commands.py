@@ -185,19 +185,23 @@ def run_sweep_command(args) -> int:
         params, integration = _load(args)
     except (ParameterError, OSError) as error:
         return _fail('sweep', error)
-    from seat_occupant_sim.model import kernels  # noqa: F401  (numba first, on this thread)
-    loader = None
-    if args.plot:  # matplotlib's import (~0.4 s) overlaps the sweep, whose kernels drop the GIL
-        loader = threading.Thread(target=_import_matplotlib, daemon=True)
-        loader.start()
+    # matplotlib's import (~0.25 s) overlaps the sweep, whose workers are other processes
+    # (or threads that drop the GIL); started once they run, so that none is forked from a
+    # process that is importing on another thread.
+    loader = threading.Thread(target=_import_matplotlib, daemon=True)
+
+    def progress(done: int, total: int) -> None:
+        bar.update(1)
+        if args.plot and loader.ident is None:
+            loader.start()
+
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter('always')
         with tqdm(total=len(args.freqs), desc='sweep', unit='freq', file=sys.stderr,
                   leave=False) as bar:
             try:
                 result = run_sweep(params, integration, args.freqs, g=args.g, ratio=args.ratio,
-                                   progress=lambda done, total: bar.update(1),
-                                   workers=args.jobs)
+                                   progress=progress, workers=args.jobs)
             except ValueError as error:
                 return _fail('sweep', error)
     for warning in caught:
@@ -205,6 +209,8 @@ def run_sweep_command(args) -> int:
     phases = result.phase_deg if args.ratio == 'fundamental' else None
     _write_csv(args.csv, result.frequency_hz, result.ratios, phases)
     if args.plot:
+        if loader.ident is None:
+            loader.start()
         loader.join()
         forces = 'forces on' if params.heartbeat.enabled or params.diaphragm.enabled \
             else 'forces off'

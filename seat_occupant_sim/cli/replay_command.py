@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES
-from seat_occupant_sim.bag.seat_log import SeatMotionError, SeatMotionLog
 
 DEFAULT_CLOCK_HZ = 100.0
 
@@ -60,6 +59,7 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Handler: exit 0 when the log was replayed (problems are reported, not fatal)."""
+    from seat_occupant_sim.bag.seat_log import SeatMotionError  # with the mcap reader: late
     try:
         if args.live:
             return _live(args)
@@ -107,6 +107,7 @@ def _offline(args: argparse.Namespace) -> int:
 
 
 def _live(args: argparse.Namespace) -> int:
+    from seat_occupant_sim.bag.seat_log import SeatMotionLog
     from seat_occupant_sim.ros.bag_player import play
 
     if args.out is not None:

@@ -4,30 +4,15 @@ The names below load on first use (PEP 562): importing one submodule, e.g. weigh
 list of WEIGHTINGS in a command's help, then does not pull in scipy.signal for the filters.
 """
 
-from importlib import import_module
+from seat_occupant_sim.lazy_exports import lazy_exports
 
-_SOURCES = {
+__getattr__, __dir__, __all__ = lazy_exports(__name__, {
     'COMFORT_BANDS': 'annex_c', 'ComfortBand': 'annex_c', 'comfort_reactions': 'annex_c',
     'AXIS_FACTORS': 'axes', 'AxisFactor': 'axes', 'vibration_total': 'axes',
     'WeightingFilter': 'digital', 'design_sos': 'digital', 'digital_response': 'digital',
     'minimum_sample_rate': 'digital', 'weight': 'digital',
     'ComfortFigures': 'metrics', 'ComfortMeter': 'metrics', 'ComfortMeterBank': 'metrics',
-    'evaluate': 'metrics',
-    'TickFeed': 'tick_feed',
+    'evaluate': 'metrics', 'TickFeed': 'tick_feed',
     'PARAMETERS': 'weightings', 'WEIGHTINGS': 'weightings', 'weighting_magnitude': 'weightings',
     'weighting_response': 'weightings',
-}
-
-__all__ = sorted(_SOURCES)
-
-
-def __getattr__(name: str):
-    if name not in _SOURCES:
-        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
-    value = getattr(import_module(f'{__name__}.{_SOURCES[name]}'), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *__all__})
+})

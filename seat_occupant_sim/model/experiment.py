@@ -18,17 +18,22 @@ ratios are taken over the smallest whole number of seat cycles covering one full
 forces (two beats). Forces off: over the one cycle after the criterion is met.
 """
 
+import importlib
 import math
+import multiprocessing
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, replace
+from types import ModuleType
 
 import numpy as np
 
+from seat_occupant_sim.model.aot import holds_gil, sweep_kernels
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS, heart_rate_hz
 from seat_occupant_sim.model.friction import warn_about_friction
 from seat_occupant_sim.model.integrators import METHOD_CODES, WORK_SHAPE
+from seat_occupant_sim.model.packing import pack
 from seat_occupant_sim.model.params import IntegrationParams, ModelParams
 from seat_occupant_sim.model.ratios import (
     RATIO_DEFINITIONS, fundamental_ratio, peak_ratio, rms_ratio)
@@ -105,9 +110,14 @@ def without_forces(params: ModelParams) -> ModelParams:
 
 def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: float,
                     g: float = 1.0, tol: float = STEADY_TOL,
-                    max_settle_s: float = MAX_SETTLE_S) -> SteadyResponse:
-    """Run one frequency from rest to steady state and record the measurement window."""
-    from seat_occupant_sim.model import kernels
+                    max_settle_s: float = MAX_SETTLE_S,
+                    kernels: ModuleType | None = None) -> SteadyResponse:
+    """Run one frequency from rest to steady state and record the measurement window.
+
+    ``kernels``: the compiled module to run (aot.sweep_kernels() when None).
+    """
+    if kernels is None:
+        kernels = sweep_kernels()
     if not (FREQUENCY_RANGE[0] <= f_hz <= FREQUENCY_RANGE[1]):
         raise ValueError(f'frequency must be within {FREQUENCY_RANGE} Hz, got {f_hz!r}')
     if not (G_RANGE[0] <= g <= G_RANGE[1]):
@@ -127,7 +137,7 @@ def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: f
     acc, disp, head_prev = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros(n)
 
     def settle(model: ModelParams, fixed_cycles: int) -> tuple[int, bool]:
-        packed = kernels.pack(model)
+        packed = pack(model)
         work[:] = 0.0
         head_prev[:] = 0.0
         return kernels.settle_periodic(
@@ -143,7 +153,7 @@ def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: f
         window = 1
     seat = np.concatenate([np.tile(seat_cycle[:-1], window), seat_cycle[-1:]])
     body_acc, body_disp = np.zeros((n * window, 6)), np.zeros((n * window, 6))
-    packed = kernels.pack(params)
+    packed = pack(params)
     phase0 = math.fmod(heart_hz * dt * n * cycles, PHASE_WRAP_BEATS)
     kernels.advance(work, seat, phase0, heart_hz, dt, method, packed.q, packed.nodes, body_acc,
                     body_disp)
@@ -154,12 +164,14 @@ def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: f
 def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Sequence[float],
               g: float = 1.0, ratio: str = 'peak',
               progress: Callable[[int, int], None] | None = None, tol: float = STEADY_TOL,
-              max_settle_s: float = MAX_SETTLE_S, workers: int = 1) -> SweepResult:
+              max_settle_s: float = MAX_SETTLE_S, workers: int = 1,
+              kernels: ModuleType | None = None) -> SweepResult:
     """The paper's experiment over freqs_hz at g (multiples of 9.80665 m/s^2).
 
     progress(done, total) is called after each frequency. ``ratio`` picks what ``.ratios``
     returns; all definitions are computed. workers > 1 runs frequencies on that many threads
-    (the kernels release the GIL); the results do not depend on it.
+    if the kernels release the GIL (JIT), else on forked processes (AOT); the results do not
+    depend on it. ``kernels``: as for steady_response.
     """
     if ratio not in RATIO_DEFINITIONS:
         raise ValueError(f'ratio must be one of {", ".join(RATIO_DEFINITIONS)}, got {ratio!r}')
@@ -168,21 +180,15 @@ def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Seq
     shape = (freqs.size, 6)
     peak, fundamental, phase, rms = (np.zeros(shape) for _ in range(4))
     settle_time, converged = np.zeros(freqs.size), np.zeros(freqs.size, dtype=bool)
-
-    def measure(i: int) -> int:
-        response = steady_response(params, integration, float(freqs[i]), g, tol, max_settle_s)
-        peak[i] = peak_ratio(response.body_acc, response.seat_acc)
-        fundamental[i], phase[i] = fundamental_ratio(response.body_acc, response.seat_acc,
-                                                     response.window_cycles)
-        rms[i] = rms_ratio(response.body_acc, response.seat_acc)
-        settle_time[i], converged[i] = response.settle_time_s, response.converged
-        return i
-
-    with ThreadPoolExecutor(max(1, workers)) as pool:
-        # longest first (lowest frequencies settle longest), so threads finish together
-        jobs = [pool.submit(measure, i) for i in np.argsort(freqs)]
+    kernels = kernels or sweep_kernels()
+    args = (params, integration, g, tol, max_settle_s, kernels.__name__)
+    with _pool(workers, holds_gil(kernels)) as pool:
+        # longest first (lowest frequencies settle longest), so workers finish together
+        jobs = {pool.submit(_measure, float(freqs[i]), *args): i for i in np.argsort(freqs)}
         for done, job in enumerate(as_completed(jobs), start=1):
-            job.result()
+            i = jobs[job]
+            peak[i], fundamental[i], phase[i], rms[i], settle_time[i], converged[i] = \
+                job.result()
             if progress is not None:
                 progress(done, freqs.size)
     if not converged.all():
@@ -190,3 +196,23 @@ def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Seq
                       f'{", ".join(f"{f:g}" for f in freqs[~converged])} Hz; their ARs are '
                       'from the last cycles run', SteadyStateWarning, stacklevel=2)
     return SweepResult(freqs, peak, fundamental, phase, rms, settle_time, converged, ratio, g)
+
+
+def _pool(workers: int, gil: bool):
+    """Threads for kernels that release the GIL; otherwise forked processes (which inherit
+    everything imported so far, so they start in milliseconds)."""
+    if workers > 1 and gil and 'fork' in multiprocessing.get_all_start_methods():
+        return ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context('fork'))
+    return ThreadPoolExecutor(max(1, workers))
+
+
+def _measure(f_hz: float, params: ModelParams, integration: IntegrationParams, g: float,
+             tol: float, max_settle_s: float, kernels_name: str) -> tuple:
+    """Every AR definition at one frequency (module-level: process workers run it)."""
+    response = steady_response(params, integration, f_hz, g, tol, max_settle_s,
+                               importlib.import_module(kernels_name))
+    fundamental, phase = fundamental_ratio(response.body_acc, response.seat_acc,
+                                           response.window_cycles)
+    return (peak_ratio(response.body_acc, response.seat_acc), fundamental, phase,
+            rms_ratio(response.body_acc, response.seat_acc), response.settle_time_s,
+            response.converged)

@@ -1,0 +1,50 @@
+"""ModelParams flattened for the compiled kernels, and the layout they read it in.
+
+Apart from kernels.py so that the ahead-of-time kernels (aot.py) can be fed without
+importing numba.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from seat_occupant_sim.model.friction import FRICTION_CODES
+from seat_occupant_sim.model.integrators import METHOD_CODES, tableau_arrays
+from seat_occupant_sim.model.params import PULSE_SHAPES, ModelParams
+
+_TABLES = [tableau_arrays(m) for m in sorted(METHOD_CODES, key=METHOD_CODES.get)]
+TAB_A = np.array([t[0] for t in _TABLES])
+TAB_B = np.array([t[1] for t in _TABLES])
+TAB_C = np.array([t[2] for t in _TABLES])
+SHAPE_CODES = {name: code for code, name in enumerate(PULSE_SHAPES)}
+
+# Layout of the parameter vector q. One array on purpose: each array argument costs reference
+# counting on every inlined call, which tripled the step time when these were five arrays.
+MASS = 0          # 6 masses, kg
+COEF = 6          # 7 elements x (K1, K3, C1, C3)
+FRICTION = 34     # law code, force N, v_eps m/s, stick_tau s
+PULSE = 38        # 2 pulses x (enabled, body, period beats, duration beats, base N, N/Hz, shape)
+PULSE_SIZE = 7
+Q_SIZE = 52
+
+
+class Packed(NamedTuple):
+    """ModelParams as the kernels read them."""
+
+    q: np.ndarray      # (Q_SIZE,) float64, layout above
+    nodes: np.ndarray  # (7, 2) int64: bodies (a, b) of each element, -1 = pelvis
+
+
+def pack(params: ModelParams) -> Packed:
+    """Flatten a parameter set for the kernels."""
+    f = params.friction
+    pulses = [(float(p.enabled), p.body, p.period_beats, p.duration_beats, p.peak_base,
+               p.peak_per_hz, SHAPE_CODES[p.shape]) for p in (params.heartbeat, params.diaphragm)]
+    q = np.concatenate([params.masses,
+                        np.ravel([(e.k1, e.k3, e.c1, e.c3) for e in params.elements]),
+                        (FRICTION_CODES[f.model], f.force, f.v_eps, f.stick_tau),
+                        np.ravel(pulses)]).astype(np.float64)
+    if q.size != Q_SIZE:
+        raise AssertionError(f'parameter vector has {q.size} values, the layout {Q_SIZE}')
+    nodes = np.array([(e.a, e.b) for e in params.elements], dtype=np.int64)
+    return Packed(q, nodes)

@@ -1,0 +1,12 @@
+"""Build the sweep's ahead-of-time kernels (seat_occupant_sim/model/aot.py) if stale."""
+
+import sys
+import warnings
+
+from seat_occupant_sim.model import aot
+
+if __name__ == '__main__':
+    if not aot.is_current():
+        warnings.simplefilter('ignore')  # pycc's pending-deprecation notice
+        path = aot.build()
+        print(f'built {path.name} from {", ".join(aot.SOURCES)}', file=sys.stderr)
