@@ -4,7 +4,10 @@ Prints figures, asserts nothing. The Radau run integrates the very equations of 
 (the compiled derivative, same friction law and forces) with tight tolerances over the same
 spans the fast path's steady-state procedure ran (with the forces on, that includes the
 forces-off run that fixes the settling time), and takes the ARs at the same instants.
-Timings are best of 3 (sweep) or 5 (stepping): the machine may be shared.
+This machine is shared and its speed drifts by up to 2x within minutes, so the fast sweep
+is timed between Radau's frequencies (every RESAMPLE of them) and the speed-up divides
+Radau's total by the mean of those samples: both see the same machine. Stepping figures
+are best of 5.
 
     python benchmarks/bench_model.py [--freqs 1:30:1] [--rtol 1e-8]
 """
@@ -19,6 +22,7 @@ from scipy.integrate import solve_ivp
 from seat_occupant_sim.cli.model_commands import parse_freqs
 from seat_occupant_sim.model import Simulator, model_from_options, run_sweep
 from seat_occupant_sim.model import kernels
+from seat_occupant_sim.model.aot import sweep_kernels
 from seat_occupant_sim.model.experiment import G_STANDARD, steady_response, without_forces
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS, heart_rate_hz
 from seat_occupant_sim.model.integrators import STATE_ROW, WORK_SHAPE
@@ -26,16 +30,17 @@ from seat_occupant_sim.model.ratios import peak_ratio
 
 
 @njit(cache=True)
-def _rhs(t, x, omega, amplitude, heart_hz, q, nodes, w):
+def _rhs(t, x, omega, amplitude, heart_hz, q, anchor, w):
     w[STATE_ROW, :] = x
     phase = (heart_hz * t) % PHASE_WRAP_BEATS
-    kernels.derivative(w, STATE_ROW, -amplitude * np.sin(omega * t), phase, heart_hz, q, nodes, 0)
+    pulse_0, pulse_1 = kernels.pulse_forces(q, phase, heart_hz)
+    kernels.derivative(w, STATE_ROW, -amplitude * np.sin(omega * t), pulse_0, pulse_1, q, anchor, 0)
     return w[0].copy()
 
 
 def _radau(params, f_hz, t_end, rtol):
     packed, w = kernels.pack(params), np.zeros(WORK_SHAPE)
-    args = (2 * np.pi * f_hz, G_STANDARD, heart_rate_hz(f_hz), packed.q, packed.nodes, w)
+    args = (2 * np.pi * f_hz, G_STANDARD, heart_rate_hz(f_hz), packed.q, packed.anchor, w)
     solution = solve_ivp(_rhs, (0.0, t_end), np.zeros(12), method='Radau', rtol=rtol,
                          atol=rtol * 1e-3, args=args, dense_output=True)
     return solution, args
@@ -58,6 +63,9 @@ def radau_peak_ratios(params, integration, f_hz, rtol):
     forced_s = time.perf_counter() - start
     acc = np.array([_rhs(t, states[:, i], *args)[6:] for i, t in enumerate(t_window)])
     return peak_ratio(acc + fast.seat_acc[:, None], fast.seat_acc), forced_s, forced_s + twin_s
+
+
+RESAMPLE = 5  # Radau frequencies between two timings of the fast sweep
 
 
 def best_of(repeats: int, run) -> tuple[float, float]:
@@ -95,27 +103,34 @@ def main() -> None:
 
     start = time.perf_counter()
     run_sweep(params, integration, [30.0])
-    print(f'kernel load (numba cache; compiles on the first run ever): '
-          f'{time.perf_counter() - start:.2f} s')
+    print(f'kernel load ({sweep_kernels().__name__}): {time.perf_counter() - start:.2f} s')
     fast = run_sweep(params, integration, args.freqs)
-    fast_s, fast_median = best_of(3, lambda: run_sweep(params, integration, args.freqs))
     fast2_s, _ = best_of(3, lambda: run_sweep(params, integration, args.freqs, workers=2))
-    print(f'fast path sweep: {fast_s:.3f} s on one thread (best of 3; median {fast_median:.3f}),'
-          f' {fast2_s:.3f} s on two; {fast.settle_time_s.sum():.0f} s of settling simulated')
+
+    def time_fast() -> float:
+        return best_of(1, lambda: run_sweep(params, integration, args.freqs))[0]
 
     radau = np.zeros_like(fast.peak)
     forced_s = radau_s = 0.0
+    fast_samples = []
     for i, f in enumerate(args.freqs):
+        if i % RESAMPLE == 0:
+            fast_samples.append(time_fast())
         radau[i], forced, whole = radau_peak_ratios(params, integration, f, args.rtol)
         forced_s, radau_s = forced_s + forced, radau_s + whole
         print(f'  radau {f:5.1f} Hz: {whole:6.2f} s', flush=True)
+    fast_samples.append(time_fast())
+    fast_s = float(np.mean(fast_samples))
+    print(f'fast path sweep, one thread: {fast_s:.3f} s (mean of {len(fast_samples)} timed '
+          f'between Radau\'s frequencies, {min(fast_samples):.3f}-{max(fast_samples):.3f}); '
+          f'{fast2_s:.3f} s on two workers (best of 3); {fast.settle_time_s.sum():.0f} s of '
+          'settling simulated')
     difference = np.abs(fast.peak / radau - 1)
     worst = np.unravel_index(difference.argmax(), difference.shape)
     print(f'solve_ivp Radau (rtol {args.rtol:g}, same equations and spans): {radau_s:.1f} s for '
           f'the whole procedure, {forced_s:.1f} s for the forced runs alone')
-    print(f'speed-up: {radau_s / fast_s:.0f}x (one thread; {radau_s / fast_median:.0f}x against '
-          f'the median; {forced_s / fast_s:.0f}x counting only Radau\'s forced runs)   '
-          'target >= 300x')
+    print(f'speed-up, one thread each: {radau_s / fast_s:.0f}x ({forced_s / fast_s:.0f}x counting '
+          'only Radau\'s forced runs)   target >= 300x')
     print(f'largest peak-AR difference: {100 * difference.max():.4f} % '
           f'({args.freqs[worst[0]]:g} Hz, body {worst[1]})   target <= 0.5 %')
 

@@ -23,10 +23,10 @@ HERE = Path(__file__).resolve().parent
 HASH_FILE = HERE / f'{MODULE}.sha256'
 SOURCES = ('kernels.py', 'packing.py', 'forcing.py', 'friction.py', 'integrators.py',
            'params.py', 'topology.py')
-_W, _V, _NODES = 'f8[:, ::1]', 'f8[::1]', 'i8[:, ::1]'
+_W, _V = 'f8[:, ::1]', 'f8[::1]'
 SIGNATURES = {
-    'advance': f'b1({_W}, {_V}, f8, f8, f8, i8, {_V}, {_NODES}, {_W}, {_W})',
-    'settle_periodic': (f'Tuple((i8, b1))({_W}, {_V}, {_V}, f8, f8, i8, {_V}, {_NODES}, '
+    'advance': f'b1({_W}, {_V}, f8, f8, f8, i8, {_V}, i8, {_W}, {_W})',
+    'settle_periodic': (f'Tuple((i8, b1))({_W}, {_V}, {_V}, f8, f8, i8, {_V}, i8, '
                         f'{_W}, {_W}, {_V}, f8, i8, i8, i8)'),
 }
 
@@ -65,8 +65,21 @@ def build() -> Path:
     cc.output_dir = str(HERE)
     cc.target_cpu = 'host'  # built where it runs (make setup), like the JIT kernels
     cc.verbose = False
-    for name, signature in SIGNATURES.items():
-        cc.export(name, signature)(getattr(kernels, name).py_func)
+    # Exported: functions that call the JIT kernels, not the kernels' Python bodies. pycc
+    # compiles an exported body with its default flags (Python's error model, a zero check
+    # on every division: 12 % slower); a callee keeps its decorator's.
+    advance, settle_periodic = kernels.advance, kernels.settle_periodic
+
+    def call_advance(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out):
+        return advance(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out)
+
+    def call_settle_periodic(w, seat_cycle, seat_disp_cycle, heart_hz, dt, method, q, anchor,
+                             acc_buf, disp_buf, head_prev, tol, hold, max_cycles, fixed_cycles):
+        return settle_periodic(w, seat_cycle, seat_disp_cycle, heart_hz, dt, method, q, anchor,
+                               acc_buf, disp_buf, head_prev, tol, hold, max_cycles, fixed_cycles)
+
+    cc.export('advance', SIGNATURES['advance'])(call_advance)
+    cc.export('settle_periodic', SIGNATURES['settle_periodic'])(call_settle_periodic)
     digest = source_hash()
     cc.compile()
     HASH_FILE.write_text(digest + '\n')

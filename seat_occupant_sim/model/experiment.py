@@ -134,14 +134,15 @@ def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: f
     heart_hz = heart_rate_hz(f_hz)
     method = METHOD_CODES[integration.method]
     work = np.zeros(WORK_SHAPE)
-    acc, disp, head_prev = np.zeros((n, 6)), np.zeros((n, 6)), np.zeros(n)
+    # settling needs only the head's displacement: no accelerations, one state entry
+    acc, disp, head_prev = np.zeros((n, 0)), np.zeros((n, 1)), np.zeros(n)
 
     def settle(model: ModelParams, fixed_cycles: int) -> tuple[int, bool]:
         packed = pack(model)
         work[:] = 0.0
         head_prev[:] = 0.0
         return kernels.settle_periodic(
-            work, seat_cycle, seat_disp, heart_hz, dt, method, packed.q, packed.nodes, acc,
+            work, seat_cycle, seat_disp, heart_hz, dt, method, packed.q, packed.anchor, acc,
             disp, head_prev, tol, STEADY_HOLD, math.ceil(max_settle_s * f_hz), fixed_cycles)
 
     if _forces_on(params):
@@ -155,7 +156,7 @@ def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: f
     body_acc, body_disp = np.zeros((n * window, 6)), np.zeros((n * window, 6))
     packed = pack(params)
     phase0 = math.fmod(heart_hz * dt * n * cycles, PHASE_WRAP_BEATS)
-    kernels.advance(work, seat, phase0, heart_hz, dt, method, packed.q, packed.nodes, body_acc,
+    kernels.advance(work, seat, phase0, heart_hz, dt, method, packed.q, packed.anchor, body_acc,
                     body_disp)
     return SteadyResponse(f_hz, dt, cycles, bool(converged), window, seat[2::2].copy(),
                           body_acc)

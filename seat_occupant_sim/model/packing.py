@@ -11,6 +11,7 @@ import numpy as np
 from seat_occupant_sim.model.friction import FRICTION_CODES
 from seat_occupant_sim.model.integrators import METHOD_CODES, tableau_arrays
 from seat_occupant_sim.model.params import PULSE_SHAPES, ModelParams
+from seat_occupant_sim.model.topology import THORAX_ANCHORS
 
 _TABLES = [tableau_arrays(m) for m in sorted(METHOD_CODES, key=METHOD_CODES.get)]
 TAB_A = np.array([t[0] for t in _TABLES])
@@ -32,7 +33,7 @@ class Packed(NamedTuple):
     """ModelParams as the kernels read them."""
 
     q: np.ndarray      # (Q_SIZE,) float64, layout above
-    nodes: np.ndarray  # (7, 2) int64: bodies (a, b) of each element, -1 = pelvis
+    anchor: int        # index into THORAX_ANCHORS: which topology (kernels.JOINS) applies
 
 
 def pack(params: ModelParams) -> Packed:
@@ -46,5 +47,4 @@ def pack(params: ModelParams) -> Packed:
                         np.ravel(pulses)]).astype(np.float64)
     if q.size != Q_SIZE:
         raise AssertionError(f'parameter vector has {q.size} values, the layout {Q_SIZE}')
-    nodes = np.array([(e.a, e.b) for e in params.elements], dtype=np.int64)
-    return Packed(q, nodes)
+    return Packed(q, THORAX_ANCHORS.index(params.thorax_anchor))
