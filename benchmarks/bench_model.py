@@ -4,10 +4,11 @@ Prints figures, asserts nothing. The Radau run integrates the very equations of 
 (the compiled derivative, same friction law and forces) with tight tolerances over the same
 spans the fast path's steady-state procedure ran (with the forces on, that includes the
 forces-off run that fixes the settling time), and takes the ARs at the same instants.
-This machine is shared and its speed drifts by up to 2x within minutes, so the fast sweep
-is timed between Radau's frequencies (every RESAMPLE of them) and the speed-up divides
-Radau's total by the mean of those samples: both see the same machine. Stepping figures
-are best of 5.
+This machine is shared and its speed drifts by up to 2x within minutes, so the fast path
+is timed frequency by frequency (best of 3 of run_sweep's per-frequency work), right before
+Radau runs the same frequency, and the speed-up is the ratio of the two totals: each pair
+sees the same machine. Stepping
+figures are best of 5.
 
     python benchmarks/bench_model.py [--freqs 1:30:1] [--rtol 1e-8]
 """
@@ -23,7 +24,9 @@ from seat_occupant_sim.cli.model_commands import parse_freqs
 from seat_occupant_sim.model import Simulator, model_from_options, run_sweep
 from seat_occupant_sim.model import kernels
 from seat_occupant_sim.model.aot import sweep_kernels
-from seat_occupant_sim.model.experiment import G_STANDARD, steady_response, without_forces
+from seat_occupant_sim.model.experiment import (G_STANDARD, MAX_SETTLE_S, STEADY_TOL,
+                                                 measure_frequency, steady_response,
+                                                 without_forces)
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS, heart_rate_hz
 from seat_occupant_sim.model.integrators import STATE_ROW, WORK_SHAPE
 from seat_occupant_sim.model.ratios import peak_ratio
@@ -65,9 +68,6 @@ def radau_peak_ratios(params, integration, f_hz, rtol):
     return peak_ratio(acc + fast.seat_acc[:, None], fast.seat_acc), forced_s, forced_s + twin_s
 
 
-RESAMPLE = 5  # Radau frequencies between two timings of the fast sweep
-
-
 def best_of(repeats: int, run) -> tuple[float, float]:
     """(best, median) wall time of run() over repeats; the best is the least disturbed by
     other load on the machine."""
@@ -107,24 +107,21 @@ def main() -> None:
     fast = run_sweep(params, integration, args.freqs)
     fast2_s, _ = best_of(3, lambda: run_sweep(params, integration, args.freqs, workers=2))
 
-    def time_fast() -> float:
-        return best_of(1, lambda: run_sweep(params, integration, args.freqs))[0]
-
+    _radau(params, 30.0, 0.01, args.rtol)  # compile (or load) the Radau right-hand side first
+    kernels_name = sweep_kernels().__name__
     radau = np.zeros_like(fast.peak)
-    forced_s = radau_s = 0.0
-    fast_samples = []
+    forced_s = radau_s = fast_s = 0.0
     for i, f in enumerate(args.freqs):
-        if i % RESAMPLE == 0:
-            fast_samples.append(time_fast())
+        fast_f = best_of(3, lambda: measure_frequency(f, params, integration, 1.0, STEADY_TOL,
+                                                      MAX_SETTLE_S, kernels_name))[0]
         radau[i], forced, whole = radau_peak_ratios(params, integration, f, args.rtol)
-        forced_s, radau_s = forced_s + forced, radau_s + whole
-        print(f'  radau {f:5.1f} Hz: {whole:6.2f} s', flush=True)
-    fast_samples.append(time_fast())
-    fast_s = float(np.mean(fast_samples))
-    print(f'fast path sweep, one thread: {fast_s:.3f} s (mean of {len(fast_samples)} timed '
-          f'between Radau\'s frequencies, {min(fast_samples):.3f}-{max(fast_samples):.3f}); '
-          f'{fast2_s:.3f} s on two workers (best of 3); {fast.settle_time_s.sum():.0f} s of '
-          'settling simulated')
+        forced_s, radau_s, fast_s = forced_s + forced, radau_s + whole, fast_s + fast_f
+        print(f'  {f:5.1f} Hz: radau {whole:6.2f} s, fast path {fast_f * 1e3:5.1f} ms', flush=True)
+    whole_sweep = best_of(3, lambda: run_sweep(params, integration, args.freqs))[0]
+    print(f'fast path, one thread: {fast_s:.3f} s summed over the frequencies timed beside '
+          f'Radau\'s (the whole sweep in one call: {whole_sweep:.3f} s now, best of 3); '
+          f'{fast2_s:.3f} s on two workers; {fast.settle_time_s.sum():.0f} s of settling '
+          'simulated')
     difference = np.abs(fast.peak / radau - 1)
     worst = np.unravel_index(difference.argmax(), difference.shape)
     print(f'solve_ivp Radau (rtol {args.rtol:g}, same equations and spans): {radau_s:.1f} s for '

@@ -185,7 +185,8 @@ def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Seq
     args = (params, integration, g, tol, max_settle_s, kernels.__name__)
     with _pool(workers, holds_gil(kernels)) as pool:
         # longest first (lowest frequencies settle longest), so workers finish together
-        jobs = {pool.submit(_measure, float(freqs[i]), *args): i for i in np.argsort(freqs)}
+        jobs = {pool.submit(measure_frequency, float(freqs[i]), *args): i
+                for i in np.argsort(freqs)}
         for done, job in enumerate(as_completed(jobs), start=1):
             i = jobs[job]
             peak[i], fundamental[i], phase[i], rms[i], settle_time[i], converged[i] = \
@@ -207,9 +208,10 @@ def _pool(workers: int, gil: bool):
     return ThreadPoolExecutor(max(1, workers))
 
 
-def _measure(f_hz: float, params: ModelParams, integration: IntegrationParams, g: float,
-             tol: float, max_settle_s: float, kernels_name: str) -> tuple:
-    """Every AR definition at one frequency (module-level: process workers run it)."""
+def measure_frequency(f_hz: float, params: ModelParams, integration: IntegrationParams,
+                      g: float, tol: float, max_settle_s: float, kernels_name: str) -> tuple:
+    """One frequency of run_sweep: (peak, fundamental, phase_deg, rms, settle_time_s,
+    converged). Module-level so that process workers can run it."""
     response = steady_response(params, integration, f_hz, g, tol, max_settle_s,
                                importlib.import_module(kernels_name))
     fundamental, phase = fundamental_ratio(response.body_acc, response.seat_acc,
