@@ -62,6 +62,15 @@ class Graph(SpunNode):
             time.sleep(0.05)
         raise AssertionError('the recorder never reported recording every topic')
 
+    def wait_received(self, count: int, timeout_s: float = 20.0) -> None:
+        """Until the recorder's status says it received ``count`` messages (or time out)."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if any(int({kv.key: kv.value for kv in s.values}.get('received', 0)) >= count
+                   for s in self.statuses):
+                return
+            time.sleep(0.05)
+
     def publish(self, count: int, rate_hz: float = 1000.0) -> None:
         """count messages on each topic, paced at rate_hz; message k carries k."""
         imu, state = Imu(), OccupantState()
@@ -189,7 +198,7 @@ def test_the_recorder_finalises_when_its_parent_dies(graph, tmp_path):
     try:
         graph.wait_recording()
         graph.publish(300)
-        time.sleep(0.5)
+        graph.wait_received(300)                        # in the file's queue, not in flight
     finally:
         parent.kill()                                   # kill -9: no chance to stop the child
         parent.wait(10)
