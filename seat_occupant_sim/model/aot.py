@@ -6,10 +6,10 @@ lowering registries (importing scipy.linalg to look for BLAS) before it loads th
 machine code. ``make setup`` runs tools/build_aot_kernels.py, which (when the sources
 changed) compiles the same two functions of kernels.py (``advance`` and
 ``settle_periodic``) for this machine's CPU into ``_kernels_aot`` next to this file and
-records a hash of the sources they are built from. ``sweep_kernels()`` uses that module while the hash matches and the
-JIT kernels otherwise (after an edit, until the next ``make setup``), so results never
-depend on which one ran. The AOT functions keep the GIL: run_sweep gives them processes,
-not threads.
+records a hash of the sources they are built from. ``sweep_kernels()`` uses that module
+while the hash matches and the JIT kernels otherwise (after an edit, until the next
+``make setup``), so results never depend on which one ran. The AOT functions keep the
+GIL: run_sweep gives them processes, not threads.
 """
 
 import functools

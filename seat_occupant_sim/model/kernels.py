@@ -117,8 +117,9 @@ def advance(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out)
     seat: seat acceleration at t, t + dt/2, ..., t + n dt. phase0: heart phase (beats) at t.
     Fills acc_out[:n] (absolute accelerations of the first acc_out.shape[1] bodies) and
     disp_out[:n] (the first disp_out.shape[1] state entries: 1 = the head's relative
-    displacement, 6 = all, 12 = and relative velocities) at each step's end; leaves the derivative at the end in w[0] (its [6:] is y''). Returns whether the
-    final state and derivative are finite (checked here: it costs the caller a numpy call).
+    displacement, 6 = all, 12 = and relative velocities) at each step's end; leaves the
+    derivative at the end in w[0] (its [6:] is y''). Returns whether the final state and
+    derivative are finite (checked here: it costs the caller a numpy call).
     """
     n = (seat.shape[0] - 1) // 2
     a10 = TAB_A[method, 1, 0] * dt

@@ -167,8 +167,9 @@ class Simulator:
         return other
 
     def _advance_numba(self, seat_acc: np.ndarray, n: int) -> None:
-        self._finite = self._kernel(self._work, seat_acc, self._phase, self._heart_hz, self._dt, self._method,
-                     self._packed.q, self._packed.anchor, self._acc, self._states)
+        self._finite = self._kernel(self._work, seat_acc, self._phase, self._heart_hz, self._dt,
+                                    self._method, self._packed.q, self._packed.anchor,
+                                    self._acc, self._states)
 
     def _advance_python(self, seat_acc: np.ndarray, n: int) -> None:
         params, dt, hz = self.params, self._dt, self._heart_hz
