@@ -29,6 +29,7 @@ from seat_occupant_sim.model.experiment import (G_STANDARD, MAX_SETTLE_S, STEADY
                                                  without_forces)
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS, heart_rate_hz
 from seat_occupant_sim.model.integrators import STATE_ROW, WORK_SHAPE
+from seat_occupant_sim.model.packing import pack
 from seat_occupant_sim.model.ratios import peak_ratio
 
 
@@ -42,7 +43,7 @@ def _rhs(t, x, omega, amplitude, heart_hz, q, anchor, w):
 
 
 def _radau(params, f_hz, t_end, rtol):
-    packed, w = kernels.pack(params), np.zeros(WORK_SHAPE)
+    packed, w = pack(params), np.zeros(WORK_SHAPE)
     args = (2 * np.pi * f_hz, G_STANDARD, heart_rate_hz(f_hz), packed.q, packed.anchor, w)
     solution = solve_ivp(_rhs, (0.0, t_end), np.zeros(12), method='Radau', rtol=rtol,
                          atol=rtol * 1e-3, args=args, dense_output=True)

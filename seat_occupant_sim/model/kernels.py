@@ -13,8 +13,8 @@ import numpy as np
 from numba import njit
 
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS
-from seat_occupant_sim.model.packing import (  # noqa: F401  (pack: the kernels' input)
-    COEF, FRICTION, MASS, PULSE, PULSE_SIZE, TAB_A, TAB_B, TAB_C, Packed, pack)
+from seat_occupant_sim.model.packing import (COEF, FRICTION, MASS, PULSE, PULSE_SIZE, TAB_A,
+                                             TAB_B, TAB_C)
 from seat_occupant_sim.model.topology import (BACK, ELEMENT_NAMES, THORAX_ANCHORS, TORSO,
                                               element_joins)
 

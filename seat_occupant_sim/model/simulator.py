@@ -17,6 +17,7 @@ from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS, heart_rate_hz
 from seat_occupant_sim.model.friction import warn_about_friction
 from seat_occupant_sim.model.integrators import (
     METHOD_CODES, STATE_ROW, TABLEAUX, WORK_SHAPE, rk_step)
+from seat_occupant_sim.model.packing import pack
 from seat_occupant_sim.model.params import IntegrationParams, ModelParams
 
 BACKENDS = ('numba', 'python')
@@ -57,7 +58,7 @@ class Simulator:
         if backend == 'numba':
             from seat_occupant_sim.model import kernels
             self._kernel = kernels.advance
-            self._packed = kernels.pack(params)
+            self._packed = pack(params)
             self._method = METHOD_CODES[self.integration.method]
             self._advance = self._advance_numba
             self._advance_numba(np.zeros(1), 0)  # load (or compile) the kernel now, not mid-run

@@ -183,19 +183,20 @@ class OccupantNode(Node):
 
     def _on_tick(self) -> None:
         """The pacer's callback (under the lock): a model step, then the outputs now due."""
-        self._tick()
+        now_ns = self.pacer.now_ns()
+        self._tick(now_ns)
         try:
-            self.outputs.run_due(self.pacer.now_ns())
+            self.outputs.run_due(now_ns)
         except Exception:  # noqa: BLE001 - a live node reports and goes on
             if self.context.ok():
                 self.get_logger().error(f'publishing an output failed:\n'
                                         f'{traceback.format_exc()}', throttle_duration_sec=5.0)
 
-    def _tick(self) -> None:
+    def _tick(self, now_ns: int) -> None:
         """One period's model step; an unexpected error is reported and the model
         restarted, never allowed to end the node."""
         try:
-            self._step_to_clock()
+            self._step_to_clock(now_ns)
         except Exception:  # noqa: BLE001 - a live node reports and goes on
             if not self.context.ok():
                 return  # shutting down: the publishers are going
@@ -204,9 +205,9 @@ class OccupantNode(Node):
                                     f'{traceback.format_exc()}', throttle_duration_sec=5.0)
             self._reset_state()
 
-    def _step_to_clock(self) -> None:
+    def _step_to_clock(self, now_ns: int) -> None:
+        """Advance the model to clock time ``now_ns``, publish the state."""
         start = time.perf_counter()
-        now_ns = self.pacer.now_ns()
         if self.topic_mode:
             now_ns -= round(self.settings['input.delay_s'] * NS)
         if not self.started:
