@@ -69,7 +69,7 @@ REPLAY_SCRIPT = '''
 import json, sys, time, warnings
 warnings.simplefilter('ignore')
 from pathlib import Path
-from seat_occupant_sim.bag.replay import ReplayOptions, run_replay
+from seat_occupant_sim.offline.replay import ReplayOptions, run_replay
 from seat_occupant_sim.bag.seat_log import read_seat_motion
 from seat_occupant_sim.model import model_from_options
 log, out = sys.argv[1], (Path(sys.argv[2]) if sys.argv[2] != '-' else None)

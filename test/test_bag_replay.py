@@ -10,7 +10,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
-from seat_occupant_sim.bag.replay import ReplayOptions, run_replay
+from seat_occupant_sim.offline.replay import ReplayOptions, run_replay
 from seat_occupant_sim.bag.seat_log import SeatMotionError
 from seat_occupant_sim.cli import main as cli
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, Simulator, load_preset

@@ -15,6 +15,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from seat_occupant_sim import contract
+
 CDR_LE = b'\x00\x01\x00\x00'
 # After the header, in .msg order: (field, numpy type, count) or (field, 'string', the text).
 OCCUPANT_STATE_FIELDS = (
@@ -22,7 +24,7 @@ OCCUPANT_STATE_FIELDS = (
     ('seat_acceleration', '<f8', 1), ('displacement', '<f8', 6), ('velocity', '<f8', 6),
     ('acceleration', '<f8', 6), ('relative_displacement', '<f8', 6))
 ACCELERATION_RATIOS_FIELDS = (
-    ('definition', 'string', 'sliding_window_abs_accel'), ('window_s', '<f8', 1),
+    ('definition', 'string', contract.RATIOS_DEFINITION), ('window_s', '<f8', 1),
     ('peak', '<f8', 6), ('rms', '<f8', 6), ('seat_peak', '<f8', 1), ('seat_rms', '<f8', 1),
     ('sample_count', '<u4', 1))
 

@@ -42,6 +42,7 @@ class SeatBlock:
     accel: np.ndarray
     log_time_ns: np.ndarray
     payloads: list[bytes] | None = None
+    xyz: np.ndarray | None = None     # (n, 3) raw linear acceleration, sensor axes, gravity in
 
 
 @dataclass
@@ -235,6 +236,9 @@ class _Samples:
         table = message_table(batch)
         stamp, value, ok = decode_seat(batch.buffer, table.payload_start, table.payload_size,
                                        log.type_name, log.component)
+        xyz = np.column_stack([decode_seat(batch.buffer, table.payload_start,
+                                           table.payload_size, log.type_name, axis)[1]
+                               for axis in range(3)])
         stats.messages += len(ok)
         self._undecodable(batch, table, ok)
         if self.use_log_time is None and ok.any():
@@ -262,7 +266,7 @@ class _Samples:
             payloads = [buf[s:s + n] for s, n in zip(table.payload_start[accepted].tolist(),
                                                      table.payload_size[accepted].tolist())]
         self.pending.append(SeatBlock(times, value[accepted] - log.gravity,
-                                      table.log_time[accepted], payloads))
+                                      table.log_time[accepted], payloads, xyz[accepted]))
         self.pending_count += len(accepted)
         while self.pending_count >= log.block_size:
             yield self._take(log.block_size)
@@ -277,18 +281,19 @@ class _Samples:
         t = np.concatenate([b.t_ns for b in blocks])
         a = np.concatenate([b.accel for b in blocks])
         lt = np.concatenate([b.log_time_ns for b in blocks])
+        xyz = np.concatenate([b.xyz for b in blocks])
         payloads = None
         if self.keep_payloads:
             payloads = [p for b in blocks for p in b.payloads]
         rest = len(t) - count
         self.pending = [SeatBlock(t[count:], a[count:], lt[count:],
-                                  payloads[count:] if payloads is not None else None)] \
-            if rest else []
+                                  payloads[count:] if payloads is not None else None,
+                                  xyz[count:])] if rest else []
         self.pending_count = rest
         if self.stats.raw_mean is None:
             self.stats.raw_mean = float(np.mean(a[:count])) + self.log.gravity
         return SeatBlock(t[:count], a[:count], lt[:count],
-                         payloads[:count] if payloads is not None else None)
+                         payloads[:count] if payloads is not None else None, xyz[:count])
 
     def _in_order(self, t: np.ndarray) -> np.ndarray:
         """Mask of samples later than every earlier one (duplicates and backwards dropped)."""

@@ -13,6 +13,7 @@ import sys
 
 import numpy as np
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.weightings import WEIGHTINGS
 from seat_occupant_sim.model import load_config_file, model_from_options
 
@@ -30,9 +31,15 @@ def register(subparsers) -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument('log', nargs='?', type=Path, help='MCAP log with the seat topic')
     parser.add_argument('--topic', help='seat topic in the log (default: the one seat topic)')
-    parser.add_argument('--axis', choices=('x', 'y', 'z', '-x', '-y', '-z'), default='z',
-                        help='seat acceleration axis read from the log, - to flip it '
-                             '(default z; write --axis=-z)')
+    parser.add_argument('--axis', choices=contract.VERTICAL_AXES,
+                        default=contract.DEFAULT_VERTICAL_AXIS,
+                        help='vertical of the log\'s seat motion: auto (default: the gravity '
+                             'direction found) or a signed sensor axis (write --axis=-z)')
+    parser.add_argument('--forward', choices=contract.SIGNED_AXES,
+                        default=contract.DEFAULT_FORWARD_AXIS,
+                        help='sensor axis that, levelled, is fore-aft (default x)')
+    parser.add_argument('--keep-gravity', action='store_true',
+                        help='the log is gravity-free already')
     parser.add_argument('--csv', type=Path, metavar='FILE',
                         help='CSV file with a header row, instead of a log')
     parser.add_argument('--column', metavar='NAME', help='CSV column of seat acceleration')
@@ -61,6 +68,10 @@ def run(args: argparse.Namespace) -> int:
     from seat_occupant_sim.comfort.series import to_uniform
     try:
         weightings = _weightings(args.weighting)
+        if args.log is not None and not args.seat_only and args.csv is None:
+            report = _log_report(args, weightings)
+            print(report.to_json() if args.json else report.format_text())
+            return 0
         chunks, fs, source, notes = _load_seat(args)
         seat = to_uniform(*(np.concatenate(parts) for parts in zip(*chunks)), fs)
         for weighting in weightings:
@@ -80,6 +91,31 @@ def run(args: argparse.Namespace) -> int:
         return 2
     print(report.to_json() if args.json else report.format_text())
     return 0
+
+
+def _log_report(args: argparse.Namespace, weightings: tuple[str, ...]):
+    """A log through the offline engine, as replay rates it (from the model's substeps, so
+    any input rate works), once per vertical weighting; the reports merged."""
+    from seat_occupant_sim.comfort.report import build_report
+    from seat_occupant_sim.offline import ReplayOptions, run_replay
+    for weighting in weightings:
+        if weighting not in contract.VERTICAL_WEIGHTINGS:
+            raise InputError(f'a log is rated with a vertical weighting '
+                             f'({", ".join(contract.VERTICAL_WEIGHTINGS)}), not {weighting}; '
+                             'use --seat-only for the seat alone with any weighting')
+    locations, notes = {}, []
+    for weighting in weightings:
+        summary = run_replay(args.log, *_model(args), topic=args.topic, axis=args.axis,
+                             remove_gravity=not args.keep_gravity,
+                             options=ReplayOptions(weighting=weighting, forward=args.forward))
+        for name, loc in summary.comfort.locations.items():
+            if name in locations:
+                locations[name].figures.update(loc.figures)
+            else:
+                locations[name] = loc
+        notes = [f'seat input: {summary.seat_input["vertical"]}',
+                 *summary.comfort.notes[:3], *summary.problems]
+    return build_report(locations, f'{args.log} topic {summary.topic}', notes)
 
 
 def _weightings(text: str) -> tuple[str, ...]:
@@ -111,12 +147,18 @@ def _load_seat(args: argparse.Namespace) -> tuple[Chunks, float | None, str, tup
     if args.column is not None or args.rate is not None or args.scale != 1.0:
         raise InputError('--column, --rate and --scale are for --csv, not an MCAP log')
     from seat_occupant_sim.bag import read_seat_motion   # mcap is loaded for logs only
-    log = read_seat_motion(args.log, topic=args.topic, axis=args.axis, remove_gravity=True)
-    chunks = list(log)
+    from seat_occupant_sim.seat_motion import SeatFrame
+    frame = SeatFrame(args.axis, args.forward, not args.keep_gravity)
+    log = read_seat_motion(args.log, topic=args.topic, remove_gravity=not args.keep_gravity)
+    chunks = []
+    for t_ns, xyz in ((b.t_ns, b.xyz) for b in log.blocks()):
+        seat = frame.transform(t_ns, xyz)
+        if seat is None:
+            raise InputError(frame.failure)
+        chunks.append((t_ns, seat[:, 2]))
     if not chunks:
         raise InputError(f'{args.log} holds no seat samples')
-    gravity = ', gravity removed' if args.axis.lstrip('+-') == 'z' else ''
-    return (chunks, None, f'{args.log} topic {log.topic} ({args.axis} axis{gravity})',
+    return (chunks, None, f'{args.log} topic {log.topic} ({frame.describe()})',
             tuple(log.problems))
 
 

@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES
 
 DEFAULT_CLOCK_HZ = 100.0
@@ -41,11 +42,17 @@ def register(subparsers) -> None:
                              'first message, so their side of the match completes (default 1)')
     parser.add_argument('--publish', choices=('seat', 'all'), default='seat',
                         help='--live: only the seat-motion topic (default) or every topic')
-    parser.add_argument('--axis', default='z', help="vertical axis of the seat motion: x, y or "
-                        "z, '-' in front if the sensor is mounted upside down (default z)")
+    parser.add_argument('--axis', default=contract.DEFAULT_VERTICAL_AXIS,
+                        choices=contract.VERTICAL_AXES,
+                        help='vertical of the seat motion in sensor axes: auto (default: the '
+                             'gravity direction the readings show, any mounting) or x, y, z '
+                             "with '-' in front if upside down (write --axis=-z)")
+    parser.add_argument('--forward', default=contract.DEFAULT_FORWARD_AXIS,
+                        choices=contract.SIGNED_AXES,
+                        help='sensor axis that, levelled, is fore-aft (seat_x; default x)')
     parser.add_argument('--keep-gravity', action='store_true',
                         help='the log is gravity-free already (default: subtract 9.80665 '
-                             'from z)')
+                             'from the vertical)')
     parser.add_argument('--time-source', choices=('header', 'log'), default='header',
                         help='stamp samples by header stamp (default) or by log time')
     model = parser.add_mutually_exclusive_group()
@@ -82,7 +89,7 @@ class _Usage(Exception):
 
 
 def _offline(args: argparse.Namespace) -> int:
-    from seat_occupant_sim.bag.replay import ReplayOptions, run_replay
+    from seat_occupant_sim.offline.replay import ReplayOptions, run_replay
     from seat_occupant_sim.model import load_config_file, model_from_options
 
     if args.clock is not None or args.publish != 'seat':
@@ -97,7 +104,8 @@ def _offline(args: argparse.Namespace) -> int:
         summary = run_replay(
             args.log, params, integration, topic=args.topic, axis=args.axis,
             remove_gravity=not args.keep_gravity, time_source=args.time_source,
-            options=ReplayOptions(out=args.out, overwrite=args.overwrite),
+            options=ReplayOptions(out=args.out, overwrite=args.overwrite,
+                                  forward=args.forward),
             progress=bar.update_to if bar else None)
     finally:
         if bar:

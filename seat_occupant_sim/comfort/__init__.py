@@ -12,7 +12,8 @@ __getattr__, __dir__, __all__ = lazy_exports(__name__, {
     'WeightingFilter': 'digital', 'design_sos': 'digital', 'digital_response': 'digital',
     'minimum_sample_rate': 'digital', 'weight': 'digital',
     'ComfortFigures': 'metrics', 'ComfortMeter': 'metrics', 'ComfortMeterBank': 'metrics',
-    'evaluate': 'metrics', 'TickFeed': 'tick_feed',
+    'evaluate': 'metrics', 'TickFeed': 'tick_feed', 'SubstepComfort': 'substep_comfort',
+    'Decimator': 'substep_comfort',
     'PARAMETERS': 'weightings', 'WEIGHTINGS': 'weightings', 'weighting_magnitude': 'weightings',
     'weighting_response': 'weightings',
 })

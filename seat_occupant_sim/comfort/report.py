@@ -13,6 +13,7 @@ import numpy as np
 
 from seat_occupant_sim.comfort.digital import filter_error
 from seat_occupant_sim.comfort.metrics import ComfortFigures, evaluate
+from seat_occupant_sim.comfort.weightings import WEIGHTINGS
 
 #: Above this deviation of the digital |W| from the analogue one the report says so.
 ACCURACY_WARNING = 0.02
@@ -135,7 +136,8 @@ def accuracy_notes(accuracy: Iterable[FilterAccuracy]) -> tuple[str, ...]:
 def build_report(locations: Mapping[str, LocationFigures], source: str = '',
                  notes: Iterable[str] = ()) -> ComfortReport:
     """A report from figures already computed (e.g. by streaming meters), with accuracy notes."""
-    weightings = tuple(dict.fromkeys(w for loc in locations.values() for w in loc.figures))
+    weightings = tuple(dict.fromkeys(w for loc in locations.values() for w in loc.figures
+                                     if w in WEIGHTINGS))    # not a total's 'Wd+Wd+Wk'
     accuracy = filter_accuracy(weightings, (loc.sample_rate_hz for loc in locations.values()))
     return ComfortReport(source, dict(locations), tuple(notes) + accuracy_notes(accuracy),
                          accuracy)

@@ -1,4 +1,4 @@
-"""Gathers tick-sized sample blocks so a ComfortMeterBank filters them in larger ones.
+"""Gathers tick-sized sample blocks so a comfort bank (SubstepComfort) filters them in larger ones.
 
 The weighting filters cost ~70 us per call plus ~0.14 us per row (measured here), so
 filtering every 1 kHz tick (ten substeps) would cost more than the tick itself. The

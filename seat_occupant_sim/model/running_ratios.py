@@ -21,11 +21,13 @@ import math
 import numpy as np
 from numba import njit
 
+from seat_occupant_sim import contract
+
 
 class RunningRatios:
     """Sliding-window peak and RMS ratios of body_count bodies to the seat."""
 
-    definition = 'sliding_window_abs_accel'
+    definition = contract.RATIOS_DEFINITION
 
     def __init__(self, window_s: float, body_count: int = 6):
         if int(body_count) < 1:

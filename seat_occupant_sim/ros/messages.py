@@ -9,6 +9,7 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import Imu
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.ros.tick_planner import NS
 from seat_occupant_sim.seat_motion import STANDARD_GRAVITY
 
@@ -36,8 +37,9 @@ def fill_ratios(msg, stamp_ns: int, ratios) -> None:
     set_stamp(msg.header.stamp, stamp_ns)
     msg.definition = ratios.definition
     msg.window_s = float(ratios.window_s)
-    msg.peak = np.nan_to_num(ratios.peak(), nan=0.0)  # undefined while the seat is still
-    msg.rms = np.nan_to_num(ratios.rms(), nan=0.0)
+    undefined = contract.UNDEFINED_OUT                 # ratios while the seat is still
+    msg.peak = np.nan_to_num(ratios.peak(), nan=undefined, posinf=undefined, neginf=undefined)
+    msg.rms = np.nan_to_num(ratios.rms(), nan=undefined, posinf=undefined, neginf=undefined)
     msg.seat_peak = float(ratios.seat_peak)
     msg.seat_rms = float(ratios.seat_rms)
     msg.sample_count = int(ratios.sample_count)
@@ -48,16 +50,9 @@ def fill_comfort(msg, stamp_ns: int, location: str, figures) -> None:
     set_stamp(msg.header.stamp, stamp_ns)
     msg.location = location
     msg.weighting = figures.weighting
-    for name in ('a_w', 'running_rms', 'mtvv', 'vdv', 'crest_factor', 'mtvv_ratio',
-                 'vdv_ratio', 'duration_s'):
-        setattr(msg, name, _finite(getattr(figures, name)))
+    for name in contract.COMFORT_FIELDS:
+        setattr(msg, name, contract.published(getattr(figures, name)))
     msg.comfort = ' / '.join(figures.comfort)
-
-
-def _finite(value: float) -> float:
-    """NaN (e.g. a ratio before any signal) goes out as 0.0, which readers can plot."""
-    value = float(value)
-    return value if np.isfinite(value) else 0.0
 
 
 def new_seat_imu(frame_id: str) -> Imu:

@@ -7,6 +7,7 @@ are read at start-up (``startup``) or at the next ``~/reset`` (``reset``).
 
 from dataclasses import dataclass
 
+from seat_occupant_sim import contract as c
 from seat_occupant_sim.model import Option
 
 SOURCES = ('sinusoid', 'sweep', 'random', 'topic')
@@ -68,41 +69,49 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
     # Seat motion from a topic.
     _opt('input.topic', 'seat/imu', 'Seat motion topic when excitation.source is topic.',
          applies='startup'),
-    _opt('input.type', 'imu', 'Message type on input.topic: sensor_msgs/Imu or '
-         'geometry_msgs/AccelStamped.', applies='startup', choices=('imu', 'accel')),
+    _opt('input.type', 'imu', 'Message type on input.topic: sensor_msgs/Imu, '
+         'geometry_msgs/AccelStamped or geometry_msgs/AccelWithCovarianceStamped.',
+         applies='startup', choices=('imu', 'accel', 'accel_cov')),
     _opt('input.qos_depth', 100, 'History depth of the best-effort (sensor data) input '
          'subscription: room for samples arriving between two ticks.', applies='startup',
          minimum=1, maximum=100000),
-    _opt('input.axis', 'z', 'Axis of linear acceleration that is the seat\'s vertical.',
-         choices=('x', 'y', 'z')),
-    _opt('input.remove_gravity', True, 'Subtract gravity_m_s2 from the axis reading: '
-         'accelerometers read +g at rest (REP 145).'),
-    _opt('input.gravity_m_s2', 9.80665, 'Gravity subtracted when remove_gravity, m/s^2.',
-         minimum=0.0, maximum=20.0),
+    _opt('input.axis', c.DEFAULT_VERTICAL_AXIS, 'The seat\'s vertical in sensor axes: auto '
+         '(the gravity direction the accelerometer reads over its first '
+         f'{c.GRAVITY_WINDOW_S:g} s; any mounting) or a signed axis (-z: upside down).',
+         applies='reset', choices=c.VERTICAL_AXES),
+    _opt('input.forward_axis', c.DEFAULT_FORWARD_AXIS, 'Sensor axis that, levelled, is the '
+         'seat\'s fore-aft (seat_x comfort); lateral completes a right-handed frame.',
+         applies='reset', choices=c.SIGNED_AXES),
+    _opt('input.remove_gravity', c.DEFAULT_REMOVE_GRAVITY, 'Subtract gravity_m_s2 from the '
+         'vertical: accelerometers read +g at rest (REP 145); false for gravity-free input.',
+         applies='reset'),
+    _opt('input.gravity_m_s2', c.GRAVITY_M_S2, 'Gravity subtracted when remove_gravity, m/s^2.',
+         applies='reset', minimum=0.0, maximum=20.0),
     _opt('input.frame_id', '', 'Accept only samples with this frame_id; empty accepts any.'),
-    _opt('input.delay_s', 0.02, 'The model runs this far behind the clock so that samples on '
+    _opt('input.delay_s', c.DELAY_S, 'The model runs this far behind the clock so that samples on '
          'both sides of each substep have arrived and are interpolated, s.',
          minimum=0.0, maximum=1.0),
-    _opt('input.timeout_s', 0.5, 'Input is stale when its newest sample is older than this, s.',
+    _opt('input.timeout_s', c.STALE_TIMEOUT_S, 'Input is stale when its newest sample is older than this, s.',
          minimum=0.001, maximum=60.0),
-    _opt('input.stale_policy', 'zero', 'Seat acceleration while the input is stale: zero (seat '
+    _opt('input.stale_policy', c.DEFAULT_STALE_POLICY, 'Seat acceleration while the input is stale: zero (seat '
          'at rest, the occupant settles) or hold (keep the last sample).',
-         choices=('zero', 'hold')),
-    _opt('input.max_abs_accel_m_s2', 200.0, 'Samples beyond this |acceleration| are '
-         'rejected as impossible, m/s^2.', minimum=1.0, maximum=1.0e4),
-    _opt('input.max_future_s', 0.5, 'Samples stamped further ahead of the clock are '
+         choices=c.STALE_POLICIES),
+    _opt('input.max_abs_accel_m_s2', c.MAX_ABS_ACCEL_M_S2, 'Samples with an axis of the raw '
+         'reading beyond this |acceleration| are rejected as impossible, m/s^2.', minimum=1.0, maximum=1.0e4),
+    _opt('input.max_future_s', c.MAX_FUTURE_S, 'Samples stamped further ahead of the clock are '
          'rejected, s.', minimum=0.0, maximum=60.0),
-    _opt('input.max_rate_hz', 5000.0, 'Samples arriving faster than this are rejected '
+    _opt('input.max_rate_hz', c.MAX_RATE_HZ, 'Samples arriving faster than this are rejected '
          '(flood protection), Hz.', minimum=1.0, maximum=1.0e6),
     # Outputs.
-    _opt('ratios.window_s', 2.0, 'Sliding window of the running acceleration ratios, s.',
+    _opt('ratios.window_s', c.RATIOS_WINDOW_S, 'Sliding window of the running acceleration ratios, s.',
          minimum=0.05, maximum=600.0),
-    _opt('ratios.rate_hz', 10.0, 'Publish rate of occupant/acceleration_ratios, Hz.',
+    _opt('ratios.rate_hz', c.RATIOS_RATE_HZ, 'Publish rate of occupant/acceleration_ratios, Hz.',
          minimum=0.1, maximum=100.0),
-    _opt('comfort.rate_hz', 1.0, 'Publish rate of occupant/ride_comfort, Hz.',
+    _opt('comfort.rate_hz', c.COMFORT_RATE_HZ, 'Publish rate of occupant/ride_comfort, Hz.',
          minimum=0.1, maximum=10.0),
-    _opt('comfort.weighting', 'Wk', 'ISO 2631 frequency weighting of the vertical comfort '
-         'figures.', applies='reset', choices=('Wk', 'Wb')),
+    _opt('comfort.weighting', c.DEFAULT_WEIGHTING, 'ISO 2631 frequency weighting of the '
+         'vertical comfort figures (seat, head, torso; seat_x/seat_y use Wd).',
+         applies='reset', choices=c.VERTICAL_WEIGHTINGS),
     _opt('diagnostics.rate_hz', 1.0, 'Publish rate of /diagnostics, Hz.',
          minimum=0.1, maximum=10.0),
     _opt('log.ratios_period_s', 5.0, 'Period of the log line with the current ratios; '

@@ -23,7 +23,8 @@ from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
-from seat_occupant_sim.comfort import ComfortMeterBank, TickFeed, minimum_sample_rate
+from seat_occupant_sim import contract
+from seat_occupant_sim.comfort import SubstepComfort, TickFeed, minimum_sample_rate
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
                                      model_from_options)
 from seat_occupant_sim.model.running_ratios import RunningRatios
@@ -40,8 +41,7 @@ from seat_occupant_sim.ros.seat_sources import build_source
 from seat_occupant_sim.ros.tick_planner import NS, TickPlanner
 from seat_occupant_sim.seat_motion import InputState, SeatIntegrator
 
-COMFORT_LOCATIONS = ('seat', 'head', 'torso')
-COMFORT_BODIES = [BODY_NAMES.index(name) for name in COMFORT_LOCATIONS[1:]]
+COMFORT_BODIES = [BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES]
 REJECTION_LOG_PERIOD_S = 5.0
 # How long a thread may keep the GIL while another waits for it (Python's default: 5 ms).
 # A waking stepping thread otherwise waits out the executor's Python work, and a tick at
@@ -126,11 +126,11 @@ class OccupantNode(Node):
         self.planner = TickPlanner(self.dt, self.settings['stepping.max_catchup_s'])
         self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
         self.ratios = RunningRatios(self.settings['ratios.window_s'])
-        weighting = self.settings['comfort.weighting']
-        self.comfort = TickFeed(ComfortMeterBank(weighting, 1.0 / self.dt,
-                                                 len(COMFORT_LOCATIONS)),
-                                capacity=2 * round(COMFORT_FILTER_PERIOD_S / self.dt))
         self.topic_mode = self.settings['excitation.source'] == 'topic'
+        # rated from the substeps (any input or publish rate); horizontals only from a topic
+        self.comfort = TickFeed(SubstepComfort(self.settings['comfort.weighting'], self.dt,
+                                               horizontal=self.topic_mode),
+                                capacity=2 * round(COMFORT_FILTER_PERIOD_S / self.dt))
         self.source = None if self.topic_mode else build_source(self.settings)
         self.integrator = SeatIntegrator(self.dt) if self.topic_mode else None
         if self.topic_mode:
@@ -149,15 +149,17 @@ class OccupantNode(Node):
                                                   self._on_rejected_sample)
         self.subscriber.input = self.topic_input
 
-    def _on_rejected_sample(self, rejection, stamp_ns: int, accel: float, frame: str) -> None:
+    def _on_rejected_sample(self, rejection, stamp_ns: int, xyz, frame: str) -> None:
         now = time.monotonic()
         if now - self.last_rejection_log.get(rejection, -1e9) >= REJECTION_LOG_PERIOD_S:
             self.last_rejection_log[rejection] = now
             count = self.topic_input.gate.counts[rejection.name]
+            why = self.topic_input.frame.failure if self.topic_input.frame.failure else ''
             self.get_logger().warning(
                 f'seat sample rejected ({rejection.name}: {rejection.value}): '
-                f'accel={accel!r} m/s^2, stamp={stamp_ns} ns, frame={frame!r}; '
-                f'{count} rejected for this reason so far')
+                f'linear acceleration={tuple(xyz)!r} m/s^2, stamp={stamp_ns} ns, '
+                f'frame={frame!r}; {count} rejected for this reason so far'
+                + (f'; {why}' if why else ''))
 
     def _seat_points(self, times: np.ndarray) -> np.ndarray:
         """Seat acceleration at the tick's substep points (model time ``times``).
@@ -170,6 +172,7 @@ class OccupantNode(Node):
             self.seat_end = (float(displacement[-1]), float(velocity[-1]), float(accel[-1]))
             return accel
         offset = (self.planner.origin_ns - self.epoch_ns) * 1e-9
+        self.seat_xy = self.topic_input.seat_horizontal(times[2::2] + offset)
         return self.topic_input.seat_acceleration(times + offset)
 
     def _seat_kinematics(self, seat: np.ndarray) -> tuple[float, float, float]:
@@ -236,7 +239,9 @@ class OccupantNode(Node):
             return
         seat_ends = seat[2::2]
         self.ratios.update(self.sim.time, seat_ends, accel)
-        self.comfort.add(seat_ends, accel[:, COMFORT_BODIES])
+        bodies = accel[:, COMFORT_BODIES]
+        self.comfort.add(seat_ends, np.hstack((bodies, self.seat_xy)) if self.topic_mode
+                         else bodies)
         seat_now = self._seat_kinematics(seat)
         stamp_ns = self.planner.stamp_ns(self.sim.time)
         if self.state_heard:
@@ -278,7 +283,7 @@ class OccupantNode(Node):
         if not self.started:
             return
         stamp = self.planner.stamp_ns(self.sim.time)
-        for figures, location in zip(self.comfort.figures(), COMFORT_LOCATIONS):
+        for location, figures in self.comfort.figures().items():
             fill_comfort(self.comfort_msg, stamp, location, figures)
             self.comfort_pub.publish(self.comfort_msg)
 
@@ -320,6 +325,8 @@ class OccupantNode(Node):
         values['rejected_total'] = str(rejected)
         key_values = [diag.KeyValue(key=k, value=v) for k, v in values.items()]
         state = self.topic_input.state(now_ns)
+        if self.topic_input.frame.failure is not None:
+            return diag.status(name, diag.ERROR, self.topic_input.frame.failure, key_values)
         if state is not InputState.OK:
             seat = ('at rest' if self.settings['input.stale_policy'] == 'zero'
                     else 'holding the last sample')
@@ -510,8 +517,8 @@ MODEL_OPTIONS_NAMES = frozenset(o.name for o in MODEL_OPTIONS)
 def model_for(values: dict):
     """(ModelParams, IntegrationParams) of the settings, or ParameterError.
 
-    The comfort filters run at the substep rate 1/dt, so dt is also bounded by what the
-    comfort weighting needs.
+    Comfort is rated from the substeps (decimated to 1 kHz when 1/dt allows), so dt is
+    also bounded by what the comfort weighting needs.
     """
     params, integration = model_from_options(
         {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES})

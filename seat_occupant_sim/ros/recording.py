@@ -19,6 +19,8 @@ STOP_TIMEOUT_S = 20.0
 READY_TIMEOUT_S = 10.0
 RECORDER_NODE = 'occupant_recorder'
 SEAT_INPUT_TOPIC = 'occupant/seat_input'
+INPUT_TYPE_NAMES = {'imu': 'sensor_msgs/msg/Imu', 'accel': 'geometry_msgs/msg/AccelStamped',
+                    'accel_cov': 'geometry_msgs/msg/AccelWithCovarianceStamped'}
 
 
 class RecorderProcess:
@@ -50,8 +52,7 @@ class RecorderProcess:
         topics = [(node.resolve_topic_name(t), OUTPUT_TYPES[t])
                   for t in settings['recording.topics'] if t in OUTPUT_TYPES]
         if settings['excitation.source'] == 'topic':
-            input_type = ('sensor_msgs/msg/Imu' if settings['input.type'] == 'imu'
-                          else 'geometry_msgs/msg/AccelStamped')
+            input_type = INPUT_TYPE_NAMES[settings['input.type']]
             topics.insert(0, (node.resolve_topic_name(settings['input.topic']), input_type))
         elif settings['excitation.publish_seat_input']:
             topics.insert(0, (node.resolve_topic_name(SEAT_INPUT_TOPIC), 'sensor_msgs/msg/Imu'))

@@ -1,28 +1,34 @@
-"""Seat motion from a topic: pick the vertical axis, remove gravity, hand it to TopicInput."""
+"""Seat motion from a topic: the raw reading (sensor x, y, z) of each message to TopicInput,
+which gates it and applies the vertical rule (seat_motion.SeatFrame) as offline tools do."""
 
-from geometry_msgs.msg import AccelStamped
+from geometry_msgs.msg import AccelStamped, AccelWithCovarianceStamped
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 
-from seat_occupant_sim.seat_motion import SampleGate, TopicInput
+from seat_occupant_sim.seat_motion import SampleGate, SeatFrame, TopicInput
 
-MESSAGE_TYPES = {'imu': Imu, 'accel': AccelStamped}
+MESSAGE_TYPES = {'imu': Imu, 'accel': AccelStamped, 'accel_cov': AccelWithCovarianceStamped}
 
 
-def vertical_reading(msg, axis: str) -> float:
-    """The chosen axis of linear acceleration (Imu and AccelStamped alike)."""
-    linear = msg.linear_acceleration if isinstance(msg, Imu) else msg.accel.linear
-    return getattr(linear, axis)
+def linear_acceleration(msg):
+    """The linear acceleration vector of an Imu, AccelStamped or AccelWithCovarianceStamped."""
+    if isinstance(msg, Imu):
+        return msg.linear_acceleration
+    if isinstance(msg, AccelWithCovarianceStamped):
+        return msg.accel.accel.linear
+    return msg.accel.linear
 
 
 def topic_input_from(settings: dict, origin_ns: int) -> TopicInput:
-    """A TopicInput (gate limits, delay, stale rule) from the node's ``input.*`` settings."""
+    """A TopicInput (gate limits, vertical rule, delay, stale rule) from ``input.*``."""
     s = settings
     gate = SampleGate(max_abs_accel_m_s2=s['input.max_abs_accel_m_s2'],
                       max_future_s=max(s['input.max_future_s'], 1e-9),
                       expected_frame_id=s['input.frame_id'], max_rate_hz=s['input.max_rate_hz'])
-    return TopicInput(origin_ns, gate, delay_s=s['input.delay_s'],
+    frame = SeatFrame(s['input.axis'], s['input.forward_axis'], s['input.remove_gravity'],
+                      s['input.gravity_m_s2'])
+    return TopicInput(origin_ns, gate, frame, delay_s=s['input.delay_s'],
                       stale_timeout_s=s['input.timeout_s'], stale_policy=s['input.stale_policy'])
 
 
@@ -54,10 +60,9 @@ class TopicSeatSubscriber:
 
     def _offer(self, msg) -> None:
         stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        accel = vertical_reading(msg, self.settings['input.axis'])
-        if self.settings['input.remove_gravity']:
-            accel -= self.settings['input.gravity_m_s2']
+        linear = linear_acceleration(msg)
+        xyz = (linear.x, linear.y, linear.z)
         now_ns = self.node.get_clock().now().nanoseconds
-        rejection = self.input.offer(stamp_ns, accel, msg.header.frame_id, now_ns)
+        rejection = self.input.offer(stamp_ns, xyz, msg.header.frame_id, now_ns)
         if rejection is not None:
-            self.on_reject(rejection, stamp_ns, accel, msg.header.frame_id)
+            self.on_reject(rejection, stamp_ns, xyz, msg.header.frame_id)

@@ -5,16 +5,18 @@ No ROS imports: the node and the offline tools (replay, comfort CLI) share these
 
 from seat_occupant_sim.seat_motion.chirp import Chirp
 from seat_occupant_sim.seat_motion.offline import (
-    SampleResponse, SampleSimulation, simulate_samples)
+    SampleResponse, SampleSimulation, simulate_samples, Substeps)
 from seat_occupant_sim.seat_motion.random_ride import RandomRide
 from seat_occupant_sim.seat_motion.sample_gate import Rejection, SampleGate
 from seat_occupant_sim.seat_motion.sample_stream import PointCounts, SampleStream
+from seat_occupant_sim.seat_motion.seat_frame import SeatFrame, signed_axis
 from seat_occupant_sim.seat_motion.seat_integrator import SeatIntegrator
 from seat_occupant_sim.seat_motion.sources import Sinusoid, Source, STANDARD_GRAVITY, SteppedSweep
 from seat_occupant_sim.seat_motion.topic_input import InputState, TopicInput
 
 __all__ = [
     'Chirp', 'InputState', 'PointCounts', 'RandomRide', 'Rejection', 'SampleGate',
-    'SampleResponse', 'SampleSimulation', 'SampleStream', 'SeatIntegrator', 'Sinusoid', 'Source',
+    'SampleResponse', 'SampleSimulation', 'SampleStream', 'SeatFrame', 'SeatIntegrator',
+    'signed_axis', 'Sinusoid', 'Source', 'Substeps',
     'STANDARD_GRAVITY', 'SteppedSweep', 'TopicInput', 'simulate_samples',
 ]

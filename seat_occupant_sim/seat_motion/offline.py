@@ -1,17 +1,22 @@
 """Offline driver: a log of sampled seat acceleration through the occupant model.
 
-Used by replay and the comfort CLI. The log arrives as chunks (t_ns int64, accel float) in
-stamp order; memory stays flat in the log length because the driver keeps only what it has
+Used by the offline engine (replay, comfort). The log arrives as chunks (t_ns int64, values)
+in stamp order, values either raw readings (n, 3) in sensor axes, turned into seat motion by
+a SeatFrame (the node's vertical rule, after the checks below), or (n,) vertical seat
+acceleration already gravity-free; memory stays flat in the log length because the driver keeps only what it has
 not emitted yet. How it proceeds, deterministically:
 
 - Samples that could not be real are dropped before anything else sees them: non-finite or
-  |a| above max_abs_accel_m_s2, a stamp equal to an earlier one (the first is kept) or older
+  an axis above max_abs_accel_m_s2 (the node's gate rule), a stamp equal to an earlier one (the first is kept) or older
   than it. Each kind is counted in ``problems``.
 - The model time 0 is the first sample's stamp; the model steps on its own dt grid, the
   seat acceleration at each grid point taken from a SampleStream with the live node's rule
   (linear interpolation by stamp; a gap longer than stale_after_s is held that long and then
   follows stale_policy, 'zero' = seat at rest), so a log replayed gives what the live node
   gave when every sample arrived within its input delay.
+- With ``substeps``, each batch also carries the seat (vertical and, for readings, levelled
+  horizontal) and body accelerations of every model substep it stepped: what comfort is
+  rated from (comfort.substep_comfort).
 - Each sample is answered with the state at the grid point nearest its stamp (at most dt/2
   away): seat acceleration, velocity and displacement (SeatIntegrator, drift-controlled),
   body displacement (absolute and relative to the seat), absolute velocity and absolute
@@ -30,16 +35,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from seat_occupant_sim.seat_motion.sample_gate import DEFAULT_MAX_ABS_ACCEL_M_S2
+from seat_occupant_sim import contract
 from seat_occupant_sim.seat_motion.sample_stream import SampleStream
+from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
 from seat_occupant_sim.seat_motion.seat_integrator import SeatIntegrator
-from seat_occupant_sim.seat_motion.topic_input import DEFAULT_STALE_TIMEOUT_S
 
-DEFAULT_GAP_RESET_S = 10.0
+DEFAULT_GAP_RESET_S = contract.GAP_RESET_S
 MAX_LISTED_GAPS = 20
 _BLOCK_STEPS = 20_000            # grid steps evaluated at once (bounds memory in long gaps)
 _SUBCHUNK = 16_384               # samples taken from an input chunk at once
 _STREAM_CAPACITY = 4 * _SUBCHUNK
+
+
+@dataclass(frozen=True)
+class Substeps:
+    """Every model substep of a batch, at the substep rate 1/dt (arrays of one length m)."""
+
+    seat: np.ndarray                  # (m,) vertical seat acceleration the model saw, m/s^2
+    body: np.ndarray                  # (m, 6) absolute body acceleration, m/s^2
+    seat_xy: np.ndarray | None        # (m, 2) levelled fore-aft, lateral seat acceleration
 
 
 @dataclass(frozen=True)
@@ -56,32 +70,37 @@ class SampleResponse:
     relative_displacement: np.ndarray  # (k, 6) body minus seat, m
     velocity: np.ndarray              # (k, 6) absolute body velocity, m/s
     acceleration: np.ndarray          # (k, 6) absolute body acceleration, m/s^2
+    substeps: Substeps | None = None
 
     def __len__(self) -> int:
         return int(self.t_ns.size)
 
 
 def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
-                     stale_after_s: float = DEFAULT_STALE_TIMEOUT_S,
-                     stale_policy: str = 'zero',
-                     max_abs_accel_m_s2: float = DEFAULT_MAX_ABS_ACCEL_M_S2,
+                     frame: SeatFrame | None = None,
+                     stale_after_s: float = contract.STALE_TIMEOUT_S,
+                     stale_policy: str = contract.DEFAULT_STALE_POLICY,
+                     max_abs_accel_m_s2: float = contract.MAX_ABS_ACCEL_M_S2,
                      corner_hz: float = 0.1, gap_reset_s: float = DEFAULT_GAP_RESET_S,
-                     reset: bool = True) -> SampleSimulation:
+                     reset: bool = True, substeps: bool = False) -> SampleSimulation:
     """Iterable of SampleResponse batches for the log ``chunks``; its .problems fill as it runs.
 
-    sim is a seat_occupant_sim.model.Simulator; reset=True starts it from rest.
+    sim is a seat_occupant_sim.model.Simulator; reset=True starts it from rest; ``frame``
+    turns (n, 3) readings into seat motion (a default SeatFrame, vertical auto, if None).
     """
-    return SampleSimulation(sim, chunks, stale_after_s=stale_after_s, stale_policy=stale_policy,
-                            max_abs_accel_m_s2=max_abs_accel_m_s2, corner_hz=corner_hz,
-                            gap_reset_s=gap_reset_s, reset=reset)
+    return SampleSimulation(sim, chunks, frame=frame or SeatFrame(), stale_after_s=stale_after_s,
+                            stale_policy=stale_policy, max_abs_accel_m_s2=max_abs_accel_m_s2,
+                            corner_hz=corner_hz, gap_reset_s=gap_reset_s, reset=reset,
+                            substeps=substeps)
 
 
 class SampleSimulation:
     """One pass of a log through a Simulator (see the module docstring); iterate it once."""
 
     def __init__(self, sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
-                 stale_after_s: float, stale_policy: str, max_abs_accel_m_s2: float,
-                 corner_hz: float, gap_reset_s: float, reset: bool):
+                 frame: SeatFrame, stale_after_s: float, stale_policy: str,
+                 max_abs_accel_m_s2: float, corner_hz: float, gap_reset_s: float, reset: bool,
+                 substeps: bool):
         if not gap_reset_s > stale_after_s:
             raise ValueError(f'gap_reset_s ({gap_reset_s!r}) must exceed stale_after_s '
                              f'({stale_after_s!r})')
@@ -91,11 +110,14 @@ class SampleSimulation:
         self._dt = float(sim.dt)
         self._max_abs = float(max_abs_accel_m_s2)
         self._gap_reset_s = float(gap_reset_s)
+        self.frame = frame
+        self._substeps = substeps
         self._stream = SampleStream(_STREAM_CAPACITY, stale_after_s, stale_policy)
+        self._horizontal: tuple[SampleStream, ...] | None = None     # set by the first chunk
         self._integrator = SeatIntegrator(self._dt, corner_hz)
         self._reset_model = reset
         self._dropped = {'non-finite acceleration': 0,
-                         f'|acceleration| above {self._max_abs:g} m/s^2': 0,
+                         f'an axis of |acceleration| above {self._max_abs:g} m/s^2': 0,
                          'a duplicated stamp (the first was kept)': 0,
                          'a stamp older than an earlier sample': 0}
         self._gaps = 0
@@ -111,24 +133,43 @@ class SampleSimulation:
         if self._used:
             raise RuntimeError('a SampleSimulation runs once; call simulate_samples again')
         self._used = True
-        for t_ns, accel in self._chunks:
+        for t_ns, values in self._chunks:
             t_ns = np.asarray(t_ns, dtype=np.int64).reshape(-1)
-            accel = np.asarray(accel, dtype=np.float64).reshape(-1)
-            if t_ns.shape != accel.shape:
+            values = np.asarray(values, dtype=np.float64)
+            values = values.reshape(-1, 3) if values.ndim == 2 else values.reshape(-1, 1)
+            if t_ns.size != values.shape[0]:
                 raise ValueError(f'chunk arrays differ in length: {t_ns.size} stamps, '
-                                 f'{accel.size} values')
+                                 f'{values.shape[0]} values')
+            if self._horizontal is None and values.shape[1] == 3:
+                self._horizontal = tuple(SampleStream(_STREAM_CAPACITY, self._stream.stale_after_s,
+                                                      self._stream.stale_policy)
+                                         for _ in range(2))
             for start in range(0, t_ns.size, _SUBCHUNK):
                 stop = start + _SUBCHUNK
-                yield from self._take(*self._clean(t_ns[start:stop], accel[start:stop]))
+                t_part, seat = self._seat(*self._clean(t_ns[start:stop], values[start:stop]))
+                if t_part is None:
+                    break
+                yield from self._take(t_part, seat)
+            if self.frame.failure is not None:
+                break
         yield from self._emit(flush=True)
         self._finish()
 
-    def _clean(self, t_ns: np.ndarray, accel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _seat(self, t_ns: np.ndarray, values: np.ndarray):
+        """(stamps, seat (n, 3) fore-aft/lateral/vertical or (n, 1) vertical), or (None, None)
+        once the seat frame has no vertical (its failure is reported)."""
+        if values.shape[1] == 1 or not len(t_ns):
+            return t_ns, values
+        seat = self.frame.transform(t_ns, values)
+        return (None, None) if seat is None else (t_ns, seat)
+
+    def _clean(self, t_ns: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Drop impossible samples (counted); the rest is strictly increasing in stamp."""
-        finite = np.isfinite(accel)
-        absurd = finite & (np.abs(accel) > self._max_abs)
+        finite = np.isfinite(values).all(axis=1)
+        absurd = finite & (np.abs(np.where(np.isfinite(values), values, 0.0)).max(axis=1)
+                           > self._max_abs)
         valid = finite & ~absurd
-        t_ns, accel = t_ns[valid], accel[valid]
+        t_ns, accel = t_ns[valid], values[valid]
         previous = np.iinfo(np.int64).min if self._last_stamp is None else self._last_stamp
         running = np.maximum.accumulate(np.concatenate(([previous], t_ns)))[:-1]
         keep = t_ns > running
@@ -139,10 +180,11 @@ class SampleSimulation:
             self._dropped[name] += int(count)
         return t_ns[keep], accel[keep]
 
-    def _take(self, t_ns: np.ndarray, accel: np.ndarray) -> Iterator[SampleResponse]:
+    def _take(self, t_ns: np.ndarray, seat: np.ndarray) -> Iterator[SampleResponse]:
         """Queue accepted samples, restarting at long gaps, and emit what can be answered."""
         if t_ns.size == 0:
             return
+        accel = seat[:, -1]
         if self._log_origin_ns is None:
             self._log_origin_ns = int(t_ns[0])
             self._start_segment(int(t_ns[0]), restart_model=self._reset_model)
@@ -157,6 +199,9 @@ class SampleSimulation:
                 yield from self._emit(flush=True)
                 self._start_segment(int(t_ns[lo]), restart_model=True)
             self._stream.extend(t_ns[lo:hi], accel[lo:hi])
+            if self._horizontal is not None:
+                for column, stream in enumerate(self._horizontal):
+                    stream.extend(t_ns[lo:hi], seat[lo:hi, column])
             self._pending_t = np.concatenate((self._pending_t, t_ns[lo:hi]))
             self._pending_a = np.concatenate((self._pending_a, accel[lo:hi]))
             self._last_stamp = int(t_ns[hi - 1])
@@ -180,8 +225,9 @@ class SampleSimulation:
         if restart_model:
             self._sim.reset()
         self._integrator.reset()
-        self._stream.clear()
-        self._stream.origin_ns = origin_ns
+        for stream in self._streams:
+            stream.clear()
+            stream.origin_ns = origin_ns
         self._k = 0
         self._current = None
 
@@ -203,6 +249,10 @@ class SampleSimulation:
         self._pending_a = self._pending_a[count:]
         yield response
 
+    @property
+    def _streams(self) -> tuple[SampleStream, ...]:
+        return (self._stream,) + (self._horizontal or ())
+
     def _seat_point(self) -> tuple[float, float, float, np.ndarray]:
         """State at the current grid point when nothing has been stepped yet in this segment."""
         seat = float(self._stream.values_at(np.array([self._k * self._dt]))[0])
@@ -219,6 +269,7 @@ class SampleSimulation:
         seat_a, seat_v, seat_d = np.empty(count), np.empty(count), np.empty(count)
         rel_d, rel_v, body_a = np.empty((count, 6)), np.empty((count, 6)), np.empty((count, 6))
         sim, dt = self._sim, self._dt
+        sub_seat, sub_body, sub_xy = [], [], []
         if self._current is None:
             self._current = self._seat_point()
         i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
@@ -231,6 +282,12 @@ class SampleSimulation:
                                           * dt)
             velocity, displacement = self._integrator.update(seat)
             body = sim.advance(seat)
+            if self._substeps:
+                sub_seat.append(seat[2::2])
+                sub_body.append(body.copy())      # valid until the next advance
+                if self._horizontal is not None:
+                    ends = (first + 1 + np.arange(last - first)) * dt
+                    sub_xy.append(np.column_stack([h.values_at(ends) for h in self._horizontal]))
             j = int(np.searchsorted(grid, last, side='right'))
             steps = grid[i:j] - first                               # 1 .. last - first
             seat_a[i:j] = seat[2 * steps]
@@ -242,15 +299,24 @@ class SampleSimulation:
             self._k = last
             self._current = (float(seat[-1]), float(velocity[-1]), float(displacement[-1]),
                              body[-1].copy())
-            self._stream.drop_before(last * dt)
+            for stream in self._streams:
+                stream.drop_before(last * dt)
             i = j
         origin = self._stream.origin_ns
         state_t_ns = origin + np.rint(grid * dt * 1e9).astype(np.int64)
+        substeps = None
+        if self._substeps:
+            substeps = Substeps(_joined(sub_seat, (0,)), _joined(sub_body, (0, 6)),
+                                _joined(sub_xy, (0, 2)) if self._horizontal is not None
+                                else None)
         return SampleResponse(t_ns.copy(), state_t_ns, accel.copy(), seat_a, seat_v, seat_d,
-                              rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None], body_a)
+                              rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None], body_a,
+                              substeps)
 
     def _finish(self) -> None:
         """Summaries of what was dropped and how many gaps were not listed one by one."""
+        if self.frame.failure is not None:
+            self.problems.append(f'seat motion stopped: {self.frame.failure}')
         if self._log_origin_ns is None:
             self.problems.append('no valid sample in the log')
         if self._gaps > MAX_LISTED_GAPS:
@@ -262,3 +328,7 @@ class SampleSimulation:
                                      f'with {reason}')
         if not self._sim.is_finite():
             self.problems.append('the model state became non-finite')
+
+
+def _joined(parts: list[np.ndarray], empty_shape: tuple[int, ...]) -> np.ndarray:
+    return np.concatenate(parts) if parts else np.empty(empty_shape)

@@ -1,7 +1,7 @@
 """Validation of incoming seat-acceleration samples: an impossible sample never reaches the model.
 
 Checked in this order, the first failure wins (so each rejected sample is counted once):
-non-finite value, absurd magnitude, wrong frame, stamp too far in the future, stamp too old,
+non-finite value, absurd magnitude (the largest |axis| of the raw reading), wrong frame, stamp too far in the future, stamp too old,
 same stamp as the last accepted sample, older stamp than it, arrival rate above the limit.
 The rate limit is a token bucket on the receive clock (capacity max_rate_hz * burst_s
 samples), so drivers that deliver samples in batches pass while a flood does not; only
@@ -13,11 +13,13 @@ from __future__ import annotations
 import enum
 import math
 
-DEFAULT_MAX_ABS_ACCEL_M_S2 = 196.133   # 20 g: beyond any seat, within common IMU ranges
-DEFAULT_MAX_FUTURE_S = 0.2
-DEFAULT_MAX_AGE_S = 1.0
-DEFAULT_MAX_RATE_HZ = 5000.0
-DEFAULT_BURST_S = 0.1
+from seat_occupant_sim import contract
+
+DEFAULT_MAX_ABS_ACCEL_M_S2 = contract.MAX_ABS_ACCEL_M_S2
+DEFAULT_MAX_FUTURE_S = contract.MAX_FUTURE_S
+DEFAULT_MAX_AGE_S = contract.MAX_AGE_S
+DEFAULT_MAX_RATE_HZ = contract.MAX_RATE_HZ
+DEFAULT_BURST_S = contract.BURST_S
 
 
 class Rejection(enum.Enum):
@@ -25,6 +27,7 @@ class Rejection(enum.Enum):
 
     NON_FINITE = 'acceleration is NaN or infinite'
     ABSURD = 'acceleration magnitude above the limit'
+    NO_VERTICAL = 'no stable gravity found for the auto vertical axis'
     WRONG_FRAME = 'frame_id is not the expected one'
     FUTURE = 'stamp too far in the future'
     STALE_STAMP = 'stamp older than the age limit'
@@ -81,6 +84,11 @@ class SampleGate:
         else:
             self._counts[reason] += 1
         return reason
+
+    def refuse(self, reason: Rejection) -> None:
+        """Count the sample just accepted as rejected after all (a later stage refused it)."""
+        self.accepted -= 1
+        self._counts[reason] += 1
 
     def _reason(self, stamp_ns: int, accel: float, frame_id: str,
                 now_ns: int) -> Rejection | None:

@@ -1,4 +1,8 @@
-"""Seat input from a topic: gate, sample stream, input delay and stale policy in one place.
+"""Seat input from a topic: gate, seat frame, sample streams, input delay and stale policy.
+
+Each reading (sensor x, y, z) is gated, turned into seat motion by the SeatFrame (vertical
+rule, levelled horizontals) and kept in three SampleStreams with one stamp rule: the
+vertical drives the model, all three are rated for comfort.
 
 The node steps the model at its own fixed rate to the *input time* ``now - delay_s`` (in
 seconds since ``origin_ns``), asking ``seat_acceleration`` for its substep grid. The delay
@@ -20,11 +24,13 @@ import math
 
 import numpy as np
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.seat_motion.sample_gate import Rejection, SampleGate
 from seat_occupant_sim.seat_motion.sample_stream import SampleStream
+from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
 
-DEFAULT_DELAY_S = 0.01
-DEFAULT_STALE_TIMEOUT_S = 0.1
+DEFAULT_DELAY_S = contract.DELAY_S
+DEFAULT_STALE_TIMEOUT_S = contract.STALE_TIMEOUT_S
 
 
 class InputState(enum.Enum):
@@ -41,6 +47,7 @@ class TopicInput:
     Args:
         origin_ns: clock reading that is input time 0 (e.g. the node's start).
         gate: the sample validator (a default SampleGate if None).
+        frame: the vertical rule (a default SeatFrame, auto, if None).
         delay_s: how far behind the clock the model is stepped (>= 0).
         stale_timeout_s: the stale limit (> 0); should exceed the sample period.
         stale_policy: 'zero' or 'hold'.
@@ -48,44 +55,68 @@ class TopicInput:
     """
 
     def __init__(self, origin_ns: int, gate: SampleGate | None = None,
-                 delay_s: float = DEFAULT_DELAY_S,
+                 frame: SeatFrame | None = None, delay_s: float = DEFAULT_DELAY_S,
                  stale_timeout_s: float = DEFAULT_STALE_TIMEOUT_S,
-                 stale_policy: str = 'zero', capacity: int = 16384):
+                 stale_policy: str = contract.DEFAULT_STALE_POLICY, capacity: int = 16384):
         if not (math.isfinite(delay_s) and delay_s >= 0.0):
             raise ValueError(f'delay_s must be finite and >= 0, got {delay_s!r}')
         self.gate = gate if gate is not None else SampleGate()
+        self.frame = frame if frame is not None else SeatFrame()
         self.delay_s = float(delay_s)
         self.stream = SampleStream(capacity, stale_timeout_s, stale_policy, origin_ns)
+        self.horizontal = tuple(SampleStream(capacity, stale_timeout_s, stale_policy, origin_ns)
+                                for _ in range(2))
         self.late = 0
         self._stepped_to_s = -math.inf
 
     def reset(self, origin_ns: int) -> None:
         """Start over (clock jumped back, or the model was reset): new origin, no samples."""
-        self.stream.clear()
-        self.stream.origin_ns = int(origin_ns)
+        for stream in self._streams:
+            stream.clear()
+            stream.origin_ns = int(origin_ns)
         self.gate.reset()
         self._stepped_to_s = -math.inf
 
-    def offer(self, stamp_ns: int, accel: float, frame_id: str,
+    @property
+    def _streams(self) -> tuple[SampleStream, ...]:
+        return (self.stream,) + self.horizontal
+
+    def offer(self, stamp_ns: int, xyz: tuple[float, float, float], frame_id: str,
               now_ns: int) -> Rejection | None:
-        """Validate one sample and keep it if accepted; returns the gate's verdict."""
-        reason = self.gate.check(stamp_ns, accel, frame_id, now_ns)
-        if reason is None:
-            if self.stream.seconds(stamp_ns) < self._stepped_to_s:
-                self.late += 1
-            self.stream.append(stamp_ns, accel)
-        return reason
+        """Validate one raw reading (sensor x, y, z) and keep its seat motion if accepted."""
+        x, y, z = xyz
+        peak = max(abs(x), abs(y), abs(z)) if math.isfinite(x + y + z) else math.nan
+        reason = self.gate.check(stamp_ns, peak, frame_id, now_ns)
+        if reason is not None:
+            return reason
+        seat = self.frame.transform(np.array([stamp_ns]), np.array([xyz], dtype=float))
+        if seat is None:
+            self.gate.refuse(Rejection.NO_VERTICAL)
+            return Rejection.NO_VERTICAL
+        if self.stream.seconds(stamp_ns) < self._stepped_to_s:
+            self.late += 1
+        fore, lateral, vertical = seat[0].tolist()
+        self.stream.append(stamp_ns, vertical)
+        self.horizontal[0].append(stamp_ns, fore)
+        self.horizontal[1].append(stamp_ns, lateral)
+        return None
 
     def input_time_s(self, now_ns: int) -> float:
         """The time (s since origin) the model should be stepped to at clock reading now_ns."""
         return self.stream.seconds(now_ns) - self.delay_s
+
+    def seat_horizontal(self, times_s: np.ndarray) -> np.ndarray:
+        """(n, 2) levelled fore-aft and lateral seat acceleration at times_s, by the same
+        stamp rule as the vertical; call before seat_acceleration for the same grid."""
+        return np.column_stack([stream.values_at(times_s) for stream in self.horizontal])
 
     def seat_acceleration(self, times_s: np.ndarray) -> np.ndarray:
         """Seat acceleration on the grid times_s (input times); forgets samples behind it."""
         values = self.stream.values_at(times_s)
         end = float(np.max(times_s))
         self._stepped_to_s = max(self._stepped_to_s, end)
-        self.stream.drop_before(end)
+        for stream in self._streams:
+            stream.drop_before(end)
         return values
 
     def state(self, now_ns: int) -> InputState:
@@ -104,6 +135,7 @@ class TopicInput:
     def diagnostics(self, now_ns: int) -> dict[str, str]:
         """Key/value pairs for a diagnostic_msgs/DiagnosticStatus."""
         values = {'state': self.state(now_ns).name,
+                  'vertical': self.frame.describe(),
                   'stale_policy': self.stream.stale_policy,
                   'newest_sample_age_s': f'{self.age_s(now_ns):.4f}',
                   'late_samples': str(self.late),

@@ -1,7 +1,11 @@
 """Offline replay: a logged drive's seat motion through the occupant model, as fast as it runs.
 
-The log is streamed (read_seat_motion) into the offline driver (seat_motion.simulate_samples),
-so memory stays flat in the log length. Outputs, all optional but the summary:
+The engine behind ``replay``, ``comfort`` and the fleet: the log (bag/, pure I/O) is streamed
+into the offline driver (seat_motion.simulate_samples) with the node's contract (contract.py:
+gate limits, stale rule, vertical rule, comfort locations, field lists, cadence), so memory
+stays flat in the log length and a log gives what the node gives. Ride comfort is rated from
+the model's substeps (comfort.substep_comfort), like the node, so any input rate works.
+Outputs, all optional but the summary:
 
 - OUT.mcap, rosbag2-shaped: the input messages copied byte for byte (schema and QoS taken from
   the log), ``occupant/state`` for every input sample, ``occupant/acceleration_ratios`` and
@@ -25,27 +29,26 @@ from pathlib import Path
 
 import numpy as np
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.bag.definitions import MessageDefinition
 from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPANT_STATE_FIELDS,
                                              HeaderedLayout)
 from seat_occupant_sim.bag.qos import parse_profiles
 from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog
 from seat_occupant_sim.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_COMPRESSION, Ros2McapWriter
-from seat_occupant_sim.comfort.digital import minimum_sample_rate
-from seat_occupant_sim.comfort.metrics import ComfortMeterBank
 from seat_occupant_sim.comfort.report import ComfortReport, LocationFigures, build_report
+from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams, Simulator
 from seat_occupant_sim.model.running_ratios import RunningRatios
-from seat_occupant_sim.seat_motion import simulate_samples
+from seat_occupant_sim.seat_motion import SeatFrame, simulate_samples
 
+COMFORT_BODIES = [BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES]
 STATE_TOPIC = '/occupant/state'
 RATIOS_TOPIC = '/occupant/acceleration_ratios'
 COMFORT_TOPIC = '/occupant/ride_comfort'
 STATE_TYPE = 'seat_occupant_msgs/msg/OccupantState'
 RATIOS_TYPE = 'seat_occupant_msgs/msg/AccelerationRatios'
 COMFORT_TYPE = 'seat_occupant_msgs/msg/RideComfort'
-COMFORT_LOCATIONS = (('seat', None), ('head', BODY_NAMES.index('head')),
-                     ('torso', BODY_NAMES.index('torso')))
 
 
 @dataclass(frozen=True)
@@ -55,10 +58,11 @@ class ReplayOptions:
     out: Path | None = None
     overwrite: bool = False
     frame_id: str = 'seat'
-    ratios_window_s: float = 2.0
-    ratios_rate_hz: float = 10.0
-    comfort_rate_hz: float = 1.0
-    weighting: str = 'Wk'
+    ratios_window_s: float = contract.RATIOS_WINDOW_S
+    ratios_rate_hz: float = contract.RATIOS_RATE_HZ
+    comfort_rate_hz: float = contract.COMFORT_RATE_HZ
+    weighting: str = contract.DEFAULT_WEIGHTING
+    forward: str = contract.DEFAULT_FORWARD_AXIS
     compression: str = DEFAULT_COMPRESSION
     chunk_size: int = DEFAULT_CHUNK_SIZE
 
@@ -85,6 +89,7 @@ class ReplaySummary:
     seat_rms: float
     comfort: ComfortReport | None
     problems: list[str] = field(default_factory=list)
+    seat_input: dict = field(default_factory=dict)
     out: str | None = None
     messages_written: int = 0
 
@@ -112,6 +117,7 @@ class ReplaySummary:
             'seat_peak_m_s2': clean(self.seat_peak), 'seat_rms_m_s2': clean(self.seat_rms),
             'peak_ratio': {k: clean(v) for k, v in self.peak_ratio.items()},
             'rms_ratio': {k: clean(v) for k, v in self.rms_ratio.items()},
+            'seat_input': self.seat_input,
             'comfort': self.comfort.to_dict() if self.comfort else None,
             'problems': self.problems, 'out': self.out,
             'messages_written': self.messages_written,
@@ -123,6 +129,8 @@ class ReplaySummary:
                  f'samples, {self.log_duration_s:.3f} s of log in {self.wall_s:.2f} s '
                  f'({self.speed:.0f}x real time; {self.running_speed:.0f}x after the '
                  f'{self.startup_s:.2f} s model start-up)',
+                 f'seat input: {self.seat_input.get("vertical", "")}; shows motion up to '
+                 f'{_text(self.seat_input.get("bandwidth_hz"))} Hz (half its rate)',
                  f'seat: peak {self.seat_peak:.4g} m/s^2, rms {self.seat_rms:.4g} m/s^2',
                  f'{"body":<10}{"peak AR":>10}{"rms AR":>10}   (whole log, absolute '
                  'acceleration over the seat\'s)']
@@ -164,8 +172,8 @@ class _WholeLogRatios:
 class _Cadence:
     """Splits sample stamps into periods; a period ends before the first row of the next."""
 
-    def __init__(self, period_s: float) -> None:
-        self.period_ns = int(round(1e9 / period_s)) if period_s > 0 else 0
+    def __init__(self, rate_hz: float) -> None:
+        self.period_ns = contract.period_ns(rate_hz)
         self.origin: int | None = None
         self.last_group: int | None = None
 
@@ -204,22 +212,25 @@ class _Outputs:
 
 
 def run_replay(path: str | Path, params: ModelParams, integration: IntegrationParams, *,
-               topic: str | None = None, axis: str = 'z', remove_gravity: bool = True,
+               topic: str | None = None, axis: str = contract.DEFAULT_VERTICAL_AXIS,
+               remove_gravity: bool = contract.DEFAULT_REMOVE_GRAVITY,
                time_source: str = 'header', options: ReplayOptions = ReplayOptions(),
                progress: Callable[[float], None] | None = None) -> ReplaySummary:
     """Replay the seat motion of the log at ``path``; ``progress`` gets log seconds done.
 
+    ``axis`` is the vertical rule (contract.VERTICAL_AXES, 'auto' finds gravity).
     Raises SeatMotionError when the log has no usable seat motion, FileExistsError when OUT
     exists (and ``overwrite`` is off) and ValueError when OUT would be the log itself.
     """
-    log = SeatMotionLog(path, topic, axis, remove_gravity, time_source=time_source)
+    frame = SeatFrame(axis, options.forward, remove_gravity)
+    log = SeatMotionLog(path, topic, 'z', remove_gravity, time_source=time_source)
     if options.out is not None and _same_file(options.out, log.path):
         raise ValueError(f'{options.out} is the log being replayed: refusing to write over it')
     started = time.perf_counter()
     sim = Simulator(params, integration)             # loads the compiled kernel: ~1 s, once
     sim.set_seat_frequency(None)                     # a recorded ride: the parameter heart rate
     startup_s = time.perf_counter() - started
-    replay = _Replay(log, sim, options, progress)
+    replay = _Replay(log, sim, frame, options, progress)
     try:
         replay.run()
     finally:
@@ -231,17 +242,17 @@ def run_replay(path: str | Path, params: ModelParams, integration: IntegrationPa
 class _Replay:
     """One pass: feeds the driver, pairs its answers with the input rows, writes and meters."""
 
-    def __init__(self, log: SeatMotionLog, sim: Simulator, options: ReplayOptions,
-                 progress: Callable[[float], None] | None) -> None:
+    def __init__(self, log: SeatMotionLog, sim: Simulator, frame: SeatFrame,
+                 options: ReplayOptions, progress: Callable[[float], None] | None) -> None:
         self.log, self.sim, self.options, self.progress = log, sim, options, progress
+        self.frame = frame
         self.outputs: _Outputs | None = None
         self.pending: list[SeatBlock] = []
         self.whole = _WholeLogRatios()
         self.ratios = RunningRatios(options.ratios_window_s)
         self.ratio_cadence = _Cadence(options.ratios_rate_hz)
         self.comfort_cadence = _Cadence(options.comfort_rate_hz)
-        self.meters: ComfortMeterBank | None = None
-        self.comfort_off: str | None = None          # why comfort cannot be rated, if so
+        self.meters = SubstepComfort(options.weighting, sim.dt, horizontal=True)
         self.driver_problems: list[str] = []
         self.unanswered = 0
         self.samples = 0
@@ -249,7 +260,7 @@ class _Replay:
         self.last_row: tuple[int, int] | None = None     # (state stamp, log time) of last row
 
     def run(self) -> None:
-        run = simulate_samples(self.sim, self._feed())
+        run = simulate_samples(self.sim, self._feed(), frame=self.frame, substeps=True)
         try:
             for response in run:
                 self._answer(response)
@@ -266,7 +277,7 @@ class _Replay:
             if keep and self.outputs is None:
                 self.outputs = _Outputs(self.options, self.log)
             self.pending.append(block)
-            yield block.t_ns, block.accel
+            yield block.t_ns, block.xyz
 
     def _rows(self, t_ns: np.ndarray) -> tuple[np.ndarray, list[bytes] | None, np.ndarray]:
         """Log times and payloads of the pending input rows with these stamps (FIFO)."""
@@ -291,13 +302,15 @@ class _Replay:
         if self.pending and count:
             b = self.pending[0]
             self.pending[0] = SeatBlock(b.t_ns[count:], b.accel[count:], b.log_time_ns[count:],
-                                        b.payloads[count:] if b.payloads is not None else None)
+                                        b.payloads[count:] if b.payloads is not None else None,
+                                        b.xyz[count:])
 
     def _answer(self, r) -> None:
         log_times, payloads, matched = self._rows(r.t_ns)
         if not matched.all():
             r = dataclasses.replace(r, **{f.name: getattr(r, f.name)[matched]
-                                          for f in dataclasses.fields(r)})
+                                          for f in dataclasses.fields(r)
+                                          if f.name != 'substeps'})
         if not len(r.t_ns):
             return
         if not (np.isfinite(r.acceleration).all() and np.isfinite(r.seat_acceleration).all()):
@@ -325,21 +338,12 @@ class _Replay:
 
     def _periodic(self, r, log_times: np.ndarray) -> list[tuple[int, int, bytes]]:
         """Update ratios and comfort meters; messages due, as (after row, channel, payload)."""
-        if self.meters is None and self.comfort_off is None:
-            period = self.log.stats.nominal_period_s
-            if period is None:
-                period = float(np.median(np.diff(r.t_ns))) * 1e-9 if len(r.t_ns) > 1 else 1e-3
-            needed = minimum_sample_rate(self.options.weighting)
-            if 1.0 / period < needed:
-                self.comfort_off = (f'ride comfort not computed: the seat is sampled at '
-                                    f'{1.0 / period:.6g} Hz, below the {needed:g} Hz that '
-                                    f'{self.options.weighting} needs (ratios are unaffected)')
-            else:
-                self.meters = ComfortMeterBank(self.options.weighting, 1.0 / period,
-                                               len(COMFORT_LOCATIONS))
-        comfort = np.column_stack([r.sample_acceleration if body is None
-                                   else r.acceleration[:, body]
-                                   for _, body in COMFORT_LOCATIONS])
+        sub = r.substeps
+        comfort = np.column_stack((sub.seat, sub.body[:, COMFORT_BODIES], sub.seat_xy))
+        # substep k ends at grid point k0 + k + 1; sample row i sits on grid point of state_t_ns
+        sub_end_ns = int(r.state_t_ns[-1]) - (len(sub.seat) - 1 - np.arange(len(sub.seat))) \
+            * round(self.sim.dt * 1e9)
+        sub_lo, half_step = 0, round(self.sim.dt * 0.5e9)
         inserts: list[tuple[int, int, bytes]] = []
         for kind, cadence in (('ratios', self.ratio_cadence), ('comfort', self.comfort_cadence)):
             lo = 0
@@ -348,8 +352,11 @@ class _Replay:
                     if kind == 'ratios':
                         self.ratios.update((int(r.state_t_ns[row - 1]) - self.origin) * 1e-9,
                                            r.sample_acceleration[lo:row], r.acceleration[lo:row])
-                    elif self.meters is not None:
-                        self.meters.update(comfort[lo:row])
+                    else:
+                        sub_hi = (len(comfort) if row == len(r.t_ns) else int(np.searchsorted(
+                            sub_end_ns, int(r.state_t_ns[row - 1]) + half_step, side='right')))
+                        self.meters.update(comfort[sub_lo:sub_hi])
+                        sub_lo = sub_hi
                     lo = row
                 if row < len(r.t_ns):
                     stamp = int(r.state_t_ns[row - 1]) if row else self.last_row[0]
@@ -363,7 +370,7 @@ class _Replay:
     def _messages(self, kind: str, stamp_ns: int) -> list[tuple[int, bytes]]:
         """The ratio message or the comfort messages (one per location) at ``stamp_ns``."""
         out = self.outputs
-        if out is None or (kind == 'comfort' and self.meters is None):
+        if out is None:
             return []
         if kind == 'ratios':
             ratios = self.ratios
@@ -375,10 +382,9 @@ class _Replay:
         sec, nanosec = divmod(stamp_ns, 1_000_000_000)
         header = {'stamp': {'sec': sec, 'nanosec': nanosec}, 'frame_id': out.frame_id}
         messages = []
-        for (location, _), figures in zip(COMFORT_LOCATIONS, self.meters.figures()):
-            fields = {name: _finite(getattr(figures, name)) for name in (
-                'a_w', 'running_rms', 'mtvv', 'vdv', 'crest_factor', 'mtvv_ratio', 'vdv_ratio',
-                'duration_s')}
+        for location, figures in self.meters.figures().items():
+            fields = {name: contract.published(getattr(figures, name))
+                      for name in contract.COMFORT_FIELDS}
             messages.append((out.comfort_id, out.writer.encode(COMFORT_TYPE, {
                 'header': header, 'location': location, 'weighting': figures.weighting,
                 'comfort': figures.comfort_text, **fields})))
@@ -396,16 +402,15 @@ class _Replay:
         log = self.log
         peak, rms, seat_peak, seat_rms = self.whole.ratios()
         comfort = None
-        if self.meters is not None and self.samples:
+        period = log.stats.nominal_period_s
+        bandwidth = 0.5 / period if period else None
+        if self.samples:
             comfort = build_report(
-                {name: LocationFigures(self.meters.fs, {self.options.weighting: figures})
-                 for (name, _), figures in zip(COMFORT_LOCATIONS, self.meters.figures())},
-                source=f'{log.path.name} {log.topic}',
-                notes=('seat, head and torso rated at the log\'s nominal rate '
-                       f'{self.meters.fs:.6g} Hz as sampled (gaps not resampled)',))
+                {name: LocationFigures(self.meters.fs, {figures.weighting: figures})
+                 for name, figures in self.meters.figures().items()},
+                source=f'{log.path.name} {log.topic}', notes=comfort_notes(self.meters,
+                                                                            bandwidth))
         problems = log.problems + self.driver_problems
-        if self.comfort_off is not None:
-            problems.append(self.comfort_off)
         if self.unanswered:
             problems.append(f'{self.unanswered} input samples were not answered by the model '
                             '(see the dropped samples above); they are not in OUT')
@@ -417,16 +422,41 @@ class _Replay:
             peak_ratio=dict(zip(BODY_NAMES, peak.tolist())),
             rms_ratio=dict(zip(BODY_NAMES, rms.tolist())), seat_peak=seat_peak,
             seat_rms=seat_rms, comfort=comfort, problems=problems,
+            seat_input=seat_input_dict(self.frame, bandwidth),
             out=str(writer.path) if writer else None,
             messages_written=writer.message_count if writer else 0)
 
 
 def _finite(value):
-    """NaN (undefined ratio) goes out as 0.0, as the node publishes it."""
+    """NaN (undefined ratio) goes out as the node publishes it (contract.published)."""
     if np.ndim(value):
-        array = np.asarray(value, dtype=float)
-        return np.where(np.isfinite(array), array, 0.0).tolist()
-    return float(value) if math.isfinite(value) else 0.0
+        return [contract.published(v) for v in np.asarray(value, dtype=float).tolist()]
+    return contract.published(value)
+
+
+def _text(value) -> str:
+    return '?' if value is None else f'{value:.6g}'
+
+
+def comfort_notes(meters: SubstepComfort, bandwidth_hz: float | None) -> tuple[str, ...]:
+    """What the comfort figures are of, for the report (the node rates them alike)."""
+    shown = (f'the input shows seat motion up to {bandwidth_hz:.6g} Hz (half its rate); '
+             'above that the figures hold only what interpolation between samples gives'
+             if bandwidth_hz else 'the input rate is unknown')
+    return (f'rated from the model\'s {meters.substep_rate_hz:.6g} Hz substeps decimated to '
+            f'{meters.fs:.6g} Hz: the seat as the model sees it (the input interpolated), head '
+            'and torso as the model computes them', shown,
+            'the occupant model is vertical only: seat_x, seat_y (Wd) and seat_total (point '
+            'vibration total value, ISO 2631-1 8.2) rate the seat alone')
+
+
+def seat_input_dict(frame: SeatFrame, bandwidth_hz: float | None) -> dict:
+    """The vertical found and what the input can show, for the summary and JSON."""
+    return {'vertical': frame.describe(), 'axis': frame.requested,
+            'up': None if frame.up is None else [float(v) for v in frame.up],
+            'tilt_from_sensor_z_deg': frame.tilt_deg, 'forward': frame.forward,
+            'gravity_removed': frame.remove_gravity, 'stable_gravity': frame.failure is None,
+            'bandwidth_hz': bandwidth_hz}
 
 
 def _same_file(a: Path, b: Path) -> bool:

@@ -1,0 +1,133 @@
+"""Ride comfort from the model's own substeps, whatever the input rate: one rule, live and offline.
+
+The ISO weightings need a sample rate of their own (>= 2.5 f2, 250 Hz for Wk), not the
+input's or the publish rate's. The model steps at 1/dt (10 kHz) whatever the input rate,
+so every location is rated from the substeps: the seat as the model sees it (the
+interpolated input), head and torso as the model computes them. The substep rows are
+decimated to the analysis rate (contract.COMFORT_ANALYSIS_RATE_HZ, 1 kHz: Wk within 0.35 %
+of the analogue definition) through an anti-alias low pass (scipy's decimate filter: order-8
+Chebyshev I, 0.05 dB ripple, corner 0.8 x the new Nyquist) that keeps its state between
+blocks, so blocks of any size give the same figures. What the input cannot show (above half
+its rate) the interpolated seat does not hold either: the caller reports that bandwidth.
+
+Locations: seat, head, torso (vertical weighting), and with horizontal input seat_x,
+seat_y (Wd) and seat_total, the point vibration total value of ISO 2631-1 8.2 (k of
+contract.COMFORT_SITUATION). The occupant model is vertical only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import signal
+
+from seat_occupant_sim import contract
+from seat_occupant_sim.comfort.annex_c import comfort_reactions
+from seat_occupant_sim.comfort.axes import AXIS_FACTORS
+from seat_occupant_sim.comfort.metrics import ComfortFigures, ComfortMeterBank
+
+
+def decimation_factor(substep_rate_hz: float,
+                      analysis_rate_hz: float = contract.COMFORT_ANALYSIS_RATE_HZ) -> int:
+    """Largest whole factor that keeps the rate at or above the analysis rate (at least 1)."""
+    return max(1, int(substep_rate_hz / analysis_rate_hz + 1e-9))
+
+
+class Decimator:
+    """Streaming anti-aliased decimation by a whole factor, rows of ``channels`` at a time."""
+
+    def __init__(self, factor: int, channels: int) -> None:
+        self.factor = int(factor)
+        self.channels = int(channels)
+        if self.factor > 1:
+            self.sos = signal.cheby1(8, 0.05, 0.8 / self.factor, output='sos')
+            self._zi = np.zeros((self.sos.shape[0], 2, self.channels))
+        self.reset()
+
+    def reset(self) -> None:
+        self._phase = 0
+        if self.factor > 1:
+            self._zi[:] = 0.0
+
+    def process(self, block: np.ndarray) -> np.ndarray:
+        """Every factor-th low-passed row (the last row of each group of factor rows)."""
+        if self.factor == 1:
+            return block
+        filtered, self._zi = signal.sosfilt(self.sos, block, axis=0, zi=self._zi)
+        first = (self.factor - 1 - self._phase) % self.factor
+        self._phase = (self._phase + block.shape[0]) % self.factor
+        return filtered[first::self.factor]
+
+
+class SubstepComfort:
+    """ISO 2631-1 figures of the seat and occupant from substep rows.
+
+    ``update`` takes rows (n, channels) at the substep rate: seat vertical, head, torso and,
+    when ``horizontal``, seat fore-aft and lateral. Its ``channels`` and ``update`` let a
+    TickFeed gather the node's ticks in front of it.
+    """
+
+    def __init__(self, weighting: str, substep_dt_s: float, horizontal: bool) -> None:
+        self.weighting = weighting
+        self.horizontal = bool(horizontal)
+        self.substep_rate_hz = 1.0 / substep_dt_s
+        factor = decimation_factor(self.substep_rate_hz)
+        self.fs = self.substep_rate_hz / factor
+        self.vertical = ComfortMeterBank(weighting, self.fs, len(contract.VERTICAL_LOCATIONS))
+        n_h = len(contract.HORIZONTAL_LOCATIONS)
+        self.level = (ComfortMeterBank(contract.HORIZONTAL_WEIGHTING, self.fs, n_h)
+                      if self.horizontal else None)
+        self.channels = len(contract.VERTICAL_LOCATIONS) + (n_h if self.horizontal else 0)
+        self.decimator = Decimator(factor, self.channels)
+
+    def reset(self) -> None:
+        self.decimator.reset()
+        self.vertical.reset()
+        if self.level is not None:
+            self.level.reset()
+
+    def update(self, rows: np.ndarray) -> None:
+        """Add substep rows (n, channels), all finite."""
+        rows = np.asarray(rows, dtype=float)
+        if rows.shape[0]:
+            rows = self.decimator.process(rows)
+        if rows.shape[0] == 0:
+            return
+        n_v = len(contract.VERTICAL_LOCATIONS)
+        self.vertical.update(rows[:, :n_v])
+        if self.level is not None:
+            self.level.update(rows[:, n_v:])
+
+    def figures(self) -> dict[str, ComfortFigures]:
+        """Figures by location name (contract order), seat_total last when horizontal."""
+        out = dict(zip(contract.VERTICAL_LOCATIONS, self.vertical.figures()))
+        if self.level is not None:
+            out.update(zip(contract.HORIZONTAL_LOCATIONS, self.level.figures()))
+            out[contract.TOTAL_LOCATION] = vibration_total_figures(
+                out['seat_x'], out['seat_y'], out['seat'])
+        return out
+
+
+def vibration_total_figures(x: ComfortFigures, y: ComfortFigures,
+                            z: ComfortFigures) -> ComfortFigures:
+    """The point vibration total value a_v = √Σ(k a_w)² (ISO 2631-1 8.2) as ComfortFigures.
+
+    a_w and the running RMS combine this way; the VDV combines as (Σ (k VDV)⁴)^¼ (6.3.2);
+    MTVV, peak and the ratios of a combined signal are not defined by the standard: NaN.
+    """
+    k = {f.axis: f.k for f in AXIS_FACTORS[contract.COMFORT_SITUATION]}
+    axes = {'x': x, 'y': y, 'z': z}
+
+    def rss(name: str) -> float:
+        return math.sqrt(sum((k[a] * getattr(f, name)) ** 2 for a, f in axes.items()))
+
+    a_v = rss('a_w')
+    vdv = sum((k[a] * f.vdv) ** 4 for a, f in axes.items()) ** 0.25
+    nan = math.nan
+    return ComfortFigures(
+        weighting='+'.join(f.weighting for f in (x, y, z)), a_w=a_v,
+        running_rms=rss('running_rms'), mtvv=nan, vdv=vdv, crest_factor=nan, mtvv_ratio=nan,
+        vdv_ratio=nan, comfort=comfort_reactions(a_v), duration_s=z.duration_s, peak=nan,
+        msdv=nan, running_rms_exp=rss('running_rms_exp'), mtvv_exp=nan,
+        sample_count=z.sample_count)

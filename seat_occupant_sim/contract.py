@@ -1,0 +1,61 @@
+"""The one contract of the live node and the offline tools: limits, defaults and output rules.
+
+Both drivers (ros/ and offline/) read these names, so a replayed log is judged, rated and
+written by the same rules the node applies live; ros/node_options.py takes its defaults
+from here. No ROS import, and nothing heavier than the standard library (bag/ reads it too).
+"""
+
+GRAVITY_M_S2 = 9.80665                 # standard gravity: what a level accelerometer reads at rest
+
+# Seat input: which way is up, and what is let through.
+SIGNED_AXES = ('x', 'y', 'z', '-x', '-y', '-z')
+VERTICAL_AXES = ('auto',) + SIGNED_AXES
+DEFAULT_VERTICAL_AXIS = 'auto'         # gravity direction found from the accelerometer itself
+DEFAULT_FORWARD_AXIS = 'x'             # the sensor axis whose level projection is fore-aft
+DEFAULT_REMOVE_GRAVITY = True
+GRAVITY_WINDOW_S = 1.0                 # auto: the gravity direction is the mean over this long
+GRAVITY_TOLERANCE = 0.15               # auto: |mean| within this fraction of g, else not found
+GRAVITY_STEADY_DEG = 3.0               # auto: the window's halves agree within this, else not
+MAX_ABS_ACCEL_M_S2 = 200.0             # any axis of the raw reading (20 g): beyond any seat
+MAX_FUTURE_S = 0.5
+MAX_AGE_S = 1.0
+MAX_RATE_HZ = 5000.0
+BURST_S = 0.1
+DELAY_S = 0.02
+STALE_TIMEOUT_S = 0.5
+STALE_POLICIES = ('zero', 'hold')
+DEFAULT_STALE_POLICY = 'zero'
+GAP_RESET_S = 10.0                     # offline: a longer gap restarts the model at rest
+
+# Outputs.
+RATIOS_DEFINITION = 'sliding_window_abs_accel'
+RATIOS_WINDOW_S = 2.0
+RATIOS_RATE_HZ = 10.0
+COMFORT_RATE_HZ = 1.0
+VERTICAL_WEIGHTINGS = ('Wk', 'Wb')
+DEFAULT_WEIGHTING = 'Wk'
+HORIZONTAL_WEIGHTING = 'Wd'
+COMFORT_ANALYSIS_RATE_HZ = 1000.0      # comfort is rated from model substeps decimated to this
+COMFORT_SITUATION = 'seat_comfort'     # comfort/axes.py: the k factors of seat_total
+# Where comfort is rated: (location, what it is). 'seat' is the vertical seat motion the model
+# sees; seat_x/seat_y the levelled fore-aft and lateral seat motion; bodies by BODY_NAMES.
+VERTICAL_LOCATIONS = ('seat', 'head', 'torso')
+HORIZONTAL_LOCATIONS = ('seat_x', 'seat_y')
+TOTAL_LOCATION = 'seat_total'
+COMFORT_BODY_NAMES = VERTICAL_LOCATIONS[1:]       # model bodies rated (model.BODY_NAMES)
+COMFORT_FIELDS = ('a_w', 'running_rms', 'mtvv', 'vdv', 'crest_factor', 'mtvv_ratio',
+                  'vdv_ratio', 'duration_s')
+STATE_FIELDS = ('sim_time', 'seat_displacement', 'seat_velocity', 'seat_acceleration',
+                'displacement', 'velocity', 'acceleration', 'relative_displacement')
+UNDEFINED_OUT = 0.0                    # an undefined figure (NaN) goes out in messages as this
+
+
+def published(value: float) -> float:
+    """A figure as messages carry it: NaN/inf (undefined, e.g. a ratio at rest) as 0.0."""
+    value = float(value)
+    return value if value == value and abs(value) != float('inf') else UNDEFINED_OUT
+
+
+def period_ns(rate_hz: float) -> int:
+    """The output cadence: a message every this many ns of the driver's clock."""
+    return round(1e9 / rate_hz)
