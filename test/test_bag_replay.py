@@ -34,7 +34,7 @@ def _digest(path) -> str:
 def test_out_holds_the_input_copy_and_every_occupant_topic_in_log_time(log, tmp_path):
     before = _digest(log)
     out = tmp_path / 'out.mcap'
-    summary = run_replay(log, PARAMS, INTEGRATION, options=ReplayOptions(out=out))
+    summary = run_replay(log, PARAMS, INTEGRATION, axis='z', options=ReplayOptions(out=out))
     assert _digest(log) == before                               # input untouched
     assert summary.samples == 3000 and summary.problems == []
     with AnyReader([out]) as reader:
@@ -46,7 +46,7 @@ def test_out_holds_the_input_copy_and_every_occupant_topic_in_log_time(log, tmp_
     ratios = [m for topic, m in decoded if topic == '/occupant/acceleration_ratios']
     comfort = [m for topic, m in decoded if topic == '/occupant/ride_comfort']
     assert counts == {'/seat/imu': 3000, '/occupant/state': 3000,
-                      '/occupant/acceleration_ratios': 30, '/occupant/ride_comfort': 9}
+                      '/occupant/acceleration_ratios': 30, '/occupant/ride_comfort': 18}
     log_times = [t for _, t, _ in rows]
     assert log_times == sorted(log_times)                       # file order = log-time order
     with open(log, 'rb') as stream:
@@ -61,13 +61,14 @@ def test_out_holds_the_input_copy_and_every_occupant_topic_in_log_time(log, tmp_
     assert (last.definition, last.window_s, last.sample_count) == (
         'sliding_window_abs_accel', 2.0, 2000)                  # 2 s of 1 kHz samples
     assert last.seat_peak == pytest.approx(2.0, abs=1e-3) and 0.8 < last.peak[0] < 1.4
-    assert [m.location for m in comfort[-3:]] == ['seat', 'head', 'torso']
-    assert comfort[-1].duration_s == pytest.approx(3.0, abs=0.01) and comfort[-1].a_w > 0
+    assert [m.location for m in comfort[-6:]] == ['seat', 'head', 'torso', 'seat_x', 'seat_y',
+                                                  'seat_total']
+    assert comfort[-6].duration_s == pytest.approx(3.0, abs=0.01) and comfort[-6].a_w > 0
 
 
 def test_state_values_are_what_the_offline_driver_computes(log, tmp_path):
     out = tmp_path / 'out.mcap'
-    run_replay(log, PARAMS, INTEGRATION, options=ReplayOptions(out=out))
+    run_replay(log, PARAMS, INTEGRATION, axis='z', options=ReplayOptions(out=out))
     sim = Simulator(PARAMS, INTEGRATION)
     sim.set_seat_frequency(None)
     stamps = T0_NS + np.arange(3000, dtype=np.int64) * 1_000_000
@@ -82,12 +83,14 @@ def test_state_values_are_what_the_offline_driver_computes(log, tmp_path):
 
 
 def test_summary_ratios_and_comfort(log):
-    summary = run_replay(log, PARAMS, INTEGRATION)
+    summary = run_replay(log, PARAMS, INTEGRATION, axis='z')
     assert summary.seat_peak == pytest.approx(2.0, abs=1e-3)
     assert set(summary.peak_ratio) == set(BODY_NAMES)
     assert 0.8 < summary.peak_ratio['head'] < 1.4               # 5 Hz: near the paper's 1.1
     report = summary.comfort.to_dict()
-    assert set(report['locations']) == {'seat', 'head', 'torso'}
+    assert set(report['locations']) == {'seat', 'head', 'torso', 'seat_x', 'seat_y',
+                                        'seat_total'}
+    assert report['sample_rates_hz']['seat'] == 1000.0          # from the model's substeps
     seat_aw = report['locations']['seat']['Wk']['a_w']
     assert 0.8 < seat_aw / np.sqrt(2.0) < 1.1                   # Wk near 1 at 5 Hz
     assert summary.out is None and summary.messages_written == 0

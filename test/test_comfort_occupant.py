@@ -1,4 +1,5 @@
-"""The predicted occupant in the comfort report: model response, CSV and MCAP through the CLI."""
+"""The predicted occupant in the comfort report: model response, CSV and MCAP through the CLI,
+all rated from the model's substeps (offline.rate_samples)."""
 
 import json
 import math
@@ -7,10 +8,9 @@ import numpy as np
 import pytest
 
 from helpers.cli import run_comfort
-from seat_occupant_sim.comfort import evaluate
-from seat_occupant_sim.comfort.occupant import run_occupant
 from seat_occupant_sim.model import BODY_NAMES, model_from_options
 from seat_occupant_sim.model.linear import frequency_response
+from seat_occupant_sim.offline import rate_samples
 
 FS = 500.0
 GRAVITY = 9.80665
@@ -26,17 +26,13 @@ def seat_tone(f_hz: float, seconds: float, amplitude: float = 1.5):
 @pytest.mark.parametrize('f_hz', [3.0, 8.0])
 def test_linear_occupant_follows_the_exact_frequency_response(f_hz):
     params, integration = model_from_options(LINEAR_QUIET)
-    t_ns, seat = seat_tone(f_hz, 16.0)
-    run = run_occupant([(t_ns, seat)], params, integration, fs=FS)
-    assert list(run.locations) == ['seat', 'head', 'torso']
-    assert np.array_equal(run.locations['seat'].samples, seat)
+    t_ns, seat = seat_tone(f_hz, 40.0)
+    figures, fs, problems = rate_samples([(t_ns, seat)], params, integration)
+    assert list(figures) == ['seat', 'head', 'torso'] and fs == 1000.0 and problems == []
     gains = np.abs(frequency_response(params, [f_hz])[0])
-    seat_fig = evaluate(seat, FS, 'Wk', settle_s=6.0)
     for body in ('head', 'torso'):
-        series = run.locations[body]
-        assert series.fs == FS and series.samples.size == seat.size
-        fig = evaluate(series.samples, FS, 'Wk', settle_s=6.0)
-        assert fig.a_w / seat_fig.a_w == pytest.approx(gains[BODY_NAMES.index(body)], rel=2e-3)
+        ratio = figures[body].a_w / figures['seat'].a_w      # start transients: 40 s dilute them
+        assert ratio == pytest.approx(gains[BODY_NAMES.index(body)], rel=1e-2)
 
 
 def test_csv_report_has_seat_and_occupant(tmp_path, capsys):
@@ -50,10 +46,10 @@ def test_csv_report_has_seat_and_occupant(tmp_path, capsys):
     data = json.loads(out)
     assert set(data['locations']) == {'seat', 'head', 'torso'}
     params, integration = model_from_options({})
-    expected = run_occupant([(t_ns, seat)], params, integration, fs=FS).locations
+    expected, _, _ = rate_samples([(t_ns, seat)], params, integration)
     for location in ('seat', 'head', 'torso'):
         entry = data['locations'][location]['Wk']
-        fig = evaluate(expected[location].samples, FS, 'Wk')
+        fig = expected[location]
         for key in ('a_w', 'mtvv', 'vdv', 'crest_factor'):
             assert entry[key] == pytest.approx(getattr(fig, key), rel=1e-9)
         assert entry['comfort'] == list(fig.comfort)
@@ -88,7 +84,7 @@ def test_mcap_log_gives_the_csv_figures(tmp_path, capsys):
                               '--json', '--weighting', 'Wk,Wb'], capsys)
     assert code == 0, err
     from_csv = json.loads(out)
-    assert from_log['sample_rates_hz']['seat'] == pytest.approx(FS, rel=1e-9)
+    assert from_log['sample_rates_hz']['seat'] == from_csv['sample_rates_hz']['seat'] == 1000.0
     for location in ('seat', 'head', 'torso'):
         for weighting in ('Wk', 'Wb'):
             a, b = from_log['locations'][location][weighting], \

@@ -26,10 +26,10 @@ def test_a_valid_sample_is_accepted_and_remembered():
     (math.inf, 'seat', NOW, Rejection.NON_FINITE),
     (-math.inf, 'seat', NOW, Rejection.NON_FINITE),
     (1e6, 'seat', NOW, Rejection.ABSURD),
-    (-200.0, 'seat', NOW, Rejection.ABSURD),
+    (-200.5, 'seat', NOW, Rejection.ABSURD),
     (1.0, 'base_link', NOW, Rejection.WRONG_FRAME),
     (1.0, '', NOW, Rejection.WRONG_FRAME),
-    (1.0, 'seat', NOW + 300 * MS, Rejection.FUTURE),
+    (1.0, 'seat', NOW + 600 * MS, Rejection.FUTURE),
     (1.0, 'seat', NOW - 1500 * MS, Rejection.STALE_STAMP),
     (1.0, 'seat', 0, Rejection.STALE_STAMP),
 ])

@@ -120,7 +120,7 @@ def test_impossible_samples_are_dropped_reported_and_never_reach_the_model(param
     np.testing.assert_array_equal(joined(dirty, 't_ns'), stamps)
     np.testing.assert_array_equal(joined(dirty, 'displacement'), joined(clean, 'displacement'))
     assert 'dropped 2 samples with non-finite acceleration' in run.problems
-    assert 'dropped 1 sample with |acceleration| above 196.133 m/s^2' in run.problems
+    assert 'dropped 1 sample with an axis of |acceleration| above 200 m/s^2' in run.problems
     assert 'dropped 1 sample with a duplicated stamp (the first was kept)' in run.problems
     assert 'dropped 1 sample with a stamp older than an earlier sample' in run.problems
 
@@ -131,7 +131,7 @@ def test_a_gap_puts_the_seat_at_rest_and_the_occupant_settles(params, integratio
     stamps, values = stamps[keep], values[keep]
     run = simulate_samples(Simulator(params, integration), [(stamps, values)])
     responses = list(run)
-    assert run.problems == ['gap of 2.001 s after t = 1.4990 s: seat held 0.1 s, then at rest']
+    assert run.problems == ['gap of 2.001 s after t = 1.4990 s: seat held 0.5 s, then at rest']
     after = np.searchsorted(joined(responses, 't_ns'), T0 + 3500 * MS)
     moving = np.max(np.abs(joined(responses, 'relative_displacement')[after - 1]))
     settled = np.max(np.abs(joined(responses, 'relative_displacement')[after]))

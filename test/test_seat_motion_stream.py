@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from seat_occupant_sim.seat_motion import (
-    InputState, PointCounts, Rejection, SampleGate, SampleStream, TopicInput)
+    InputState, PointCounts, Rejection, SampleGate, SampleStream, SeatFrame, TopicInput)
 
 ORIGIN = 1_700_000_000_000_000_000
 MS = 1_000_000
@@ -105,11 +105,12 @@ def test_long_running_stream_stays_contiguous_through_compaction():
 
 
 def live_input(**kwargs):
-    return TopicInput(ORIGIN, SampleGate(expected_frame_id='seat'), **kwargs)
+    return TopicInput(ORIGIN, SampleGate(expected_frame_id='seat'),
+                      frame=SeatFrame('z', remove_gravity=False), **kwargs)
 
 
 def test_topic_input_steps_behind_the_clock_and_interpolates_jittered_samples():
-    source = TopicInput(ORIGIN, delay_s=0.01)
+    source = TopicInput(ORIGIN, frame=SeatFrame('z', remove_gravity=False), delay_s=0.01)
     rng = np.random.default_rng(4)
     stamps = ORIGIN + np.cumsum(rng.integers(4 * MS, 6 * MS, 200))   # ~200 Hz with jitter
     signal = np.sin(2 * np.pi * 2.0 * (stamps - ORIGIN) * 1e-9)
@@ -118,7 +119,8 @@ def test_topic_input_steps_behind_the_clock_and_interpolates_jittered_samples():
     for tick in range(1, 180):
         now = ORIGIN + tick * 5 * MS
         while arrived < len(stamps) and stamps[arrived] <= now:
-            assert source.offer(int(stamps[arrived]), float(signal[arrived]), 'x', now) is None
+            assert source.offer(int(stamps[arrived]), (0.0, 0.0, float(signal[arrived])), 'x',
+                                now) is None
             arrived += 1
         end = source.input_time_s(now)
         grid = end - 0.005 + 0.5 * dt * np.arange(101)
@@ -136,7 +138,7 @@ def test_topic_input_goes_stale_settles_at_rest_and_resumes_without_a_time_jump(
     assert source.state(ORIGIN) is InputState.NO_DATA
     for k in range(10):
         now = ORIGIN + k * 5 * MS
-        assert source.offer(now, 3.0, 'seat', now) is None
+        assert source.offer(now, (0.0, 0.0, 3.0), 'seat', now) is None
     t_stop = 0.045
     # the publisher stops: hold for the timeout, then the seat is at rest
     now = ORIGIN + round((t_stop + 0.05) * 1e9)
@@ -151,7 +153,7 @@ def test_topic_input_goes_stale_settles_at_rest_and_resumes_without_a_time_jump(
     # samples resume at 1.0 s; the input time follows the clock, values follow the samples
     for k in range(5):
         stamp = ORIGIN + (1000 + 5 * k) * MS
-        assert source.offer(stamp, -2.0, 'seat', stamp) is None
+        assert source.offer(stamp, (0.0, 0.0, -2.0), 'seat', stamp) is None
     now = ORIGIN + 1030 * MS
     assert source.state(now) is InputState.OK
     assert source.input_time_s(now) == pytest.approx(1.02)
@@ -162,9 +164,9 @@ def test_topic_input_goes_stale_settles_at_rest_and_resumes_without_a_time_jump(
 def test_topic_input_rejects_garbage_before_it_reaches_the_stream():
     source = live_input()
     now = ORIGIN + MS
-    assert source.offer(now, math.nan, 'seat', now) is Rejection.NON_FINITE
-    assert source.offer(now, 1e6, 'seat', now) is Rejection.ABSURD
-    assert source.offer(now, 1.0, 'imu_link', now) is Rejection.WRONG_FRAME
+    assert source.offer(now, (0.0, 0.0, math.nan), 'seat', now) is Rejection.NON_FINITE
+    assert source.offer(now, (0.0, 0.0, 1e6), 'seat', now) is Rejection.ABSURD
+    assert source.offer(now, (0.0, 0.0, 1.0), 'imu_link', now) is Rejection.WRONG_FRAME
     assert len(source.stream) == 0
     diagnostics = source.diagnostics(now)
     assert diagnostics['rejected_non_finite'] == '1'
@@ -173,18 +175,18 @@ def test_topic_input_rejects_garbage_before_it_reaches_the_stream():
 
 
 def test_samples_later_than_the_delay_are_counted_late():
-    source = TopicInput(ORIGIN, delay_s=0.005)
-    source.offer(ORIGIN, 1.0, '', ORIGIN)
+    source = TopicInput(ORIGIN, frame=SeatFrame('z', remove_gravity=False), delay_s=0.005)
+    source.offer(ORIGIN, (0.0, 0.0, 1.0), '', ORIGIN)
     source.seat_acceleration(np.array([0.0, 0.01]))
     now = ORIGIN + 20 * MS
-    assert source.offer(ORIGIN + 8 * MS, 1.0, '', now) is None       # stamped before 0.01
+    assert source.offer(ORIGIN + 8 * MS, (0.0, 0.0, 1.0), '', now) is None       # stamped before 0.01
     assert source.late == 1
 
 
 def test_reset_after_a_clock_jump_starts_afresh():
     source = live_input()
-    source.offer(ORIGIN + MS, 1.0, 'seat', ORIGIN + MS)
+    source.offer(ORIGIN + MS, (0.0, 0.0, 1.0), 'seat', ORIGIN + MS)
     source.reset(origin_ns=5 * MS)
     assert source.state(6 * MS) is InputState.NO_DATA
-    assert source.offer(6 * MS, 2.0, 'seat', 6 * MS) is None
+    assert source.offer(6 * MS, (0.0, 0.0, 2.0), 'seat', 6 * MS) is None
     assert source.stream.times[0] == pytest.approx(0.001)

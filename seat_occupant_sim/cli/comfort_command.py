@@ -63,7 +63,6 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Handler: 0 on success, 2 with a one-line error on bad input."""
     from seat_occupant_sim.comfort.digital import minimum_sample_rate
-    from seat_occupant_sim.comfort.occupant import run_occupant
     from seat_occupant_sim.comfort.report import comfort_report
     from seat_occupant_sim.comfort.series import to_uniform
     try:
@@ -74,18 +73,17 @@ def run(args: argparse.Namespace) -> int:
             return 0
         chunks, fs, source, notes = _load_seat(args)
         seat = to_uniform(*(np.concatenate(parts) for parts in zip(*chunks)), fs)
-        for weighting in weightings:
+        for weighting in weightings if args.seat_only else ():
             if seat.fs < minimum_sample_rate(weighting):
                 raise InputError(f'sample rate {seat.fs:g} Hz is too low for {weighting}: '
                                  f'it needs at least {minimum_sample_rate(weighting):g} Hz')
         if args.seat_only:
-            series, notes = {'seat': seat}, notes + seat.notes
+            report = comfort_report({'seat': (seat.samples, seat.fs)}, weightings,
+                                    f'{source} at {seat.fs:.6g} Hz', args.settle,
+                                    notes + seat.notes)
         else:
-            occupant = run_occupant(chunks, *_model(args), fs=fs)
-            series, notes = occupant.locations, notes + occupant.problems
-        report = comfort_report({name: (s.samples, s.fs) for name, s in series.items()},
-                                weightings, f'{source} at {seat.fs:.6g} Hz', args.settle,
-                                notes)
+            report = _samples_report(chunks, args, weightings, f'{source} at {seat.fs:.6g} Hz',
+                                     notes)
     except (InputError, ValueError, OSError) as error:
         print(f'{PROG}: error: {error}', file=sys.stderr)
         return 2
@@ -98,11 +96,7 @@ def _log_report(args: argparse.Namespace, weightings: tuple[str, ...]):
     any input rate works), once per vertical weighting; the reports merged."""
     from seat_occupant_sim.comfort.report import build_report
     from seat_occupant_sim.offline import ReplayOptions, run_replay
-    for weighting in weightings:
-        if weighting not in contract.VERTICAL_WEIGHTINGS:
-            raise InputError(f'a log is rated with a vertical weighting '
-                             f'({", ".join(contract.VERTICAL_WEIGHTINGS)}), not {weighting}; '
-                             'use --seat-only for the seat alone with any weighting')
+    _vertical_only(weightings)
     locations, notes = {}, []
     for weighting in weightings:
         summary = run_replay(args.log, *_model(args), topic=args.topic, axis=args.axis,
@@ -116,6 +110,32 @@ def _log_report(args: argparse.Namespace, weightings: tuple[str, ...]):
         notes = [f'seat input: {summary.seat_input["vertical"]}',
                  *summary.comfort.notes[:3], *summary.problems]
     return build_report(locations, f'{args.log} topic {summary.topic}', notes)
+
+
+def _samples_report(chunks, args: argparse.Namespace, weightings: tuple[str, ...], source: str,
+                    notes: tuple[str, ...]):
+    """CSV samples through the offline engine's rule (comfort from the model's substeps)."""
+    from seat_occupant_sim.comfort.report import build_report, LocationFigures
+    from seat_occupant_sim.offline import rate_samples
+    _vertical_only(weightings)
+    if args.settle:
+        raise InputError('--settle applies to --seat-only (the model starts at rest)')
+    locations, problems = {}, []
+    for weighting in weightings:
+        figures, fs, problems = rate_samples(chunks, *_model(args), weighting)
+        for name, fig in figures.items():
+            locations.setdefault(name, LocationFigures(fs, {})).figures[fig.weighting] = fig
+    return build_report(locations, source, tuple(notes) + tuple(problems) + (
+        f'rated from the model\'s substeps decimated to {fs:g} Hz (the seat as the model sees '
+        'it), whatever the input rate',))
+
+
+def _vertical_only(weightings: tuple[str, ...]) -> None:
+    for weighting in weightings:
+        if weighting not in contract.VERTICAL_WEIGHTINGS:
+            raise InputError(f'the occupant is rated with a vertical weighting '
+                             f'({", ".join(contract.VERTICAL_WEIGHTINGS)}), not {weighting}; '
+                             'use --seat-only for the seat alone with any weighting')
 
 
 def _weightings(text: str) -> tuple[str, ...]:

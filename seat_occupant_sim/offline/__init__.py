@@ -9,5 +9,5 @@ from seat_occupant_sim.lazy_exports import lazy_exports
 
 __getattr__, __dir__, __all__ = lazy_exports(__name__, {
     'ReplayOptions': 'replay', 'ReplaySummary': 'replay', 'run_replay': 'replay',
-    'rate_log': 'rate',
+    'rate_log': 'rate', 'rate_samples': 'samples',
 })

@@ -1,0 +1,39 @@
+"""Stamped seat samples (not a log file: a CSV column, a test's signal) rated by the engine's
+rule: through the model, comfort from its substeps (comfort.substep_comfort), as replay does."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from seat_occupant_sim import contract
+from seat_occupant_sim.comfort.metrics import ComfortFigures
+from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
+from seat_occupant_sim.model import BODY_NAMES, Simulator
+from seat_occupant_sim.seat_motion import SeatFrame, simulate_samples
+
+COMFORT_BODIES = [BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES]
+
+
+def rate_samples(chunks: Iterable[tuple[np.ndarray, np.ndarray]], params, integration,
+                 weighting: str = contract.DEFAULT_WEIGHTING, frame: SeatFrame | None = None
+                 ) -> tuple[dict[str, ComfortFigures], float, list[str]]:
+    """(figures by location, analysis rate Hz, problems) of (t_ns, values) chunks; values
+    (n,) vertical seat acceleration (m/s^2, gravity-free) or (n, 3) raw readings."""
+    sim = Simulator(params, integration)
+    sim.set_seat_frequency(None)                     # a recorded ride: the parameter heart rate
+    run = simulate_samples(sim, chunks, frame=frame, substeps=True)
+    meters = None
+    for response in run:
+        sub = response.substeps
+        if meters is None:
+            meters = SubstepComfort(weighting, sim.dt, horizontal=sub.seat_xy is not None)
+        columns = [sub.seat[:, None], sub.body[:, COMFORT_BODIES]]
+        if sub.seat_xy is not None:
+            columns.append(sub.seat_xy)
+        meters.update(np.hstack(columns))
+    if meters is None:
+        raise ValueError('no seat sample could be run through the occupant model: '
+                         + '; '.join(run.problems))
+    return meters.figures(), meters.fs, list(run.problems)
