@@ -110,7 +110,7 @@ def test_every_node_parameter_is_declared_with_a_description(tmp_path, probe):
 
 
 def test_live_seat_comfort_equals_batch_evaluation_of_the_same_signal(tmp_path, probe):
-    from seat_occupant_sim.comfort import evaluate
+    from seat_occupant_sim.comfort import SubstepComfort
     from seat_occupant_sim.seat_motion import Sinusoid
     comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
     with NodeProcess(tmp_path):
@@ -120,7 +120,9 @@ def test_live_seat_comfort_equals_batch_evaluation_of_the_same_signal(tmp_path, 
     dt = 1e-4
     samples = round(live.duration_s / dt)
     seat = Sinusoid(5.0, 1.0).acceleration(dt * np.arange(1, samples + 1))
-    batch = evaluate(seat, 1.0 / dt, 'Wk')
+    rater = SubstepComfort('Wk', dt, horizontal=False)     # the rule: substeps to 1 kHz
+    rater.update(np.column_stack((seat, seat, seat)))       # (bodies: only the seat is checked)
+    batch = rater.figures()['seat']
     for name in ('a_w', 'vdv', 'mtvv', 'crest_factor'):
         assert getattr(live, name) == pytest.approx(getattr(batch, name), rel=1e-6), name
     assert live.comfort == ' / '.join(batch.comfort)
