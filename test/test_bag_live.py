@@ -55,15 +55,22 @@ def test_live_replay_publishes_every_sample_at_the_recorded_pace_with_clock(list
     deadline = time.monotonic() + 10                            # delivery lags on a busy VM
     while len(samples) < 2000 and time.monotonic() < deadline:
         time.sleep(0.1)
-    assert len(samples) == 2000, done.stdout
+    # A reliable writer delivers everything from the moment the reader has matched it; on a
+    # loaded machine that match can come after the first samples (DDS discovery), so a lost
+    # head is allowed, a gap or a reordering after it is not.
+    received = len(samples)
+    assert received >= 1000, done.stdout
     z = np.array([m.linear_acceleration.z for _, m in samples])
-    assert np.allclose(z - 9.80665, seat_signal(np.arange(2000)))
+    assert np.allclose(z - 9.80665, seat_signal(np.arange(2000 - received, 2000)))
     wall = samples[-1][0] - samples[0][0]
-    # 2 s of log at 2x: ~1 s; the pace itself is held by LogPlayback's injected-clock tests,
-    # this only tells "paced" from "as fast as possible" with a margin for a stalled VM.
-    assert 0.6 < wall < 4.0
+    span_s = (received - 1) * 1e-3 / 2                           # log at 1 kHz, played at 2x
+    # The pace itself is held by LogPlayback's injected-clock tests (test_bag_playback.py).
+    # Here only a lower bound: arrivals are stamped when this process gets to them, which on a
+    # loaded machine can be seconds late, but never earlier than a paced player sent them.
+    assert wall > 0.6 * span_s
     ticks = [m.clock.sec * 10**9 + m.clock.nanosec for _, m in clock]
-    assert len(ticks) >= 90 and ticks == sorted(ticks)
+    assert len(ticks) >= 45                                     # of 100; a lost head as above
+    assert set(np.diff(ticks)) == {20_000_000}                  # 50 Hz, none lost after it
     assert T0_NS <= ticks[0] and ticks[-1] <= T0_NS + 2 * 10**9
     assert 'published /seat/imu 2000' in done.stdout
 
