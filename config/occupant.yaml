@@ -39,8 +39,10 @@ occupant_node:
 
     input:                          # used when excitation.source is topic
       topic: seat/imu
-      type: imu                     # imu (sensor_msgs/Imu) | accel (geometry_msgs/AccelStamped)
-      axis: z
+      type: imu                     # imu (sensor_msgs/Imu) | accel (AccelStamped) |
+                                    # accel_cov (AccelWithCovarianceStamped)
+      axis: auto                    # auto (gravity direction found) | x y z -x -y -z
+      forward_axis: x               # sensor axis that, levelled, is fore-aft (seat_x)
       remove_gravity: true          # accelerometers read +g at rest (REP 145)
       frame_id: ""                  # "" accepts any frame
       delay_s: 0.02                 # model runs this far behind the clock and interpolates
