@@ -4,7 +4,9 @@
 
 std_msgs/Header header
 
-string location               # where it is measured: "seat", "head", "torso", ...
+string location               # "seat", "head", "torso" (vertical weighting; the model is
+                              # vertical), "seat_x", "seat_y" (fore-aft, lateral seat, Wd),
+                              # "seat_total" (point vibration total value, ISO 2631-1 8.2)
 string weighting              # frequency weighting applied: "Wk", "Wb", "Wd", ...
 
 float64 a_w                   # weighted RMS acceleration since start, m/s^2
