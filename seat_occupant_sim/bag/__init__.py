@@ -1,5 +1,6 @@
 """MCAP in the rosbag2 shape, without rclpy: message definitions, a writer, a damage-tolerant
-seat-motion reader, offline replay and the playback timing of live replay.
+seat-motion reader and the playback timing of live replay (pure I/O: the offline engine
+that drives the model over a log is seat_occupant_sim.offline).
 
 The names below load on first use (PEP 562), so a command that needs one submodule (the
 CLI's seat message types, say) does not import the mcap reader and writer with it.

@@ -70,6 +70,9 @@ class ReplayOptions:
         for name in ('ratios_window_s', 'ratios_rate_hz', 'comfort_rate_hz'):
             if not getattr(self, name) > 0:
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)!r}')
+        if self.weighting not in contract.VERTICAL_WEIGHTINGS:
+            raise ValueError(f'weighting must be one of {contract.VERTICAL_WEIGHTINGS} (the '
+                             f'vertical one; seat_x, seat_y use Wd), got {self.weighting!r}')
 
 
 @dataclass
