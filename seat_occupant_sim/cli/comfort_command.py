@@ -97,6 +97,10 @@ def _log_report(args: argparse.Namespace, weightings: tuple[str, ...]):
     from seat_occupant_sim.comfort.report import build_report
     from seat_occupant_sim.offline import ReplayOptions, run_replay
     _vertical_only(weightings)
+    if args.settle:
+        raise InputError('--settle applies to --seat-only (the model starts at rest)')
+    if args.column is not None or args.rate is not None or args.scale != 1.0:
+        raise InputError('--column, --rate and --scale are for --csv, not an MCAP log')
     locations, notes = {}, []
     for weighting in weightings:
         summary = run_replay(args.log, *_model(args), topic=args.topic, axis=args.axis,

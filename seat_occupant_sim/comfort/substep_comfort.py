@@ -27,6 +27,8 @@ from seat_occupant_sim.comfort.annex_c import comfort_reactions
 from seat_occupant_sim.comfort.axes import AXIS_FACTORS
 from seat_occupant_sim.comfort.metrics import ComfortFigures, ComfortMeterBank
 
+METER_BATCH_S = 0.25      # decimated rows are metered in batches this long (fixed call cost)
+
 
 def decimation_factor(substep_rate_hz: float,
                       analysis_rate_hz: float = contract.COMFORT_ANALYSIS_RATE_HZ) -> int:
@@ -80,8 +82,12 @@ class SubstepComfort:
                       if self.horizontal else None)
         self.channels = len(contract.VERTICAL_LOCATIONS) + (n_h if self.horizontal else 0)
         self.decimator = Decimator(factor, self.channels)
+        self._pending: list[np.ndarray] = []        # decimated rows not yet in the meters
+        self._pending_rows = 0
+        self._batch_rows = round(METER_BATCH_S * self.fs)
 
     def reset(self) -> None:
+        self._pending, self._pending_rows = [], 0
         self.decimator.reset()
         self.vertical.reset()
         if self.level is not None:
@@ -92,8 +98,18 @@ class SubstepComfort:
         rows = np.asarray(rows, dtype=float)
         if rows.shape[0]:
             rows = self.decimator.process(rows)
-        if rows.shape[0] == 0:
+        if rows.shape[0]:
+            self._pending.append(rows)
+            self._pending_rows += rows.shape[0]
+        if self._pending_rows >= self._batch_rows:
+            self._meter()
+
+    def _meter(self) -> None:
+        """The decimated rows through the meters (a call costs ~0.5 ms whatever its length)."""
+        if not self._pending:
             return
+        rows = np.concatenate(self._pending)
+        self._pending, self._pending_rows = [], 0
         n_v = len(contract.VERTICAL_LOCATIONS)
         self.vertical.update(rows[:, :n_v])
         if self.level is not None:
@@ -101,6 +117,7 @@ class SubstepComfort:
 
     def figures(self) -> dict[str, ComfortFigures]:
         """Figures by location name (contract order), seat_total last when horizontal."""
+        self._meter()
         out = dict(zip(contract.VERTICAL_LOCATIONS, self.vertical.figures()))
         if self.level is not None:
             out.update(zip(contract.HORIZONTAL_LOCATIONS, self.level.figures()))

@@ -79,6 +79,7 @@ class SeatFrame:
         self._sums = np.zeros((2, 3))            # first and second half of the window
         self._counts = np.zeros(2)
         self.settled = not self.automatic
+        self._rows = None
         self.up = None if self.automatic else signed_axis(self.vertical)
         self._axes = None if self.automatic else self._levelled(self.up)
 
@@ -92,6 +93,49 @@ class SeatFrame:
             return None
         fore /= norm
         return np.vstack((fore, np.cross(up, fore), up))
+
+    def transform_one(self, t_ns: int, x: float, y: float,
+                      z: float) -> tuple[float, float, float] | None:
+        """transform for one reading in plain floats (the node's per-message path: numpy on
+        one row costs ~10 times more); the same arithmetic as the array form."""
+        if self.failure is not None:
+            return None
+        if not self.settled:
+            if self._start_ns is None:
+                self._start_ns = int(t_ns)
+            since = int(t_ns) - self._start_ns
+            if since < self.window_ns:
+                return self._running_one(since, x, y, z)
+            self._settle()
+            if self.failure is not None:
+                return None
+        if self._rows is None:
+            self._rows = tuple(tuple(row) for row in self._axes.tolist())
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = self._rows
+        vertical = c0 * x + c1 * y + c2 * z
+        if self.remove_gravity:
+            vertical -= self.gravity
+        return a0 * x + a1 * y + a2 * z, b0 * x + b1 * y + b2 * z, vertical
+
+    def _running_one(self, since_ns: int, x: float, y: float,
+                     z: float) -> tuple[float, float, float]:
+        """One reading while the window fills, on the running mean up to itself."""
+        part = 1 if since_ns >= self.window_ns // 2 else 0
+        self._sums[part] += (x, y, z)
+        self._counts[part] += 1
+        ux, uy, uz = (self._sums[0] + self._sums[1]).tolist()
+        norm = max(math.sqrt(ux * ux + uy * uy + uz * uz), 1e-12)
+        ux, uy, uz = ux / norm, uy / norm, uz / norm
+        fx, fy, fz = self.forward_axis.tolist()
+        along = fx * ux + fy * uy + fz * uz
+        fx, fy, fz = fx - along * ux, fy - along * uy, fz - along * uz
+        norm = max(math.sqrt(fx * fx + fy * fy + fz * fz), 1e-12)
+        fx, fy, fz = fx / norm, fy / norm, fz / norm
+        lx, ly, lz = uy * fz - uz * fy, uz * fx - ux * fz, ux * fy - uy * fx
+        vertical = ux * x + uy * y + uz * z
+        if self.remove_gravity:
+            vertical -= self.gravity
+        return fx * x + fy * y + fz * z, lx * x + ly * y + lz * z, vertical
 
     def transform(self, t_ns: np.ndarray, xyz: np.ndarray) -> np.ndarray | None:
         """Seat motion (n, 3) of readings (n, 3) stamped t_ns, or None once auto has failed."""

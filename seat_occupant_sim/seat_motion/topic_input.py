@@ -89,13 +89,13 @@ class TopicInput:
         reason = self.gate.check(stamp_ns, peak, frame_id, now_ns)
         if reason is not None:
             return reason
-        seat = self.frame.transform(np.array([stamp_ns]), np.array([xyz], dtype=float))
+        seat = self.frame.transform_one(stamp_ns, float(x), float(y), float(z))
         if seat is None:
             self.gate.refuse(Rejection.NO_VERTICAL)
             return Rejection.NO_VERTICAL
         if self.stream.seconds(stamp_ns) < self._stepped_to_s:
             self.late += 1
-        fore, lateral, vertical = seat[0].tolist()
+        fore, lateral, vertical = seat
         self.stream.append(stamp_ns, vertical)
         self.horizontal[0].append(stamp_ns, fore)
         self.horizontal[1].append(stamp_ns, lateral)

@@ -1,0 +1,67 @@
+"""SeatFrame, the one vertical rule: per-message and block paths agree, auto finds gravity on
+any mounting, and says which option to pass when there is none."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from seat_occupant_sim.seat_motion import SeatFrame
+
+G = 9.80665
+MS = 1_000_000
+
+
+def readings(euler_deg, n=3000, seed=0):
+    rng = np.random.default_rng(seed)
+    world = np.column_stack([0.5 * rng.standard_normal(n), 0.3 * rng.standard_normal(n),
+                             G + rng.standard_normal(n)])
+    rotation = Rotation.from_euler('zyx', euler_deg, degrees=True).as_matrix()
+    return np.arange(n) * MS, world, world @ rotation
+
+
+def test_the_node_path_and_the_log_path_give_the_same_seat_motion():
+    t, _, xyz = readings((20, 10, 165))
+    block, one = SeatFrame(), SeatFrame()
+    by_block = np.vstack([block.transform(t[i:i + 128], xyz[i:i + 128])
+                          for i in range(0, len(t), 128)])
+    by_message = np.array([one.transform_one(int(s), *r) for s, r in zip(t, xyz.tolist())])
+    np.testing.assert_allclose(by_block, by_message, rtol=0, atol=1e-12)
+    assert block.describe() == one.describe()
+
+
+@pytest.mark.parametrize('euler_deg', [(0, 0, 180), (30, 25, -10), (0, 90, 0)])
+def test_auto_recovers_the_vertical_of_any_mounting(euler_deg):
+    t, world, xyz = readings(euler_deg)
+    frame = SeatFrame()
+    seat = frame.transform(t, xyz)
+    settled = t >= 1000 * MS
+    np.testing.assert_allclose(seat[settled, 2], world[settled, 2] - G, atol=0.05)
+    up = Rotation.from_euler('zyx', euler_deg, degrees=True).as_matrix().T @ [0, 0, 1]
+    assert frame.tilt_deg == pytest.approx(np.degrees(np.arccos(up[2])), abs=0.5)
+
+
+def test_auto_equals_the_explicit_axis_upside_down():
+    t, _, xyz = readings((0, 0, 180))
+    auto, explicit = SeatFrame().transform(t, xyz), SeatFrame('-z').transform(t, xyz)
+    settled = t >= 1000 * MS
+    np.testing.assert_allclose(auto[settled, 2], explicit[settled, 2], atol=0.02)
+
+
+def test_gravity_free_readings_find_no_vertical_and_say_which_option_to_pass():
+    t, world, _ = readings((0, 0, 0))
+    frame = SeatFrame()
+    assert frame.transform(t, world - [0, 0, G]) is None
+    assert 'no stable gravity found' in frame.failure and '--keep-gravity' in frame.failure
+    assert frame.transform_one(int(t[-1]) + MS, 0.0, 0.0, 0.0) is None
+    kept = SeatFrame(remove_gravity=False)               # gravity-free: auto means z, said so
+    np.testing.assert_allclose(kept.transform(t, world)[:, 2], world[:, 2])
+    assert 'gravity-free' in kept.describe()
+
+
+def test_a_log_that_starts_moving_is_not_taken_for_a_tilt():
+    t = np.arange(2000) * MS
+    turning = np.radians(np.minimum(t * 1e-9, 1.0) * 20.0)      # 20 deg over the first second
+    xyz = G * np.column_stack([np.sin(turning), np.zeros_like(turning), np.cos(turning)])
+    frame = SeatFrame()
+    assert frame.transform(t, xyz) is None
+    assert 'turned' in frame.failure
