@@ -91,5 +91,6 @@ def test_a_gravity_free_log_with_auto_says_which_option_to_pass(tmp_path):
     assert not summary.seat_input['stable_gravity']
     assert any('no stable gravity found' in p and '--keep-gravity' in p
                for p in summary.problems), summary.problems
+    assert summary.comfort is None and np.isnan(summary.peak_ratio['head'])   # not printed
     kept = run_replay(path, PARAMS, INTEGRATION, remove_gravity=False)
     assert kept.seat_input['stable_gravity'] and kept.samples == 300

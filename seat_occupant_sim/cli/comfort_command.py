@@ -106,6 +106,8 @@ def _log_report(args: argparse.Namespace, weightings: tuple[str, ...]):
         summary = run_replay(args.log, *_model(args), topic=args.topic, axis=args.axis,
                              remove_gravity=not args.keep_gravity,
                              options=ReplayOptions(weighting=weighting, forward=args.forward))
+        if summary.comfort is None:
+            raise InputError('; '.join(summary.problems) or f'{args.log}: nothing to rate')
         for name, loc in summary.comfort.locations.items():
             if name in locations:
                 locations[name].figures.update(loc.figures)

@@ -138,7 +138,9 @@ class ReplaySummary:
                  f'{"body":<10}{"peak AR":>10}{"rms AR":>10}   (whole log, absolute '
                  'acceleration over the seat\'s)']
         for name in BODY_NAMES:
-            lines.append(f'{name:<10}{self.peak_ratio[name]:>10.4f}{self.rms_ratio[name]:>10.4f}')
+            lines.append(f'{name:<10}{self.peak_ratio[name]:>10.4f}{self.rms_ratio[name]:>10.4f}'
+                         if math.isfinite(self.peak_ratio[name]) else f'{name:<10}{"-":>10}'
+                         f'{"-":>10}')
         if self.comfort is not None:
             lines.append(self.comfort.format_text())
         if self.out:
@@ -407,7 +409,10 @@ class _Replay:
         comfort = None
         period = log.stats.nominal_period_s
         bandwidth = 0.5 / period if period else None
-        if self.samples:
+        if self.frame.failure is not None:          # no vertical: no figure means anything
+            peak = rms = np.full(len(BODY_NAMES), np.nan)
+            seat_peak = seat_rms = math.nan
+        elif self.samples:
             comfort = build_report(
                 {name: LocationFigures(self.meters.fs, {figures.weighting: figures})
                  for name, figures in self.meters.figures().items()},
