@@ -29,10 +29,11 @@ def test_the_node_path_and_the_log_path_give_the_same_seat_motion():
     assert block.describe() == one.describe()
 
 
-@pytest.mark.parametrize('euler_deg', [(0, 0, 180), (30, 25, -10), (0, 90, 0)])
-def test_auto_recovers_the_vertical_of_any_mounting(euler_deg):
+@pytest.mark.parametrize('euler_deg, forward', [((0, 0, 180), 'x'), ((30, 25, -10), 'x'),
+                                                ((0, 90, 0), 'y')])   # x points down there
+def test_auto_recovers_the_vertical_of_any_mounting(euler_deg, forward):
     t, world, xyz = readings(euler_deg)
-    frame = SeatFrame()
+    frame = SeatFrame(forward=forward)
     seat = frame.transform(t, xyz)
     settled = t >= 1000 * MS
     np.testing.assert_allclose(seat[settled, 2], world[settled, 2] - G, atol=0.05)
@@ -65,3 +66,10 @@ def test_a_log_that_starts_moving_is_not_taken_for_a_tilt():
     frame = SeatFrame()
     assert frame.transform(t, xyz) is None
     assert 'turned' in frame.failure
+
+
+def test_a_vertical_forward_axis_is_refused_with_the_reason():
+    t, _, xyz = readings((0, 90, 0))
+    frame = SeatFrame()
+    assert frame.transform(t, xyz) is None
+    assert 'forward axis x is (nearly) vertical' in frame.failure
