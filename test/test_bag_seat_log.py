@@ -78,7 +78,8 @@ def test_missing_topic_and_wrong_type_say_what_the_log_has(tmp_path):
         'std_msgs/msg/String']('hello'))]})
     with pytest.raises(SeatMotionError, match='is std_msgs/msg/String .*must be CDR'):
         read_seat_motion(other, topic='/seat/imu')
-    with pytest.raises(SeatMotionError, match='no sensor_msgs/msg/Imu or .*AccelStamped topic'):
+    with pytest.raises(SeatMotionError, match='no sensor_msgs/msg/Imu, .*AccelStamped or .*'
+                       'AccelWithCovarianceStamped topic'):
         read_seat_motion(other)
 
 

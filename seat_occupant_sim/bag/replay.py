@@ -289,9 +289,7 @@ class _Replay:
         while self.pending and count >= len(self.pending[0].t_ns):
             count -= len(self.pending.pop(0).t_ns)
         if self.pending and count:
-            b = self.pending[0]
-            self.pending[0] = SeatBlock(b.t_ns[count:], b.accel[count:], b.log_time_ns[count:],
-                                        b.payloads[count:] if b.payloads is not None else None)
+            self.pending[0] = self.pending[0].tail(count)
 
     def _answer(self, r) -> None:
         log_times, payloads, matched = self._rows(r.t_ns)

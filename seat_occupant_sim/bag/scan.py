@@ -7,6 +7,12 @@ file yields every complete record before the cut, a chunk whose CRC or compressi
 is skipped with a note and the scan goes on, and only the current chunk is held in memory.
 Messages come out in file order, as rosbag2's default (file-order) read gives them.
 
+No length read from the file is trusted: a record that claims more bytes than the file has
+left, or an opcode no writer uses, is damage, and the scan searches on for the next intact chunk
+(its framing consistent, its CRC right), so bytes inserted or cut in the middle lose only the
+chunk they hit. Nothing is allocated beyond the bytes the file holds, except a chunk's stated
+decompressed size, capped at MAX_CHUNK_BYTES.
+
 Messages are handed out a chunk at a time as record offsets into the decompressed chunk, for
 numpy to gather fields from (``message_table``): at 1 kHz an object per message costs several
 microseconds, more than the model itself.
@@ -15,6 +21,7 @@ microseconds, more than the model itself.
 from __future__ import annotations
 
 import io
+import os
 import struct
 import zlib
 from collections.abc import Container, Iterator
@@ -24,7 +31,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
-from mcap.records import Channel, Header, Schema
+from mcap.records import Channel, Header, Schema, Statistics
 
 MAGIC = b'\x89MCAP0\r\n'
 _RECORD = struct.Struct('<BQ')                 # opcode, record length
@@ -32,7 +39,13 @@ _RECORD_CHANNEL = struct.Struct('<BQH')        # ... and a message record's chan
 _CHUNK_HEAD = struct.Struct('<QQQI')           # start, end, uncompressed size, crc
 _U32 = struct.Struct('<I')
 _U64 = struct.Struct('<Q')
+_FOOTER = struct.Struct('<BQQQI')              # opcode, length, summary start, its offsets, crc
 PAYLOAD_START = 31                             # opcode 1, length 8, channel 2, seq 4, times 16
+MAX_CHUNK_BYTES = 1 << 30      # a decompressed chunk stated larger is damage (rosbag2: 768 KiB)
+MAX_SUMMARY_BYTES = 64 << 20   # a summary section larger than this is not read (scan instead)
+_COMPRESSIONS = (b'', b'zstd', b'lz4')
+_SEARCH_WINDOW = 1 << 20
+_PRIVATE_OPCODES = 0x80        # 0x80-0xff: application records, skipped
 
 
 class MessageBatch(NamedTuple):
@@ -78,9 +91,9 @@ class McapScan:
             if stream.read(len(MAGIC)) != MAGIC:
                 self.problems.append(f'{self.path.name} is not an MCAP file (bad magic bytes)')
                 return
-            yield from self._records(stream, wanted)
+            yield from self._records(stream, os.fstat(stream.fileno()).st_size, wanted)
 
-    def _records(self, stream: io.BufferedReader, wanted: Container[int]
+    def _records(self, stream: io.BufferedReader, size: int, wanted: Container[int]
                  ) -> Iterator[MessageBatch]:
         while True:
             start = stream.tell()
@@ -89,25 +102,60 @@ class McapScan:
                 self._truncated(start, 'record header', complete=not head)
                 return
             opcode, length = _RECORD.unpack(head)
+            known = Opcode.HEADER <= opcode <= Opcode.DATA_END or opcode >= _PRIVATE_OPCODES
+            if length > size - start - _RECORD.size or not known:
+                cut = f'{_opcode_name(opcode)} record' if known else None
+                if not self._resync(stream, start, size, self._implausible(
+                        opcode, length, size - start), cut):
+                    return
+                continue
             body = stream.read(length)
             if len(body) < length:
                 self._truncated(start, f'{_opcode_name(opcode)} record', complete=False)
                 return
+            batch = None
             if opcode == Opcode.CHUNK:
-                batch = self._chunk(body, start, wanted)
+                try:
+                    data = _chunk_data(body)
+                except ValueError as err:      # framed right: read on after it
+                    self.bad_chunks += 1
+                    self.problems.append(f'{self.path.name}: skipped a damaged chunk at byte '
+                                         f'{start}: {err}')
+                    continue
+                batch = self._walk(data, start, wanted)
             elif opcode == Opcode.MESSAGE:
                 batch = self._walk(head + body, start, wanted)
-            else:
-                batch = None
-                if opcode in (Opcode.SCHEMA, Opcode.CHANNEL):
-                    self._definition(opcode, body)
-                elif opcode == Opcode.HEADER:
-                    self.header = Header.read(ReadDataStream(io.BytesIO(body)))
-                elif opcode == Opcode.FOOTER:
-                    self.finalised = True
-                    return
+            elif opcode in (Opcode.SCHEMA, Opcode.CHANNEL, Opcode.HEADER):
+                self._definition(opcode, body, start)
+            elif opcode == Opcode.FOOTER:
+                self.finalised = True
+                return
             if batch is not None and len(batch.offsets):
                 yield batch
+
+    def _implausible(self, opcode: int, length: int, left: int) -> str:
+        if length > left - _RECORD.size:
+            return (f'a record ({_opcode_name(opcode)}) claiming {length} bytes with {left} '
+                    'left in the file')
+        return f'an unknown record type {opcode:#04x}'
+
+    def _resync(self, stream: io.BufferedReader, start: int, size: int, what: str,
+                cut: str | None = None) -> bool:
+        """After damage at ``start``: seek to the next intact-looking chunk and say so; False
+        (and say so) if there is none. ``cut``: the record a truncation would have cut, when
+        the damage may be just that."""
+        found = _next_chunk(stream, start + 1, size)
+        if found is None and cut is not None:
+            self._truncated(start, cut, complete=False)
+            return False
+        if found is None:
+            self.problems.append(f'{self.path.name}: {what} at byte {start}; no intact chunk '
+                                 'after it, read every record before it')
+            return False
+        self.problems.append(f'{self.path.name}: {what} at byte {start}; skipped '
+                             f'{found - start} bytes to the next intact chunk at byte {found}')
+        stream.seek(found)
+        return True
 
     def _truncated(self, offset: int, what: str, complete: bool) -> None:
         if complete:
@@ -116,26 +164,23 @@ class McapScan:
             reason = f'is cut off inside a {what} at byte {offset}'
         self.problems.append(f'{self.path.name} {reason}; read every complete record before it')
 
-    def _definition(self, opcode: int, body: bytes) -> None:
+    def _definition(self, opcode: int, body: bytes, offset: int) -> None:
         stream = ReadDataStream(io.BytesIO(body))
-        if opcode == Opcode.SCHEMA:
-            schema = Schema.read(stream)
-            self.schemas.setdefault(schema.id, schema)
-        else:
-            channel = Channel.read(stream)
-            if channel.id not in self.channels:
-                self.channels[channel.id] = channel
-                if self.on_channel:
-                    self.on_channel(channel)
-
-    def _chunk(self, body: bytes, offset: int, wanted: Container[int]) -> MessageBatch | None:
         try:
-            data = _chunk_data(body)
-        except ValueError as err:
-            self.bad_chunks += 1
-            self.problems.append(f'skipped a damaged chunk at byte {offset}: {err}')
-            return None
-        return self._walk(data, offset, wanted)
+            if opcode == Opcode.HEADER:
+                self.header = Header.read(stream)
+            elif opcode == Opcode.SCHEMA:
+                schema = Schema.read(stream)
+                self.schemas.setdefault(schema.id, schema)
+            else:
+                channel = Channel.read(stream)
+                if channel.id not in self.channels:
+                    self.channels[channel.id] = channel
+                    if self.on_channel:
+                        self.on_channel(channel)
+        except (ValueError, EOFError, struct.error, UnicodeDecodeError) as err:
+            self.problems.append(f'{self.path.name}: unreadable {_opcode_name(opcode)} record '
+                                 f'near byte {offset} ({err}); skipped')
 
     def _walk(self, data: bytes, offset: int, wanted: Container[int]) -> MessageBatch:
         """Offsets of wanted message records; schema and channel records parsed on the way."""
@@ -155,12 +200,12 @@ class McapScan:
                 if channel in wanted and length >= PAYLOAD_START - _RECORD.size:
                     keep(pos)
             elif opcode in (Opcode.SCHEMA, Opcode.CHANNEL):
-                self._definition(opcode, data[pos + _RECORD.size:stop])
+                self._definition(opcode, data[pos + _RECORD.size:stop], offset)
             pos = stop
         if pos != end:
             self.bad_chunks += 1
-            self.problems.append(f'the chunk at byte {offset} has a malformed record; '
-                                 'kept the messages before it')
+            self.problems.append(f'{self.path.name}: the chunk at byte {offset} has a malformed '
+                                 'record; kept the messages before it')
         return MessageBatch(data, np.array(found, dtype=np.int64), offset)
 
 
@@ -196,6 +241,8 @@ def _chunk_data(body: bytes) -> bytes:
         raise ValueError(f'unreadable chunk header ({err})') from None
     if len(compressed) != data_length:
         raise ValueError('chunk data shorter than its header says')
+    if size > MAX_CHUNK_BYTES:
+        raise ValueError(f'states {size} bytes decompressed, more than any writer makes')
     data = _decompress(compression, compressed, size)
     if len(data) != size:
         raise ValueError(f'decompressed to {len(data)} bytes, the header says {size}')
@@ -205,18 +252,101 @@ def _chunk_data(body: bytes) -> bytes:
 
 
 def _decompress(compression: str, data: bytes, size: int) -> bytes:
+    """At most ``size + 1`` bytes of output, whatever the compressed frame claims."""
     try:
         if compression == '':
             return data
         if compression == 'zstd':
             import zstandard
-            return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+            return zstandard.ZstdDecompressor().stream_reader(data).read(size + 1)
         if compression == 'lz4':
             import lz4.frame
-            return lz4.frame.decompress(data)
+            return lz4.frame.LZ4FrameDecompressor().decompress(data, max_length=size + 1)
     except Exception as err:  # each codec raises its own error type on damaged input
         raise ValueError(f'{compression} data is damaged ({err})') from None
     raise ValueError(f'unsupported compression {compression!r}')
+
+
+def _next_chunk(stream: io.BufferedReader, start: int, size: int) -> int | None:
+    """Offset of the first chunk record at or after ``start`` whose framing is consistent
+    (lengths add up and fit the file, a known compression), read in bounded windows."""
+    lookahead = _RECORD.size + _CHUNK_HEAD.size + 4 + 4 + 8
+    position = start
+    while position < size - lookahead:
+        stream.seek(position)
+        window = stream.read(_SEARCH_WINDOW + lookahead)
+        at = window.find(b'\x06')
+        while 0 <= at < len(window) - lookahead:
+            if _chunk_framing_fits(window, at, size - position - at):
+                return position + at
+            at = window.find(b'\x06', at + 1)
+        position += _SEARCH_WINDOW
+    return None
+
+
+def _chunk_framing_fits(window: bytes, at: int, left: int) -> bool:
+    _, length = _RECORD.unpack_from(window, at)
+    if length > left - _RECORD.size:
+        return False
+    pos = at + _RECORD.size + _CHUNK_HEAD.size
+    (name_length,) = _U32.unpack_from(window, pos)
+    if name_length > 4:
+        return False
+    name = window[pos + 4:pos + 4 + name_length]
+    if name not in _COMPRESSIONS or len(window) < pos + 4 + name_length + 8:
+        return False
+    (data_length,) = _U64.unpack_from(window, pos + 4 + name_length)
+    return length == _CHUNK_HEAD.size + 4 + name_length + 8 + data_length
+
+
+class Summary(NamedTuple):
+    """What a finalised file's summary section states."""
+
+    schemas: dict[int, Schema]
+    channels: dict[int, Channel]
+    statistics: Statistics | None
+
+
+def read_summary(path: str | Path) -> Summary | None:
+    """The summary section of an MCAP file, or None when it has none or it does not frame;
+    reads only the footer and the section it points to (bounded by the file's size)."""
+    try:
+        with open(path, 'rb') as stream:
+            size = os.fstat(stream.fileno()).st_size
+            footer_at = size - len(MAGIC) - _FOOTER.size
+            if footer_at < len(MAGIC):
+                return None
+            stream.seek(footer_at)
+            tail = stream.read(_FOOTER.size + len(MAGIC))
+            opcode, length, start, _, _ = _FOOTER.unpack_from(tail)
+            if (tail[_FOOTER.size:] != MAGIC or opcode != Opcode.FOOTER or length != 20
+                    or not len(MAGIC) <= start < footer_at
+                    or footer_at - start > MAX_SUMMARY_BYTES):
+                return None
+            stream.seek(start)
+            section = stream.read(footer_at - start)
+    except (OSError, struct.error):
+        return None
+    schemas, channels, statistics, pos = {}, {}, None, 0
+    try:
+        while pos + _RECORD.size <= len(section):
+            opcode, length = _RECORD.unpack_from(section, pos)
+            body = section[pos + _RECORD.size:pos + _RECORD.size + length]
+            if len(body) < length:
+                return None
+            stream = ReadDataStream(io.BytesIO(body))
+            if opcode == Opcode.SCHEMA:
+                schema = Schema.read(stream)
+                schemas[schema.id] = schema
+            elif opcode == Opcode.CHANNEL:
+                channel = Channel.read(stream)
+                channels[channel.id] = channel
+            elif opcode == Opcode.STATISTICS:
+                statistics = Statistics.read(stream)
+            pos += _RECORD.size + length
+    except (ValueError, EOFError, struct.error, UnicodeDecodeError):
+        return None
+    return Summary(schemas, channels, statistics) if pos == len(section) else None
 
 
 def _opcode_name(opcode: int) -> str:

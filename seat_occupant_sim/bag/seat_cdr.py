@@ -1,8 +1,8 @@
-"""Header stamp and one linear-acceleration component straight from the CDR of the two
-seat-motion message types, for whole chunks at once.
+"""Header stamp and the linear-acceleration vector straight from the CDR of the seat-motion
+message types, for whole chunks at once.
 
 Replaying a 1 kHz log hundreds of times faster than real time leaves well under a microsecond
-per message; a generic dynamic decoder costs tens. Both types are a Header followed by fixed
+per message; a generic dynamic decoder costs tens. All types are a Header followed by fixed
 float64 fields, so the vector sits at a fixed distance after the 8-aligned end of
 ``header.frame_id`` (XCDR1 aligns to the start of the payload, after the 4-byte encapsulation
 header). Checked field for field against ``rosbags``' and ``mcap_ros2``'s decoders in the tests.
@@ -16,20 +16,23 @@ from seat_occupant_sim.bag.scan import gather
 
 IMU = 'sensor_msgs/msg/Imu'
 ACCEL_STAMPED = 'geometry_msgs/msg/AccelStamped'
+ACCEL_WITH_COVARIANCE = 'geometry_msgs/msg/AccelWithCovarianceStamped'   # Autoware's
 # Bytes from the 8-aligned end of the header to linear acceleration x.
 # Imu: orientation (4 doubles), its covariance (9), angular_velocity (3), its covariance (9).
-VECTOR_OFFSET = {IMU: 8 * (4 + 9 + 3 + 9), ACCEL_STAMPED: 0}
+# AccelWithCovarianceStamped: accel.linear first, the covariance after the vectors.
+VECTOR_OFFSET = {IMU: 8 * (4 + 9 + 3 + 9), ACCEL_STAMPED: 0, ACCEL_WITH_COVARIANCE: 0}
 SEAT_TYPES = tuple(VECTOR_OFFSET)
 _ENCAPSULATION = 4
 _CDR_BE, _CDR_LE = 0x0000, 0x0001
 
 
-def decode_seat(buffer: bytes, start: np.ndarray, size: np.ndarray, type_name: str,
-                component: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(stamp ns int64, acceleration component float64, decodable bool) per payload.
+def decode_seat(buffer: bytes, start: np.ndarray, size: np.ndarray, type_name: str
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(stamp ns int64, linear acceleration x, y, z float64 N x 3 as the sensor measured it,
+    decodable bool) per payload.
 
-    ``start``/``size`` locate each payload in ``buffer``; ``component`` is 0, 1, 2 for x, y, z.
-    Rows that are not plain CDR or end before the vector are marked not decodable.
+    ``start``/``size`` locate each payload in ``buffer``. Rows that are not plain CDR or end
+    before the vector are marked not decodable (their vector is 0).
     """
     buf = np.frombuffer(buffer, np.uint8)
     long_enough = size >= _ENCAPSULATION + 12
@@ -42,10 +45,12 @@ def decode_seat(buffer: bytes, start: np.ndarray, size: np.ndarray, type_name: s
     sec = _ordered(gather(buf, head, '<i4'), big).astype(np.int64)
     nanosec = _ordered(gather(buf, head + 4, '<u4'), big).astype(np.int64)
     frame_id = _ordered(gather(buf, head + 8, '<u4'), big).astype(np.int64)
-    vector = body + ((12 + frame_id + 7) & ~7) + VECTOR_OFFSET[type_name] + 8 * component
-    ok &= vector + 8 <= start + size
-    value = _ordered(gather(buf, np.where(ok, vector, 0), '<f8'), big)
-    return sec * 1_000_000_000 + nanosec, value, ok
+    vector = body + ((12 + frame_id + 7) & ~7) + VECTOR_OFFSET[type_name]
+    ok &= vector + 24 <= start + size
+    at = np.where(ok, vector, 0)
+    xyz = np.column_stack([_ordered(gather(buf, at + 8 * k, '<f8'), big) for k in range(3)])
+    xyz[~ok] = 0.0
+    return sec * 1_000_000_000 + nanosec, xyz, ok
 
 
 def undecodable_reason(buffer: bytes, start: int, size: int) -> str:

@@ -1,5 +1,7 @@
-"""Seat motion from a logged drive: any rosbag2 MCAP with sensor_msgs/Imu or
-geometry_msgs/AccelStamped, streamed in blocks, damaged logs read as far as they go.
+"""Seat motion from a logged drive: any rosbag2 log (MCAP or sqlite3 file, bag directory, split
+files as one log; see log_files) with sensor_msgs/Imu, geometry_msgs/AccelStamped or
+geometry_msgs/AccelWithCovarianceStamped, streamed in blocks, damaged logs read as far as they
+go.
 
 Irregularities are counted and described in ``problems`` rather than raised, because a log with
 a few bad samples is still worth replaying: duplicated and backwards stamps are dropped (the
@@ -15,10 +17,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from mcap.reader import make_reader
 from mcap.records import Channel, Schema
 
-from seat_occupant_sim.bag.scan import McapScan, MessageBatch, message_table
+from seat_occupant_sim.bag.log_files import LogPathError, resolve_log
+from seat_occupant_sim.bag.log_reader import LogBatch, LogReader, LogTopic
 from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES, decode_seat, undecodable_reason
 
 GRAVITY = 9.80665                     # standard gravity, m/s^2 (what a level IMU reads at rest)
@@ -35,13 +37,21 @@ class SeatMotionError(ValueError):
 
 @dataclass
 class SeatBlock:
-    """Consecutive accepted samples: stamps, seat acceleration (m/s^2), log times and, when
-    asked for, each message's CDR bytes (to copy the input into another file)."""
+    """Consecutive accepted samples: stamps, seat acceleration (m/s^2), log times, the raw
+    linear acceleration and, when asked for, each message's CDR bytes (to copy the input into
+    another file)."""
 
     t_ns: np.ndarray
-    accel: np.ndarray
+    accel: np.ndarray                # the chosen axis, signed, gravity removed if asked
     log_time_ns: np.ndarray
     payloads: list[bytes] | None = None
+    xyz: np.ndarray = field(kw_only=True)   # N x 3 as the sensor measured it, gravity included
+
+    def tail(self, count: int) -> SeatBlock:
+        """The block without its first ``count`` samples."""
+        return SeatBlock(self.t_ns[count:], self.accel[count:], self.log_time_ns[count:],
+                         self.payloads[count:] if self.payloads is not None else None,
+                         xyz=self.xyz[count:])
 
 
 @dataclass
@@ -72,7 +82,7 @@ class SeatLogStats:
 class SeatMotionLog:
     """Iterate ``(t_ns, accel)`` blocks of the seat motion in a log (see read_seat_motion).
 
-    Each iteration reads the file again and refreshes ``problems``, ``stats`` and
+    Each iteration reads the log again and refreshes ``problems``, ``stats`` and
     ``finalised``. Gravity is removed from the z axis only.
     """
 
@@ -92,18 +102,19 @@ class SeatMotionLog:
         self.remove_gravity, self.time_source, self.block_size = (
             remove_gravity, time_source, block_size)
         self.requested = _absolute(topic) if topic else None
-        self._pass: tuple[McapScan, _Samples] | None = None
+        self._pass: tuple[LogReader, _Samples] | None = None
         self.stats = SeatLogStats()
         self.topic: str | None = None
         self.type_name: str | None = None
         self.channel: Channel | None = None       # the chosen channel (metadata: QoS, hash)
         self.schema: Schema | None = None
         self.finalised = False
-        self._schemas: dict[int, Schema] = {}
         self._note: str | None = None
-        if not self.path.is_file():
-            raise SeatMotionError(f'{self.path}: no such file')
-        self._summary = self._channels_from_summary()
+        try:
+            self.files = resolve_log(self.path)
+        except LogPathError as err:
+            raise SeatMotionError(str(err)) from None
+        self._summary = LogReader(self.files).topics_up_front()
         if self._summary is not None:
             self._choose(self._summary, final=True)
 
@@ -115,36 +126,30 @@ class SeatMotionLog:
         """Accepted samples in blocks of ``block_size`` (the last may be shorter); raises
         SeatMotionError at the end if the log held no replayable seat motion."""
         self.stats = SeatLogStats()
-        scan = McapScan(self.path)
-        wanted: set[int] = set()
-        if self._summary is not None and self.topic is not None:
-            wanted.add(next(c.id for c in self._summary if c.topic == self.topic))
-        seen: list[Channel] = []
+        reader = LogReader(self.files)
+        seen: list[LogTopic] = []
 
-        def on_channel(channel: Channel) -> None:
-            seen.append(channel)
-            if not wanted and self._summary is None:
-                self._schemas = scan.schemas
-                chosen = self._choose(seen, final=False)
-                if chosen is not None:
-                    wanted.add(chosen)
+        def on_topic(topic: LogTopic) -> bool:
+            seen.append(topic)
+            if self.topic is None:
+                self._choose(seen, final=False)
+            return (topic.name, topic.type_name) == (self.topic, self.type_name)
 
-        scan.on_channel = on_channel
+        reader.on_topic = on_topic
         samples = _Samples(self, keep_payloads)
-        self._pass = (scan, samples)
+        self._pass = (reader, samples)
         try:
-            for batch in scan.batches(wanted):
+            for batch in reader.batches():
                 yield from samples.add(batch)
         except OSError as err:
             raise SeatMotionError(f'{self.path}: cannot read ({err.strerror})') from err
         yield from samples.flush()
-        self.finalised = scan.finalised
+        self.finalised = reader.finalised
         if self._summary is None:
-            self._schemas = scan.schemas
             try:
                 self._choose(seen, final=True)    # raises naming the topics that were found
             except SeatMotionError as err:
-                raise SeatMotionError('; '.join([str(err)] + scan.problems)) from None
+                raise SeatMotionError('; '.join([str(err)] + reader.problems)) from None
         if self.stats.samples == 0:
             raise SeatMotionError(f'{self.path}: topic {self.topic} holds no usable samples'
                                   + (': ' + '; '.join(self.problems) if self.problems else ''))
@@ -154,67 +159,55 @@ class SeatMotionLog:
         """What was wrong in the current or last pass, one sentence each, as it reads."""
         if self._pass is None:
             return []
-        scan, samples = self._pass
-        return scan.problems + samples.describe()
+        reader, samples = self._pass
+        return reader.problems + samples.describe()
 
-    def _channels_from_summary(self) -> list[Channel] | None:
-        """Channels from the summary, if the file was finalised (cheap: seeks to the end)."""
-        try:
-            with open(self.path, 'rb') as stream:
-                summary = make_reader(stream).get_summary()
-        except Exception:  # no or damaged summary (mcap raises several types): scan instead
-            return None
-        if summary is None:
-            return None
-        self._schemas = dict(summary.schemas)
-        return list(summary.channels.values())
+    def _choose(self, topics: list[LogTopic], final: bool) -> LogTopic | None:
+        """Pick the seat topic; when ``final``, raise SeatMotionError naming what exists."""
+        def usable(topic: LogTopic) -> bool:
+            return topic.type_name in SEAT_TYPES and topic.encoding == 'cdr'
 
-    def _choose(self, channels: list[Channel], final: bool) -> int | None:
-        """Pick the seat channel; when ``final``, raise SeatMotionError naming what exists."""
-        def type_of(channel: Channel) -> str:
-            schema = self._schemas.get(channel.schema_id)
-            return schema.name if schema else '(no schema)'
-
-        def usable(channel: Channel) -> bool:
-            return type_of(channel) in SEAT_TYPES and channel.message_encoding == 'cdr'
-
-        listing = ', '.join(f'{c.topic} ({type_of(c)})' for c in channels) or 'none'
-        wanted_types = ' or '.join(SEAT_TYPES)
+        listing = ', '.join(f'{t.name} ({t.type_name or "(no schema)"})' for t in topics) \
+            or 'none'
+        wanted_types = ', '.join(SEAT_TYPES[:-1]) + ' or ' + SEAT_TYPES[-1]
         if self.requested:
-            match = [c for c in channels if c.topic == self.requested]
+            match = [t for t in topics if t.name == self.requested]
             if not match:
                 if final:
                     raise SeatMotionError(f'{self.path}: no topic {self.requested}; topics in '
                                           f'the log: {listing}')
                 return None
-            if not usable(match[0]):
+            chosen = next((t for t in match if usable(t)), None)
+            if chosen is None:
                 if final:
                     raise SeatMotionError(
-                        f'{self.path}: topic {self.requested} is {type_of(match[0])} '
-                        f'({match[0].message_encoding}); seat motion must be CDR {wanted_types}')
+                        f'{self.path}: topic {self.requested} is '
+                        f'{match[0].type_name or "(no schema)"} ({match[0].encoding}); seat '
+                        f'motion must be CDR {wanted_types}')
                 return None
-            return self._take(match[0], type_of(match[0]))
-        candidates = [c for c in channels if usable(c)]
+            return self._take(chosen)
+        candidates = [t for t in topics if usable(t)]
         if not candidates:
             if final:
                 raise SeatMotionError(f'{self.path}: no {wanted_types} topic; topics in the '
                                       f'log: {listing}')
             return None
         if self.topic is None:
-            candidates.sort(key=lambda c: (PREFERRED_TOPICS.index(c.topic) if c.topic in
+            candidates.sort(key=lambda t: (PREFERRED_TOPICS.index(t.name) if t.name in
                                            PREFERRED_TOPICS else len(PREFERRED_TOPICS)))
         else:                       # already streaming one: keep it, only note the others
-            candidates.sort(key=lambda c: c.topic != self.topic)
+            candidates.sort(key=lambda t: (t.name, t.type_name) != (self.topic, self.type_name))
         if len(candidates) > 1 and final:
-            others = ', '.join(c.topic for c in candidates[1:])
-            self._note = (f'several seat-motion topics: replayed {candidates[0].topic} '
+            others = ', '.join(t.name for t in candidates[1:])
+            self._note = (f'several seat-motion topics: replayed {candidates[0].name} '
                           f'(also {others}; choose with --topic)')
-        return self._take(candidates[0], type_of(candidates[0]))
+        return self._take(candidates[0])
 
-    def _take(self, channel: Channel, type_name: str) -> int:
-        self.channel, self.topic, self.type_name = channel, channel.topic, type_name
-        self.schema = self._schemas.get(channel.schema_id)
-        return channel.id
+    def _take(self, topic: LogTopic) -> LogTopic:
+        if self.topic is None or self.channel is None:
+            self.channel, self.schema = topic.channel, topic.schema
+        self.topic, self.type_name = topic.name, topic.type_name
+        return topic
 
 
 class _Samples:
@@ -230,11 +223,11 @@ class _Samples:
         self.pending: list[SeatBlock] = []
         self.pending_count = 0
 
-    def add(self, batch: MessageBatch) -> Iterator[SeatBlock]:
-        log, stats = self.log, self.stats
-        table = message_table(batch)
-        stamp, value, ok = decode_seat(batch.buffer, table.payload_start, table.payload_size,
-                                       log.type_name, log.component)
+    def add(self, batch: LogBatch) -> Iterator[SeatBlock]:
+        log, stats, table = self.log, self.stats, batch.table
+        stamp, xyz, ok = decode_seat(batch.buffer, table.payload_start, table.payload_size,
+                                     log.type_name)
+        value = xyz[:, log.component]
         stats.messages += len(ok)
         self._undecodable(batch, table, ok)
         if self.use_log_time is None and ok.any():
@@ -262,7 +255,7 @@ class _Samples:
             payloads = [buf[s:s + n] for s, n in zip(table.payload_start[accepted].tolist(),
                                                      table.payload_size[accepted].tolist())]
         self.pending.append(SeatBlock(times, value[accepted] - log.gravity,
-                                      table.log_time[accepted], payloads))
+                                      table.log_time[accepted], payloads, xyz=xyz[accepted]))
         self.pending_count += len(accepted)
         while self.pending_count >= log.block_size:
             yield self._take(log.block_size)
@@ -277,18 +270,18 @@ class _Samples:
         t = np.concatenate([b.t_ns for b in blocks])
         a = np.concatenate([b.accel for b in blocks])
         lt = np.concatenate([b.log_time_ns for b in blocks])
+        xyz = np.concatenate([b.xyz for b in blocks])
         payloads = None
         if self.keep_payloads:
             payloads = [p for b in blocks for p in b.payloads]
+        whole = SeatBlock(t, a, lt, payloads, xyz=xyz)
         rest = len(t) - count
-        self.pending = [SeatBlock(t[count:], a[count:], lt[count:],
-                                  payloads[count:] if payloads is not None else None)] \
-            if rest else []
+        self.pending = [whole.tail(count)] if rest else []
         self.pending_count = rest
         if self.stats.raw_mean is None:
             self.stats.raw_mean = float(np.mean(a[:count])) + self.log.gravity
         return SeatBlock(t[:count], a[:count], lt[:count],
-                         payloads[:count] if payloads is not None else None)
+                         payloads[:count] if payloads is not None else None, xyz=xyz[:count])
 
     def _in_order(self, t: np.ndarray) -> np.ndarray:
         """Mask of samples later than every earlier one (duplicates and backwards dropped)."""
@@ -316,7 +309,7 @@ class _Samples:
         self._count('gaps', gap, times,
                     lambda i: f'{intervals[i] * 1e-9:.4g} s before {self._at(times[i])}')
 
-    def _undecodable(self, batch: MessageBatch, table, ok: np.ndarray) -> None:
+    def _undecodable(self, batch: LogBatch, table, ok: np.ndarray) -> None:
         bad = ~ok
         self._count('undecodable', bad, table.log_time, lambda i: undecodable_reason(
             batch.buffer, int(table.payload_start[i]), int(table.payload_size[i])))
@@ -365,9 +358,10 @@ class _Samples:
 def read_seat_motion(path: str | Path, topic: str | None = None, axis: str = 'z',
                      remove_gravity: bool = True, **options) -> SeatMotionLog:
     """Open a log's seat motion for streaming. ``topic=None`` picks the seat-motion topic
-    (/seat/imu, then /occupant/seat_input, then any Imu/AccelStamped). Raises SeatMotionError
-    at once when the summary already shows there is nothing to replay, otherwise while
-    iterating; ``options``: time_source ('header' | 'log'), block_size."""
+    (/seat/imu, then /occupant/seat_input, then any seat-motion type). ``path``: an MCAP or
+    .db3 file, a bag directory or its metadata.yaml. Raises SeatMotionError at once when the
+    path or the summary already shows there is nothing to replay, otherwise while iterating;
+    ``options``: time_source ('header' | 'log'), block_size."""
     return SeatMotionLog(path, topic, axis, remove_gravity, **options)
 
 

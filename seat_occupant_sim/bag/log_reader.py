@@ -1,0 +1,218 @@
+"""The messages of a whole log (every storage file in order, MCAP or sqlite3) as one stream of
+batches, each with its record table, so readers need not care how the log was stored.
+
+A topic is identified across files by name and type (each split file numbers its channels
+anew); batches carry the log-wide topic index in ``table.channel_id``. MCAP files go through the
+damage-tolerant scan (scan.McapScan); sqlite3 files through rosbags' reader, rows gathered into
+one buffer per batch. A file that cannot be read is a problem line, and the next file is read:
+a split log with one bad file still yields the others.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from mcap.records import Channel, Schema
+
+from seat_occupant_sim.bag.log_files import MCAP, LogFiles, resolve_log
+from seat_occupant_sim.bag.qos import QosProfile, dump_profiles
+from seat_occupant_sim.bag.scan import McapScan, MessageTable, message_table, read_summary
+
+SQLITE_BATCH = 4096                # rows gathered into one batch
+_SCHEMA_ENCODING = {1: 'ros2msg', 2: 'ros2idl'}   # rosbags MessageDefinitionFormat -> MCAP
+
+
+@dataclass(frozen=True)
+class LogTopic:
+    """One topic of the log: what its first channel said (metadata: QoS, type hash)."""
+
+    index: int
+    name: str
+    type_name: str
+    channel: Channel                # MCAP channel as met (for sqlite3: built from the topics row)
+    schema: Schema | None           # the message definition, when the log has it
+
+    @property
+    def encoding(self) -> str:
+        return self.channel.message_encoding
+
+
+@dataclass(frozen=True)
+class LogBatch:
+    """Messages of wanted topics, in file order; ``table.channel_id`` is the topic index."""
+
+    buffer: bytes
+    table: MessageTable
+
+
+class LogReader:
+    """Read a log's storage files in order; ``on_topic`` is asked, as each topic is first met
+    (before any of its messages), whether its messages are wanted."""
+
+    def __init__(self, path: str | Path | LogFiles) -> None:
+        self.files = path if isinstance(path, LogFiles) else resolve_log(path)
+        self.topics: list[LogTopic] = []
+        self.problems: list[str] = list(self.files.notes)
+        self.finalised = False
+        self.on_topic: Callable[[LogTopic], bool] | None = None
+        self._index: dict[tuple[str, str], int] = {}
+        self._wanted: set[int] = set()
+
+    def topics_up_front(self) -> list[LogTopic] | None:
+        """Every topic of the log if cheap to know (each MCAP file has a summary; sqlite3
+        topics tables), else None. Does not ask ``on_topic``."""
+        found: dict[tuple[str, str], LogTopic] = {}
+        for path in self.files.files:
+            if self.files.storage == MCAP:
+                summary = read_summary(path)
+                if summary is None:
+                    return None
+                pairs = [(c, summary.schemas.get(c.schema_id)) for c in summary.channels.values()]
+            else:
+                pairs = _sqlite_topics(path)
+                if pairs is None:
+                    return None
+            for channel, schema in pairs:
+                key = (channel.topic, schema.name if schema else '')
+                found.setdefault(key, LogTopic(len(found), *key, channel, schema))
+        return list(found.values())
+
+    def batches(self) -> Iterator[LogBatch]:
+        """Batches of wanted messages, file after file; raises OSError only if a file cannot
+        be opened at all."""
+        self.topics, self._index, self._wanted = [], {}, set()
+        self.problems = list(self.files.notes)
+        complete = True
+        for path in self.files.files:
+            if self.files.storage == MCAP:
+                scan = McapScan(path)
+                yield from self._mcap(scan)
+                self.problems += scan.problems
+                complete &= scan.finalised
+            else:
+                yield from self._sqlite(path)
+        self.finalised = complete
+
+    def _topic(self, channel: Channel, schema: Schema | None) -> int:
+        """Log-wide index of a file's channel; asks ``on_topic`` about new topics."""
+        key = (channel.topic, schema.name if schema else '')
+        index = self._index.get(key)
+        if index is None:
+            index = self._index[key] = len(self.topics)
+            topic = LogTopic(index, *key, channel, schema)
+            self.topics.append(topic)
+            if self.on_topic is None or self.on_topic(topic):
+                self._wanted.add(index)
+        return index
+
+    def _mcap(self, scan: McapScan) -> Iterator[LogBatch]:
+        lookup = np.full(1 << 16, -1, np.int64)         # file channel id -> topic index
+        wanted: set[int] = set()
+
+        def on_channel(channel: Channel) -> None:
+            index = self._topic(channel, scan.schemas.get(channel.schema_id))
+            if index in self._wanted:
+                lookup[channel.id] = index
+                wanted.add(channel.id)
+
+        scan.on_channel = on_channel
+        for batch in scan.batches(wanted):
+            table = message_table(batch)
+            yield LogBatch(batch.buffer, table._replace(channel_id=lookup[table.channel_id]))
+
+    def _sqlite(self, path: Path) -> Iterator[LogBatch]:
+        from rosbags.rosbag2 import ReaderError
+        from rosbags.rosbag2.storage_sqlite3 import Sqlite3Reader
+
+        reader = Sqlite3Reader(path)
+        try:
+            reader.open()
+        except (ReaderError, OSError) as err:
+            self.problems.append(f'{path.name}: cannot read as sqlite3 ({_first_line(err)}); '
+                                 'skipped')
+            return
+        done = 0
+        try:
+            wanted = {}
+            for connection in reader.connections:
+                channel, schema = _sqlite_channel(connection)
+                index = self._topic(channel, schema)
+                if index in self._wanted:
+                    wanted[connection.id] = index
+            if not wanted:
+                return
+            rows = reader.messages([c for c in reader.connections if c.id in wanted])
+            while True:
+                block = [(wanted[c.id], t, d) for c, t, d in _take(rows, SQLITE_BATCH)]
+                if not block:
+                    return
+                done += len(block)
+                yield _rows_batch(block)
+        except Exception as err:  # apsw raises its own types on damaged pages
+            self.problems.append(f'{path.name}: damaged after {done} messages '
+                                 f'({_first_line(err)}); kept the messages before it')
+        finally:
+            reader.close()
+
+
+def _take(rows, count: int) -> Iterator:
+    for _, row in zip(range(count), rows):
+        yield row
+
+
+def _rows_batch(block: list[tuple[int, int, bytes]]) -> LogBatch:
+    """Rows (topic index, log time, payload) as one buffer and its table."""
+    index, log_time, data = zip(*block)
+    size = np.fromiter(map(len, data), np.int64, len(data))
+    start = np.concatenate(([0], np.cumsum(size)[:-1]))
+    stamps = np.array(log_time, np.int64)
+    return LogBatch(b''.join(data), MessageTable(np.array(index, np.int64), stamps, stamps,
+                                                 start, size))
+
+
+def _sqlite_channel(connection) -> tuple[Channel, Schema | None]:
+    """The MCAP channel and schema rosbag2's MCAP storage would write for a sqlite3 topic."""
+    ext = connection.ext
+    profiles = [QosProfile.from_dict({
+        'history': int(q.history), 'depth': q.depth, 'reliability': int(q.reliability),
+        'durability': int(q.durability), 'liveliness': int(q.liveliness),
+        'deadline': {'sec': q.deadline.sec, 'nsec': q.deadline.nsec},
+        'lifespan': {'sec': q.lifespan.sec, 'nsec': q.lifespan.nsec},
+        'liveliness_lease_duration': {'sec': q.liveliness_lease_duration.sec,
+                                      'nsec': q.liveliness_lease_duration.nsec},
+        'avoid_ros_namespace_conventions': q.avoid_ros_namespace_conventions})
+        for q in ext.offered_qos_profiles]
+    metadata = {'offered_qos_profiles': dump_profiles(profiles) if profiles else ''}
+    if connection.digest:
+        metadata['topic_type_hash'] = connection.digest
+    encoding = _SCHEMA_ENCODING.get(int(connection.msgdef.format))
+    schema = Schema(connection.id, connection.msgtype, encoding,
+                    connection.msgdef.data.encode()) if encoding else None
+    if schema is None:        # the type name is all the log says about the type
+        schema = Schema(connection.id, connection.msgtype, '', b'')
+    return Channel(connection.id, connection.topic, ext.serialization_format, metadata,
+                   connection.id), schema
+
+
+def _sqlite_topics(path: Path) -> list[tuple[Channel, Schema | None]] | None:
+    from rosbags.rosbag2.storage_sqlite3 import Sqlite3Reader
+
+    reader = Sqlite3Reader(path)
+    try:
+        reader.open()
+    except Exception:  # damaged: the streaming pass reports it
+        return None
+    try:
+        return [_sqlite_channel(c) for c in reader.connections]
+    except Exception:  # a topics row rosbags cannot parse
+        return None
+    finally:
+        reader.close()
+
+
+def _first_line(err: BaseException) -> str:
+    text = str(err).strip()
+    return text.splitlines()[0] if text else type(err).__name__
