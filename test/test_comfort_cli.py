@@ -51,7 +51,7 @@ def test_csv_scale_and_text(csv_file, capsys):
     (['--column', 'nope', '--rate', '500', '--seat-only'], "no column 'nope'"),
     (['--column', 'az', '--rate', '500', '--weighting', 'Wq'], 'unknown weighting Wq'),
     (['--column', 'az', '--seat-only'], '--csv needs --column NAME and --rate HZ'),
-    (['--column', 'az', '--rate', '500', '--topic', '/seat'], '--topic is for an MCAP log'),
+    (['--column', 'az', '--rate', '500', '--topic', '/seat'], '--topic is for a log'),
 ])
 def test_errors_are_one_line(csv_file, capsys, argv, message):
     path, _, _ = csv_file
@@ -63,9 +63,9 @@ def test_errors_are_one_line(csv_file, capsys, argv, message):
 def test_needs_exactly_one_input(csv_file, capsys):
     path, _, _ = csv_file
     code, _, err = run_comfort([], capsys)
-    assert code == 2 and 'either an MCAP log or --csv' in err
+    assert code == 2 and 'either a log or --csv' in err
     code, _, err = run_comfort([str(path), '--csv', str(path)], capsys)
-    assert code == 2 and 'either an MCAP log or --csv' in err
+    assert code == 2 and 'either a log or --csv' in err
 
 
 def test_bad_csv_values(tmp_path, capsys):

@@ -124,6 +124,7 @@ class LogReader:
             yield LogBatch(batch.buffer, table._replace(channel_id=lookup[table.channel_id]))
 
     def _sqlite(self, path: Path) -> Iterator[LogBatch]:
+        import apsw
         from rosbags.rosbag2 import ReaderError
         from rosbags.rosbag2.storage_sqlite3 import Sqlite3Reader
 
@@ -151,7 +152,7 @@ class LogReader:
                     return
                 done += len(block)
                 yield _rows_batch(block)
-        except Exception as err:  # apsw raises its own types on damaged pages
+        except (apsw.Error, ReaderError) as err:     # damaged pages, a truncated file
             self.problems.append(f'{path.name}: damaged after {done} messages '
                                  f'({_first_line(err)}); kept the messages before it')
         finally:
@@ -173,12 +174,12 @@ def _rows_batch(block: list[tuple[int, int, bytes]]) -> LogBatch:
                                                  start, size))
 
 
-def _sqlite_channel(connection) -> tuple[Channel, Schema | None]:
+def _sqlite_channel(connection) -> tuple[Channel, Schema]:
     """The MCAP channel and schema rosbag2's MCAP storage would write for a sqlite3 topic."""
     ext = connection.ext
     profiles = [QosProfile.from_dict({
-        'history': int(q.history), 'depth': q.depth, 'reliability': int(q.reliability),
-        'durability': int(q.durability), 'liveliness': int(q.liveliness),
+        'history': q.history.value, 'depth': q.depth, 'reliability': q.reliability.value,
+        'durability': q.durability.value, 'liveliness': q.liveliness.value,
         'deadline': {'sec': q.deadline.sec, 'nsec': q.deadline.nsec},
         'lifespan': {'sec': q.lifespan.sec, 'nsec': q.lifespan.nsec},
         'liveliness_lease_duration': {'sec': q.liveliness_lease_duration.sec,
@@ -188,13 +189,12 @@ def _sqlite_channel(connection) -> tuple[Channel, Schema | None]:
     metadata = {'offered_qos_profiles': dump_profiles(profiles) if profiles else ''}
     if connection.digest:
         metadata['topic_type_hash'] = connection.digest
-    encoding = _SCHEMA_ENCODING.get(int(connection.msgdef.format))
-    schema = Schema(connection.id, connection.msgtype, encoding,
-                    connection.msgdef.data.encode()) if encoding else None
-    if schema is None:        # the type name is all the log says about the type
-        schema = Schema(connection.id, connection.msgtype, '', b'')
-    return Channel(connection.id, connection.topic, ext.serialization_format, metadata,
-                   connection.id), schema
+    encoding = _SCHEMA_ENCODING.get(connection.msgdef.format.value, '')
+    schema = Schema(id=connection.id, name=connection.msgtype, encoding=encoding,
+                    data=connection.msgdef.data.encode() if encoding else b'')
+    return Channel(id=connection.id, topic=connection.topic,
+                   message_encoding=ext.serialization_format, metadata=metadata,
+                   schema_id=connection.id), schema
 
 
 def _sqlite_topics(path: Path) -> list[tuple[Channel, Schema | None]] | None:

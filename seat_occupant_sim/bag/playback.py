@@ -1,4 +1,5 @@
-"""A log's messages in log-time order with pacing, for live playback (no rclpy here).
+"""A log's messages (any rosbag2 log: see log_files) in log-time order with pacing, for live
+playback (no rclpy here).
 
 The ROS side (ros/bag_player.py) only creates publishers and calls publish on the bytes this
 yields; the timing rule lives here so it can be tested without a graph: message k is due at
@@ -16,7 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from seat_occupant_sim.bag.qos import QosProfile, parse_profiles
-from seat_occupant_sim.bag.scan import McapScan, message_table
+from seat_occupant_sim.bag.log_files import resolve_log
+from seat_occupant_sim.bag.log_reader import LogReader, LogTopic
 
 
 @dataclass(frozen=True)
@@ -40,7 +42,8 @@ class PlaybackStats:
 
 
 class LogPlayback:
-    """Messages of chosen topics of a log, due at the recorded pace times ``speed``."""
+    """Messages of chosen topics of a log, due at the recorded pace times ``speed``; raises
+    LogPathError (a ValueError) when ``path`` names no log."""
 
     def __init__(self, path: str | Path, topics: Callable[[str, str], bool] | None = None,
                  speed: float | None = 1.0, clock_rate_hz: float | None = None,
@@ -51,6 +54,7 @@ class LogPlayback:
         if clock_rate_hz is not None and not clock_rate_hz > 0:
             raise ValueError(f'clock rate must be positive, got {clock_rate_hz!r}')
         self.path = Path(path)
+        self.files = resolve_log(self.path)          # LogPathError at once, not while playing
         self.select = topics or (lambda name, type_name: True)
         self.speed = speed
         self.clock_period_ns = int(1e9 / clock_rate_hz) if clock_rate_hz else None
@@ -61,53 +65,55 @@ class LogPlayback:
         self.on_start: Callable[[], None] | None = None   # called once, before the pace starts
 
     def events(self) -> Iterator[tuple[str, object, int]]:
-        """('topic', PlaybackTopic, channel id) when a topic appears, ('message', (channel id,
-        bytes), log time) and ('clock', None, log time), each when due."""
-        scan = McapScan(self.path)
-        wanted: set[int] = set()
+        """('topic', PlaybackTopic, topic id) when a topic appears, ('message', (topic id,
+        bytes), log time) and ('clock', None, log time), each when due; damage in the log
+        ends up in ``problems``."""
+        reader = LogReader(self.files)
         announced: list[tuple[str, object, int]] = []
 
-        def on_channel(channel) -> None:
-            schema = scan.schemas.get(channel.schema_id)
-            type_name = schema.name if schema else ''
-            if channel.message_encoding == 'cdr' and self.select(channel.topic, type_name):
-                topic = PlaybackTopic(channel.topic, type_name, tuple(parse_profiles(
-                    channel.metadata.get('offered_qos_profiles', ''))))
-                self.topics[channel.id] = topic
-                wanted.add(channel.id)
-                announced.append(('topic', topic, channel.id))
+        def on_topic(topic: LogTopic) -> bool:
+            if topic.encoding != 'cdr' or not self.select(topic.name, topic.type_name):
+                return False
+            playback = PlaybackTopic(topic.name, topic.type_name, tuple(parse_profiles(
+                topic.channel.metadata.get('offered_qos_profiles', ''))))
+            self.topics[topic.index] = playback
+            announced.append(('topic', playback, topic.index))
+            return True
 
-        scan.on_channel = on_channel
+        reader.on_topic = on_topic
         self.stats = PlaybackStats()
         start, next_clock = None, None
-        for batch in scan.batches(wanted):
-            yield from announced
-            announced.clear()
-            table = message_table(batch)
-            order = np.argsort(table.log_time, kind='stable')
-            for row in order.tolist():
-                log_time = int(table.log_time[row])
-                if start is None:
-                    if self.on_start is not None:
-                        self.on_start()
-                    start = (self.monotonic(), log_time)
-                    self.stats.first_log_time = log_time
-                    next_clock = log_time
-                while self.clock_period_ns and next_clock <= log_time:
-                    self._wait(start, next_clock)
-                    self.stats.clock_ticks += 1
-                    yield 'clock', None, next_clock
-                    next_clock += self.clock_period_ns
-                self._wait(start, log_time)
-                begin = int(table.payload_start[row])
-                data = batch.buffer[begin:begin + int(table.payload_size[row])]
-                channel = int(table.channel_id[row])
-                name = self.topics[channel].name
-                self.stats.published[name] = self.stats.published.get(name, 0) + 1
-                self.stats.last_log_time = log_time
-                yield 'message', (channel, data), log_time
+        try:
+            for batch in reader.batches():
+                yield from announced
+                announced.clear()
+                table = batch.table
+                order = np.argsort(table.log_time, kind='stable')
+                for row in order.tolist():
+                    log_time = int(table.log_time[row])
+                    if start is None:
+                        if self.on_start is not None:
+                            self.on_start()
+                        start = (self.monotonic(), log_time)
+                        self.stats.first_log_time = log_time
+                        next_clock = log_time
+                    while self.clock_period_ns and next_clock <= log_time:
+                        self._wait(start, next_clock)
+                        self.stats.clock_ticks += 1
+                        yield 'clock', None, next_clock
+                        next_clock += self.clock_period_ns
+                    self._wait(start, log_time)
+                    begin = int(table.payload_start[row])
+                    data = batch.buffer[begin:begin + int(table.payload_size[row])]
+                    topic = int(table.channel_id[row])
+                    name = self.topics[topic].name
+                    self.stats.published[name] = self.stats.published.get(name, 0) + 1
+                    self.stats.last_log_time = log_time
+                    yield 'message', (topic, data), log_time
+        except OSError as err:
+            reader.problems.append(f'{self.path}: cannot read ({err.strerror})')
         yield from announced
-        self.problems = scan.problems
+        self.problems = reader.problems
 
     def _wait(self, start: tuple[float, int], log_time: int) -> None:
         if self.speed is None:

@@ -1,7 +1,8 @@
 """``seat-occupant comfort``: ISO 2631-1 ride comfort of a seat record and the predicted occupant.
 
-Input is an MCAP log (the seat topic) or one column of a CSV time series; the report covers
-the seat and, unless ``--seat-only``, the head and torso the occupant model predicts for it.
+Input is a rosbag2 log (the seat topic; a bag directory, or one .mcap or .db3 file) or one
+column of a CSV time series; the report covers the seat and, unless ``--seat-only``, the head
+and torso the occupant model predicts for it.
 The ISO filters (scipy.signal) and the occupant run are imported inside the handler, so the
 other sub-commands do not pay for them.
 """
@@ -28,7 +29,8 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser(
         'comfort', help='ISO 2631-1 ride comfort of a seat record and the predicted occupant',
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('log', nargs='?', type=Path, help='MCAP log with the seat topic')
+    parser.add_argument('log', nargs='?', type=Path, help='rosbag2 log with the seat topic: bag '
+                        'directory, .mcap or .db3 file')
     parser.add_argument('--topic', help='seat topic in the log (default: the one seat topic)')
     parser.add_argument('--axis', choices=('x', 'y', 'z', '-x', '-y', '-z'), default='z',
                         help='seat acceleration axis read from the log, - to flip it '
@@ -97,19 +99,19 @@ Chunks = list[tuple[np.ndarray, np.ndarray]]
 def _load_seat(args: argparse.Namespace) -> tuple[Chunks, float | None, str, tuple[str, ...]]:
     """Stamped seat acceleration chunks (ns, m/s²), the rate if known, source line, notes."""
     if (args.log is None) == (args.csv is None):
-        raise InputError('give either an MCAP log or --csv FILE')
+        raise InputError('give either a log or --csv FILE')
     if args.csv is not None:
         if args.column is None or args.rate is None:
             raise InputError('--csv needs --column NAME and --rate HZ')
         if args.topic is not None:
-            raise InputError('--topic is for an MCAP log, not --csv')
+            raise InputError('--topic is for a log, not --csv')
         if not args.rate > 0.0:
             raise InputError(f'--rate must be a positive number of Hz, got {args.rate:g}')
         seat = args.scale * read_csv_column(args.csv, args.column)
         stamps = np.rint(np.arange(seat.size) * (1e9 / args.rate)).astype(np.int64)
         return [(stamps, seat)], args.rate, f'{args.csv} column {args.column!r}', ()
     if args.column is not None or args.rate is not None or args.scale != 1.0:
-        raise InputError('--column, --rate and --scale are for --csv, not an MCAP log')
+        raise InputError('--column, --rate and --scale are for --csv, not a log')
     from seat_occupant_sim.bag import read_seat_motion   # mcap is loaded for logs only
     log = read_seat_motion(args.log, topic=args.topic, axis=args.axis, remove_gravity=True)
     chunks = list(log)

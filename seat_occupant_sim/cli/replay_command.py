@@ -15,14 +15,18 @@ DEFAULT_CLOCK_HZ = 100.0
 def register(subparsers) -> None:
     """Add the ``replay`` sub-command."""
     parser = subparsers.add_parser(
-        'replay', help='run the model over the seat motion of an MCAP log (offline or live)',
+        'replay', help='run the model over the seat motion of a rosbag2 log (offline or live)',
         description='Offline (default): run the occupant model over the seat motion of LOG as '
                     'fast as the machine allows, print a summary and, with --out, write the '
                     'input and the occupant topics to a new MCAP in log time. --live: publish '
                     'the log into ROS at the recorded pace, for a node with use_sim_time.')
-    parser.add_argument('log', type=Path, metavar='LOG.mcap')
-    parser.add_argument('--topic', help='seat-motion topic (sensor_msgs/Imu or '
-                        'geometry_msgs/AccelStamped); default: /seat/imu, '
+    parser.add_argument('log', type=Path, metavar='LOG',
+                        help='a bag directory (metadata.yaml, split files read as one log), a '
+                             'directory of storage files (read in name order), or one .mcap or '
+                             '.db3 file')
+    parser.add_argument('--topic', help='seat-motion topic (sensor_msgs/Imu, '
+                        'geometry_msgs/AccelStamped or AccelWithCovarianceStamped); default: '
+                        '/seat/imu, '
                         '/occupant/seat_input or the only such topic')
     parser.add_argument('--out', type=Path, metavar='OUT.mcap',
                         help='offline: write input and occupant topics here (never over LOG)')
@@ -161,11 +165,15 @@ def _progress_bar(args: argparse.Namespace):
 
 
 def _log_duration(path: Path) -> float | None:
-    """Log duration from the summary statistics, if the file has them."""
-    from mcap.reader import make_reader
+    """Log duration from metadata.yaml or the summary statistics, if the log has them."""
+    from seat_occupant_sim.bag.log_files import MCAP, LogPathError, resolve_log
+    from seat_occupant_sim.bag.scan import read_summary
     try:
-        with open(path, 'rb') as stream:
-            stats = make_reader(stream).get_summary().statistics
-        return (stats.message_end_time - stats.message_start_time) * 1e-9
-    except Exception:  # no summary: the bar runs without a total
+        files = resolve_log(path)
+    except LogPathError:
         return None
+    if files.duration_s is not None or files.storage != MCAP or len(files.files) != 1:
+        return files.duration_s
+    summary = read_summary(files.files[0])
+    stats = summary.statistics if summary else None
+    return (stats.message_end_time - stats.message_start_time) * 1e-9 if stats else None
