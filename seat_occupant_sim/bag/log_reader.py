@@ -46,6 +46,7 @@ class LogBatch:
 
     buffer: bytes
     table: MessageTable
+    source: str                     # where in the log, for problem lines
 
 
 class LogReader:
@@ -121,7 +122,8 @@ class LogReader:
         scan.on_channel = on_channel
         for batch in scan.batches(wanted):
             table = message_table(batch)
-            yield LogBatch(batch.buffer, table._replace(channel_id=lookup[table.channel_id]))
+            yield LogBatch(batch.buffer, table._replace(channel_id=lookup[table.channel_id]),
+                           f'{scan.path.name} (chunk at byte {batch.file_offset})')
 
     def _sqlite(self, path: Path) -> Iterator[LogBatch]:
         import apsw
@@ -131,7 +133,7 @@ class LogReader:
         reader = Sqlite3Reader(path)
         try:
             reader.open()
-        except (ReaderError, OSError) as err:
+        except (ReaderError, OSError, ValueError, apsw.Error) as err:   # text: bad UTF-8
             self.problems.append(f'{path.name}: cannot read as sqlite3 ({_first_line(err)}); '
                                  'skipped')
             return
@@ -150,9 +152,10 @@ class LogReader:
                 block = [(wanted[c.id], t, d) for c, t, d in _take(rows, SQLITE_BATCH)]
                 if not block:
                     return
+                yield _rows_batch(block, f'{path.name} (messages {done + 1}-{done + len(block)} '
+                                  'in log-time order)')
                 done += len(block)
-                yield _rows_batch(block)
-        except (apsw.Error, ReaderError) as err:     # damaged pages, a truncated file
+        except (apsw.Error, ReaderError, ValueError, KeyError) as err:  # damaged pages
             self.problems.append(f'{path.name}: damaged after {done} messages '
                                  f'({_first_line(err)}); kept the messages before it')
         finally:
@@ -164,14 +167,14 @@ def _take(rows, count: int) -> Iterator:
         yield row
 
 
-def _rows_batch(block: list[tuple[int, int, bytes]]) -> LogBatch:
+def _rows_batch(block: list[tuple[int, int, bytes]], source: str) -> LogBatch:
     """Rows (topic index, log time, payload) as one buffer and its table."""
     index, log_time, data = zip(*block)
     size = np.fromiter(map(len, data), np.int64, len(data))
     start = np.concatenate(([0], np.cumsum(size)[:-1]))
     stamps = np.array(log_time, np.int64)
     return LogBatch(b''.join(data), MessageTable(np.array(index, np.int64), stamps, stamps,
-                                                 start, size))
+                                                 start, size), source)
 
 
 def _sqlite_channel(connection) -> tuple[Channel, Schema]:

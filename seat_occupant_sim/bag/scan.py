@@ -318,7 +318,7 @@ def read_summary(path: str | Path) -> Summary | None:
                 return None
             stream.seek(footer_at)
             tail = stream.read(_FOOTER.size + len(MAGIC))
-            opcode, length, start, _, _ = _FOOTER.unpack_from(tail)
+            opcode, length, start, _, crc = _FOOTER.unpack_from(tail)
             if (tail[_FOOTER.size:] != MAGIC or opcode != Opcode.FOOTER or length != 20
                     or not len(MAGIC) <= start < footer_at
                     or footer_at - start > MAX_SUMMARY_BYTES):
@@ -327,6 +327,8 @@ def read_summary(path: str | Path) -> Summary | None:
             section = stream.read(footer_at - start)
     except (OSError, struct.error):
         return None
+    if crc and zlib.crc32(section + tail[:_FOOTER.size - _U32.size]) != crc:
+        return None                     # damaged: the scan reads the data itself
     schemas, channels, statistics, pos = {}, {}, None, 0
     try:
         while pos + _RECORD.size <= len(section):

@@ -311,8 +311,9 @@ class _Samples:
 
     def _undecodable(self, batch: LogBatch, table, ok: np.ndarray) -> None:
         bad = ~ok
-        self._count('undecodable', bad, table.log_time, lambda i: undecodable_reason(
-            batch.buffer, int(table.payload_start[i]), int(table.payload_size[i])))
+        self._count('undecodable', bad, table.log_time, lambda i: batch.source + ': ' +
+                    undecodable_reason(batch.buffer, int(table.payload_start[i]),
+                                       int(table.payload_size[i])))
 
     def _count(self, kind: str, mask: np.ndarray, t: np.ndarray, describe) -> None:
         count = int(np.count_nonzero(mask))
