@@ -8,6 +8,7 @@ import shutil
 import numpy as np
 import pytest
 import yaml
+from mcap.reader import make_reader
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
                                 QosTime)
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -170,9 +171,17 @@ def test_accel_with_covariance_stamped_decodes_all_three_axes_and_replays(tmp_pa
 
 def test_replay_and_comfort_commands_take_a_bag_directory(tmp_path, capsys):
     bag = split_bag(tmp_path, 'sqlite3', [drive(0, 1500), drive(1500, 1500)])
-    assert cli(['replay', str(bag), '--json', '--no-progress']) == 0
+    out = tmp_path / 'out.mcap'
+    assert cli(['replay', str(bag), '--json', '--no-progress', '--out', str(out)]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary['samples'] == 3000 and summary['problems'] == []
+    with open(out, 'rb') as stream:                  # the input copied with its QoS and type
+        written = make_reader(stream).get_summary()
+    (seat,) = [c for c in written.channels.values() if c.topic == '/seat/imu']
+    assert written.statistics.channel_message_counts[seat.id] == 3000
+    assert 'best_effort' in seat.metadata['offered_qos_profiles']
+    schema = written.schemas[seat.schema_id]
+    assert schema.encoding == 'ros2msg' and b'linear_acceleration' in schema.data
     code, out, err = run_comfort([str(bag), '--seat-only', '--json'], capsys)
     assert code == 0, err
     report = json.loads(out)

@@ -175,13 +175,14 @@ def test_mutated_sqlite3_bags_never_raise_anything_else(sqlite_base, tmp_path):
     assert outcomes['metadata'] > 0         # damaged metadata: the storage file still read
 
 
-def _cli(path) -> subprocess.CompletedProcess:
+def _cli(path) -> subprocess.Popen:
     def limit() -> None:
         resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE, ADDRESS_SPACE))
 
-    return subprocess.run([sys.executable, '-m', 'seat_occupant_sim.cli', 'replay', str(path),
-                           '--json', '--no-progress'], cwd=REPO, env=ros_env(),
-                          capture_output=True, text=True, timeout=120, preexec_fn=limit)
+    return subprocess.Popen([sys.executable, '-m', 'seat_occupant_sim.cli', 'replay',
+                             str(path), '--json', '--no-progress'], cwd=REPO, env=ros_env(),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=limit)
 
 
 def test_hostile_logs_through_the_command_line_under_an_address_space_limit(
@@ -197,16 +198,16 @@ def test_hostile_logs_through_the_command_line_under_an_address_space_limit(
     shutil.copytree(sqlite_base, cut)
     db3 = next(cut.glob('*.db3'))
     db3.write_bytes(db3.read_bytes()[:db3.stat().st_size * 2 // 3])
-    for path in (insert, absurd, cut):
-        done = _cli(path)
-        assert 'Traceback' not in done.stderr, done.stderr
-        assert done.returncode in (0, 2), done.stderr
-        if done.returncode == 0:
-            summary = json.loads(done.stdout)
-            assert summary['samples'] > 0 and summary['problems']
-            assert any('byte' in p for p in summary['problems']) or path == cut
-        else:
-            assert done.stderr.startswith('seat-occupant replay:')
-    summary = json.loads(_cli(insert).stdout)
-    assert summary['samples'] >= COUNT - 2 * COUNT / (len(records) / 2)
-    assert np.isfinite(summary['peak_ratio']['head'])
+    runs = {path: _cli(path) for path in (insert, absurd, cut)}    # start-up in parallel
+    for path, run in runs.items():
+        stdout, stderr = run.communicate(timeout=300)
+        assert 'Traceback' not in stderr, stderr
+        assert run.returncode in (0, 2), stderr
+        if run.returncode == 2:
+            assert stderr.startswith('seat-occupant replay:') and path == cut
+            continue
+        summary = json.loads(stdout)
+        assert summary['problems'] and np.isfinite(summary['peak_ratio']['head'])
+        if path != cut:                   # one chunk lost, the rest read on
+            assert summary['samples'] >= COUNT - 2 * COUNT / (len(records) / 2)
+            assert any(f'{path.name}: ' in p and 'byte' in p for p in summary['problems'])

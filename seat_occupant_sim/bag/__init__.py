@@ -1,5 +1,6 @@
-"""MCAP in the rosbag2 shape, without rclpy: message definitions, a writer, a damage-tolerant
-seat-motion reader, offline replay and the playback timing of live replay.
+"""rosbag2 logs without rclpy: message definitions, an MCAP writer, a damage-tolerant reader of
+any rosbag2 log (MCAP or sqlite3, bag directories, split files), seat motion from it, offline
+replay and the playback timing of live replay.
 
 The names below load on first use (PEP 562), so a command that needs one submodule (the
 CLI's seat message types, say) does not import the mcap reader and writer with it.
@@ -9,6 +10,8 @@ from seat_occupant_sim.lazy_exports import lazy_exports
 
 __getattr__, __dir__, __all__ = lazy_exports(__name__, {
     'DefinitionNotFound': 'definitions', 'DefinitionSource': 'definitions',
+    'LogFiles': 'log_files', 'LogPathError': 'log_files', 'resolve_log': 'log_files',
+    'LogReader': 'log_reader', 'LogTopic': 'log_reader',
     'MessageDefinition': 'definitions', 'QosProfile': 'qos', 'QueuedWriter': 'queued_writer',
     'WriterStatus': 'queued_writer', 'SeatBlock': 'seat_log', 'SeatMotionError': 'seat_log',
     'SeatMotionLog': 'seat_log', 'read_seat_motion': 'seat_log', 'Ros2McapWriter': 'writer',
