@@ -116,7 +116,8 @@ def _read_metadata(path: Path) -> tuple[dict | None, str]:
 
 
 def _from_metadata(directory: Path, given: Path, info: dict, present: list[Path]) -> LogFiles:
-    storage = info.get('storage_identifier')
+    files = tuple(directory / PurePath(name).name for name in info['relative_file_paths'])
+    storage = info.get('storage_identifier') or SUFFIXES.get(files[0].suffix)
     if storage not in (MCAP, SQLITE3):
         raise LogPathError(f'{directory / METADATA}: storage {storage!r} is not supported '
                            f'(only {MCAP} and {SQLITE3})')
@@ -124,7 +125,6 @@ def _from_metadata(directory: Path, given: Path, info: dict, present: list[Path]
     if mode not in ('', 'none'):
         raise LogPathError(f'{directory}: {mode}-compressed bags are not supported; '
                            'decompress it first (ros2 bag convert)')
-    files = tuple(directory / PurePath(name).name for name in info['relative_file_paths'])
     missing = [f.name for f in files if not f.is_file()]
     if missing:
         raise LogPathError(f'{directory / METADATA} lists {", ".join(missing)} but '

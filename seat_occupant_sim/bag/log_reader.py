@@ -82,8 +82,8 @@ class LogReader:
         return list(found.values())
 
     def batches(self) -> Iterator[LogBatch]:
-        """Batches of wanted messages, file after file; raises OSError only if a file cannot
-        be opened at all."""
+        """Batches of wanted messages, file after file (one that cannot be read is a problem
+        line)."""
         self.topics, self._index, self._wanted = [], {}, set()
         self.problems = list(self.files.notes)
         complete = True
@@ -120,10 +120,15 @@ class LogReader:
                 wanted.add(channel.id)
 
         scan.on_channel = on_channel
-        for batch in scan.batches(wanted):
-            table = message_table(batch)
-            yield LogBatch(batch.buffer, table._replace(channel_id=lookup[table.channel_id]),
-                           f'{scan.path.name} (chunk at byte {batch.file_offset})')
+        try:
+            for batch in scan.batches(wanted):
+                table = message_table(batch)
+                yield LogBatch(batch.buffer,
+                               table._replace(channel_id=lookup[table.channel_id]),
+                               f'{scan.path.name} (record at byte {batch.file_offset})')
+        except OSError as err:
+            scan.problems.append(f'{scan.path.name}: cannot read ({err.strerror}); skipped the '
+                                 'rest of it')
 
     def _sqlite(self, path: Path) -> Iterator[LogBatch]:
         import apsw

@@ -83,35 +83,32 @@ class LogPlayback:
         reader.on_topic = on_topic
         self.stats = PlaybackStats()
         start, next_clock = None, None
-        try:
-            for batch in reader.batches():
-                yield from announced
-                announced.clear()
-                table = batch.table
-                order = np.argsort(table.log_time, kind='stable')
-                for row in order.tolist():
-                    log_time = int(table.log_time[row])
-                    if start is None:
-                        if self.on_start is not None:
-                            self.on_start()
-                        start = (self.monotonic(), log_time)
-                        self.stats.first_log_time = log_time
-                        next_clock = log_time
-                    while self.clock_period_ns and next_clock <= log_time:
-                        self._wait(start, next_clock)
-                        self.stats.clock_ticks += 1
-                        yield 'clock', None, next_clock
-                        next_clock += self.clock_period_ns
-                    self._wait(start, log_time)
-                    begin = int(table.payload_start[row])
-                    data = batch.buffer[begin:begin + int(table.payload_size[row])]
-                    topic = int(table.channel_id[row])
-                    name = self.topics[topic].name
-                    self.stats.published[name] = self.stats.published.get(name, 0) + 1
-                    self.stats.last_log_time = log_time
-                    yield 'message', (topic, data), log_time
-        except OSError as err:
-            reader.problems.append(f'{self.path}: cannot read ({err.strerror})')
+        for batch in reader.batches():
+            yield from announced
+            announced.clear()
+            table = batch.table
+            order = np.argsort(table.log_time, kind='stable')
+            for row in order.tolist():
+                log_time = int(table.log_time[row])
+                if start is None:
+                    if self.on_start is not None:
+                        self.on_start()
+                    start = (self.monotonic(), log_time)
+                    self.stats.first_log_time = log_time
+                    next_clock = log_time
+                while self.clock_period_ns and next_clock <= log_time:
+                    self._wait(start, next_clock)
+                    self.stats.clock_ticks += 1
+                    yield 'clock', None, next_clock
+                    next_clock += self.clock_period_ns
+                self._wait(start, log_time)
+                begin = int(table.payload_start[row])
+                data = batch.buffer[begin:begin + int(table.payload_size[row])]
+                topic = int(table.channel_id[row])
+                name = self.topics[topic].name
+                self.stats.published[name] = self.stats.published.get(name, 0) + 1
+                self.stats.last_log_time = log_time
+                yield 'message', (topic, data), log_time
         yield from announced
         self.problems = reader.problems
 

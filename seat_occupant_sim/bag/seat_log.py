@@ -138,11 +138,8 @@ class SeatMotionLog:
         reader.on_topic = on_topic
         samples = _Samples(self, keep_payloads)
         self._pass = (reader, samples)
-        try:
-            for batch in reader.batches():
-                yield from samples.add(batch)
-        except OSError as err:
-            raise SeatMotionError(f'{self.path}: cannot read ({err.strerror})') from err
+        for batch in reader.batches():
+            yield from samples.add(batch)
         yield from samples.flush()
         self.finalised = reader.finalised
         if self._summary is None:
