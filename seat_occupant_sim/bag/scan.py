@@ -221,10 +221,12 @@ def message_table(batch: MessageBatch) -> MessageTable:
                         start, off + 9 + length - start)
 
 
-def gather(buf: np.ndarray, positions: np.ndarray, dtype: str) -> np.ndarray:
-    """Values of ``dtype`` at arbitrary (unaligned) byte positions of a uint8 buffer."""
-    size = np.dtype(dtype).itemsize
-    return buf[positions[:, None] + np.arange(size)].view(dtype).reshape(-1)
+def gather(buf: np.ndarray, positions: np.ndarray, dtype: str, count: int = 1) -> np.ndarray:
+    """Values of ``dtype`` at arbitrary (unaligned) byte positions of a uint8 buffer; with
+    ``count`` > 1, that many consecutive values from each position (one row each)."""
+    size = np.dtype(dtype).itemsize * count
+    values = buf[positions[:, None] + np.arange(size)].view(dtype)
+    return values.reshape(-1) if count == 1 else values.reshape(-1, count)
 
 
 def _chunk_data(body: bytes) -> bytes:

@@ -47,8 +47,7 @@ def decode_seat(buffer: bytes, start: np.ndarray, size: np.ndarray, type_name: s
     frame_id = _ordered(gather(buf, head + 8, '<u4'), big).astype(np.int64)
     vector = body + ((12 + frame_id + 7) & ~7) + VECTOR_OFFSET[type_name]
     ok &= vector + 24 <= start + size
-    at = np.where(ok, vector, 0)
-    xyz = np.column_stack([_ordered(gather(buf, at + 8 * k, '<f8'), big) for k in range(3)])
+    xyz = _ordered(gather(buf, np.where(ok, vector, 0), '<f8', 3), big[:, None])
     xyz[~ok] = 0.0
     return sec * 1_000_000_000 + nanosec, xyz, ok
 
