@@ -47,6 +47,7 @@ COMFORT_FIELDS = ('a_w', 'running_rms', 'mtvv', 'vdv', 'crest_factor', 'mtvv_rat
                   'vdv_ratio', 'duration_s')
 STATE_FIELDS = ('sim_time', 'seat_displacement', 'seat_velocity', 'seat_acceleration',
                 'displacement', 'velocity', 'acceleration', 'relative_displacement')
+BODY_ARRAY_FIELDS = STATE_FIELDS[4:]   # one value per body (6); the others are scalars
 UNDEFINED_OUT = 0.0                    # an undefined figure (NaN) goes out in messages as this
 
 

@@ -19,10 +19,8 @@ from seat_occupant_sim import contract
 
 CDR_LE = b'\x00\x01\x00\x00'
 # After the header, in .msg order: (field, numpy type, count) or (field, 'string', the text).
-OCCUPANT_STATE_FIELDS = (
-    ('sim_time', '<f8', 1), ('seat_displacement', '<f8', 1), ('seat_velocity', '<f8', 1),
-    ('seat_acceleration', '<f8', 1), ('displacement', '<f8', 6), ('velocity', '<f8', 6),
-    ('acceleration', '<f8', 6), ('relative_displacement', '<f8', 6))
+OCCUPANT_STATE_FIELDS = tuple((name, '<f8', 6 if name in contract.BODY_ARRAY_FIELDS else 1)
+                              for name in contract.STATE_FIELDS)
 ACCELERATION_RATIOS_FIELDS = (
     ('definition', 'string', contract.RATIOS_DEFINITION), ('window_s', '<f8', 1),
     ('peak', '<f8', 6), ('rms', '<f8', 6), ('seat_peak', '<f8', 1), ('seat_rms', '<f8', 1),
