@@ -15,7 +15,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from seat_occupant_sim.bag.log_files import LogPathError, resolve_log
 from seat_occupant_sim.bag.playback import LogPlayback
-from seat_occupant_sim.bag.replay import run_replay
+from seat_occupant_sim.offline.replay import run_replay
 from seat_occupant_sim.bag.seat_log import SeatMotionError, read_seat_motion
 from seat_occupant_sim.cli import main as cli
 from seat_occupant_sim.model import IntegrationParams, load_preset
@@ -164,7 +164,7 @@ def test_accel_with_covariance_stamped_decodes_all_three_axes_and_replays(tmp_pa
     assert log.type_name == 'geometry_msgs/msg/AccelWithCovarianceStamped'
     assert xyz.dtype == np.float64 and xyz.shape == (2000, 3)
     assert np.array_equal(xyz, values)
-    summary = run_replay(bag, PARAMS, INTEGRATION)
+    summary = run_replay(bag, PARAMS, INTEGRATION, axis='z')   # constant x, y: not a tilt here
     assert summary.samples == 2000 and summary.topic == '/localization/acceleration'
     assert summary.seat_peak == pytest.approx(2.0, rel=1e-3)
 
