@@ -1,29 +1,79 @@
-"""The ahead-of-time sweep kernels: built by make setup, equal to the JIT ones, not used stale."""
+"""The ahead-of-time kernels: built by make setup, equal to the JIT ones, not used stale."""
 
 import numpy as np
 import pytest
 
-from seat_occupant_sim.model import aot, kernels, model_from_options
+from seat_occupant_sim.model import aot, kernels, model_from_options, Simulator
 from seat_occupant_sim.model.experiment import run_sweep
+from seat_occupant_sim.model.running_ratios import RunningRatios
 
 FREQS = [1.0, 4.0, 9.0, 17.0, 30.0]
+OTHER_OPTIONS = {'model.heartbeat.enabled': False, 'model.diaphragm.enabled': False,
+                 'model.thorax_anchor': 'back', 'integration.method': 'rkgill'}
 
 
-def test_make_setup_built_the_current_aot_module():
+def test_make_setup_built_the_current_aot_module_with_every_export():
     assert aot.is_current(), 'run make setup (tools/build_aot_kernels.py)'
+    assert aot.status() == 'aot'
     assert aot.holds_gil(aot.sweep_kernels())
+    module = aot.sweep_kernels()
+    for name in aot.EXPORTS:
+        assert aot.kernel(name) is getattr(module, name), name
 
 
-@pytest.mark.parametrize('options', [{}, {'model.heartbeat.enabled': False,
-                                          'model.diaphragm.enabled': False,
-                                          'model.thorax_anchor': 'back',
-                                          'integration.method': 'rkgill'}])
+def test_the_hash_covers_the_kernels_and_the_modules_they_freeze_constants_from():
+    names = {path.name for path in aot.sources()}
+    assert {'kernels.py', 'ratio_kernels.py', 'packing.py', 'topology.py'} <= names
+    assert 'experiment.py' not in names and 'aot.py' not in names
+
+
+@pytest.mark.parametrize('options', [{}, OTHER_OPTIONS])
 def test_aot_and_jit_sweeps_agree(options):
     params, integration = model_from_options(options)
     compiled = run_sweep(params, integration, FREQS, kernels=aot.sweep_kernels())
     jit = run_sweep(params, integration, FREQS, kernels=kernels)
     for name in ('peak', 'fundamental', 'rms', 'settle_time_s'):
         assert np.allclose(getattr(compiled, name), getattr(jit, name), rtol=1e-12, atol=0), name
+
+
+@pytest.mark.parametrize('options', [{}, OTHER_OPTIONS])
+def test_the_node_stepping_kernel_agrees_with_the_jit_one(options):
+    """Simulator ticks of varying length, as the node makes them, AOT against JIT."""
+    params, integration = model_from_options(options)
+    compiled, jit = (Simulator(params, integration, backend=b) for b in ('numba', 'jit'))
+    assert compiled._kernel is aot.kernel('advance')
+    rng = np.random.default_rng(1)
+    for n in rng.integers(1, 60, size=40):
+        seat = 9.8 * np.sin(2 * np.pi * 5.0 * (compiled.time + 0.5e-4 * np.arange(2 * n + 1)))
+        a, b = compiled.advance(seat), jit.advance(seat)
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
+        assert np.allclose(compiled.displacement, jit.displacement, rtol=1e-12, atol=1e-18)
+
+
+def test_the_ratio_accumulation_kernels_agree_with_the_jit_ones():
+    """push_tick on a strided seat slice (as the node passes it) and first_in_window."""
+    rows, channels = 8, 7
+    results = []
+    for push, first in ((aot.kernel('push_tick'), aot.kernel('first_in_window')),
+                        (aot.jit_kernel('push_tick'), aot.jit_kernel('first_in_window'))):
+        t_end, n = np.arange(rows) * 0.01, np.zeros(rows, dtype=np.int64)
+        peak, sumsq = np.zeros((rows, channels)), np.zeros((rows, channels))
+        local = np.random.default_rng(3)
+        lo = 0
+        for hi in range(rows - 1):
+            seat = local.normal(size=21)[2::2]
+            body = local.normal(size=(10, channels - 1))
+            lo = push(t_end, n, peak, sumsq, lo, hi, 0.01 * (hi + 1), seat, body, 0.035)
+        results.append((lo, first(t_end, 0, rows - 1, 0.02), peak, sumsq, n))
+    (lo_a, first_a, *arrays_a), (lo_j, first_j, *arrays_j) = results
+    assert (lo_a, first_a) == (lo_j, first_j)
+    for a, j in zip(arrays_a, arrays_j):
+        assert np.array_equal(a, j)
+
+
+def test_running_ratios_use_the_aot_kernels():
+    ratios = RunningRatios(1.0)
+    assert ratios._push_tick is aot.kernel('push_tick')
 
 
 def test_forked_workers_give_the_single_worker_result():
@@ -33,12 +83,29 @@ def test_forked_workers_give_the_single_worker_result():
     assert np.array_equal(one.peak, two.peak) and np.array_equal(one.phase_deg, two.phase_deg)
 
 
-def test_a_stale_module_is_not_used(tmp_path, monkeypatch):
+@pytest.fixture
+def fresh_choice():
+    """aot decides again (and again after the test)."""
+    aot._compiled.cache_clear()
+    yield
+    aot._compiled.cache_clear()
+
+
+def test_a_stale_module_is_not_used(tmp_path, monkeypatch, fresh_choice):
     stale = tmp_path / 'hash'
     stale.write_text('0' * 64 + '\n')
     monkeypatch.setattr(aot, 'HASH_FILE', stale)
-    aot.sweep_kernels.cache_clear()
-    try:
-        assert aot.sweep_kernels() is kernels
-    finally:
-        aot.sweep_kernels.cache_clear()
+    assert aot.sweep_kernels() is kernels
+    assert aot.kernel('push_tick') is aot.jit_kernel('push_tick')
+    assert aot.status().startswith('jit (AOT module stale')
+
+
+def test_a_missing_module_and_the_environment_switch_fall_back_to_jit(tmp_path, monkeypatch,
+                                                                      fresh_choice):
+    monkeypatch.setattr(aot, 'HASH_FILE', tmp_path / 'absent')
+    assert aot.status().startswith('jit (no AOT module built')
+    aot._compiled.cache_clear()
+    monkeypatch.undo()
+    monkeypatch.setenv(aot.FORCE_JIT_ENV, 'jit')
+    assert aot.kernel('advance') is kernels.advance
+    assert 'SEAT_OCCUPANT_SIM_KERNELS=jit' in aot.status()

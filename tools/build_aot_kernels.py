@@ -1,4 +1,4 @@
-"""Build the sweep's ahead-of-time kernels (seat_occupant_sim/model/aot.py) if stale."""
+"""Build the ahead-of-time kernels (seat_occupant_sim/model/aot.py) if stale."""
 
 import sys
 import warnings
@@ -9,4 +9,5 @@ if __name__ == '__main__':
     if not aot.is_current():
         warnings.simplefilter('ignore')  # pycc's pending-deprecation notice
         path = aot.build()
-        print(f'built {path.name} from {", ".join(aot.SOURCES)}', file=sys.stderr)
+        print(f'built {path.name} ({", ".join(aot.EXPORTS)}) from '
+              f'{", ".join(p.name for p in aot.sources())}', file=sys.stderr)

@@ -1,52 +1,130 @@
-"""The sweep's kernels compiled ahead of time (numba.pycc), so a sweep starts without numba.
+"""The compiled kernels built ahead of time (numba.pycc), so sweeps and the node run without numba.
 
 Of the ~1.3 s that ``seat-occupant sweep --plot`` took with the JIT kernels cached, ~0.55 s
 was numba's own start-up: its import, and the first call, which sets up its typing and
 lowering registries (importing scipy.linalg to look for BLAS) before it loads the cached
-machine code. ``make setup`` runs tools/build_aot_kernels.py, which (when the sources
-changed) compiles the same two functions of kernels.py (``advance`` and
-``settle_periodic``) for this machine's CPU into ``_kernels_aot`` next to this file and
-records a hash of the sources they are built from. ``sweep_kernels()`` uses that module
-while the hash matches and the JIT kernels otherwise (after an edit, until the next
-``make setup``), so results never depend on which one ran. The AOT functions keep the
-GIL: run_sweep gives them processes, not threads.
+machine code. In the live node numba cost memory rather than time: llvmlite's library and
+the compiler state behind the JIT kernels were ~150 MB of its 245 MB resident.
+
+``make setup`` runs tools/build_aot_kernels.py, which (when the sources changed) compiles
+every kernel listed in EXPORTS for this machine's CPU into ``_kernels_aot`` next to this
+file and records a hash of the sources they are built from (the kernels' modules and the
+package modules they import, followed transitively). ``kernel(name)`` returns the AOT
+function while the hash matches and the JIT kernel otherwise (after an edit, until the next
+``make setup``), so results never depend on which one ran; ``status()`` says which, and why.
+A new compiled kernel needs one line in EXPORTS: the node test that checks numba is never
+imported fails until it has one. The AOT functions keep the GIL: run_sweep gives them
+processes, not threads. SEAT_OCCUPANT_SIM_KERNELS=jit forces the JIT kernels.
 """
 
+import ast
 import functools
 import hashlib
 import importlib
+import os
 from pathlib import Path
 from types import ModuleType
 
 MODULE = '_kernels_aot'
 HERE = Path(__file__).resolve().parent
+PACKAGE_ROOT = HERE.parent
+PACKAGE = PACKAGE_ROOT.name
 HASH_FILE = HERE / f'{MODULE}.sha256'
-SOURCES = ('kernels.py', 'packing.py', 'forcing.py', 'friction.py', 'integrators.py',
-           'params.py', 'topology.py')
-_W, _V = 'f8[:, ::1]', 'f8[::1]'
-SIGNATURES = {
-    'advance': f'b1({_W}, {_V}, f8, f8, f8, i8, {_V}, i8, {_W}, {_W})',
-    'settle_periodic': (f'Tuple((i8, b1))({_W}, {_V}, {_V}, f8, f8, i8, {_V}, i8, '
+FORCE_JIT_ENV = 'SEAT_OCCUPANT_SIM_KERNELS'
+_W, _V, _M = 'f8[:, ::1]', 'f8[::1]', 'f8[:, :]'
+#: name -> (module defining the JIT kernel of that name, pycc signature).
+EXPORTS = {
+    'advance': ('seat_occupant_sim.model.kernels',
+                f'b1({_W}, {_V}, f8, f8, f8, i8, {_V}, i8, {_W}, {_W})'),
+    'settle_periodic': ('seat_occupant_sim.model.kernels',
+                        f'Tuple((i8, b1))({_W}, {_V}, {_V}, f8, f8, i8, {_V}, i8, '
                         f'{_W}, {_W}, {_V}, f8, i8, i8, i8)'),
+    'push_tick': ('seat_occupant_sim.model.ratio_kernels',
+                  f'i8({_V}, i8[::1], {_W}, {_W}, i8, i8, f8, f8[:], {_M}, f8)'),
+    'first_in_window': ('seat_occupant_sim.model.ratio_kernels', f'i8({_V}, i8, i8, f8)'),
 }
 
 
+def _module_file(name: str) -> Path | None:
+    """The source file of package module ``name`` (None for a package or outside it)."""
+    if not name.startswith(PACKAGE + '.'):
+        return None
+    path = PACKAGE_ROOT.parent.joinpath(*name.split('.')).with_suffix('.py')
+    return path if path.is_file() else None
+
+
+def sources() -> list[Path]:
+    """Every file whose code or constants the compiled kernels contain: the kernels'
+    modules and the package modules they import, followed transitively."""
+    pending = sorted({module for module, _ in EXPORTS.values()})
+    found: dict[str, Path] = {}
+    while pending:
+        name = pending.pop()
+        path = _module_file(name)
+        if name in found or path is None:
+            continue
+        found[name] = path
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                pending += [node.module] + [f'{node.module}.{a.name}' for a in node.names]
+            elif isinstance(node, ast.Import):
+                pending += [a.name for a in node.names]
+    return sorted(found.values())
+
+
 def source_hash() -> str:
-    """Hash of every source whose code or constants the compiled kernels contain."""
+    """Hash of the sources (names and contents) the built module is compiled from."""
     digest = hashlib.sha256()
-    for name in SOURCES:
-        digest.update((HERE / name).read_bytes())
+    for path in sources():
+        digest.update(path.relative_to(PACKAGE_ROOT).as_posix().encode() + b'\0')
+        digest.update(path.read_bytes())
     return digest.hexdigest()
 
 
+def is_current() -> bool:
+    """Whether the built module matches the sources (what make setup checks)."""
+    try:
+        return HASH_FILE.read_text().strip() == source_hash()
+    except OSError:
+        return False
+
+
 @functools.cache
+def _compiled() -> tuple[ModuleType | None, str]:
+    """(the AOT module or None, what runs and why)."""
+    if os.environ.get(FORCE_JIT_ENV, '').lower() == 'jit':
+        return None, f'jit ({FORCE_JIT_ENV}=jit)'
+    if not HASH_FILE.exists():
+        return None, 'jit (no AOT module built: run make setup)'
+    if not is_current():
+        return None, 'jit (AOT module stale, sources changed: run make setup)'
+    try:
+        return importlib.import_module(f'{__package__}.{MODULE}'), 'aot'
+    except ImportError as error:
+        return None, f'jit (AOT module failed to load: {error})'
+
+
+def status() -> str:
+    """'aot' when the AOT kernels run, else 'jit (why)'."""
+    return _compiled()[1]
+
+
+def jit_kernel(name: str):
+    """numba's JIT kernel ``name`` (imports numba)."""
+    return getattr(importlib.import_module(EXPORTS[name][0]), name)
+
+
+def kernel(name: str):
+    """Kernel ``name`` of EXPORTS: the AOT function if the module is current, else the JIT one."""
+    module = _compiled()[0]
+    return getattr(module, name) if module is not None else jit_kernel(name)
+
+
 def sweep_kernels() -> ModuleType:
     """The module whose ``advance`` and ``settle_periodic`` sweeps run: AOT if current."""
-    if is_current():
-        try:
-            return importlib.import_module(f'{__package__}.{MODULE}')
-        except ImportError:
-            pass
+    module = _compiled()[0]
+    if module is not None:
+        return module
     from seat_occupant_sim.model import kernels
     return kernels
 
@@ -56,39 +134,30 @@ def holds_gil(kernels: ModuleType) -> bool:
     return kernels.__name__ == f'{__package__}.{MODULE}'
 
 
+def _caller(function):
+    """A function that only calls the JIT kernel ``function`` with the same arguments.
+
+    Exported instead of the kernel's Python body: pycc compiles an exported body with its
+    default flags (Python's error model, a zero check on every division: 12 % slower),
+    while a callee keeps its decorator's.
+    """
+    code = function.py_func.__code__
+    names = ', '.join(code.co_varnames[:code.co_argcount])
+    namespace = {'kernel': function}
+    exec(f'def call({names}):\n    return kernel({names})\n', namespace)  # noqa: S102
+    return namespace['call']
+
+
 def build() -> Path:
     """Compile the AOT module next to this file; returns its path."""
     from numba.pycc import CC
-
-    from seat_occupant_sim.model import kernels
     cc = CC(MODULE)
     cc.output_dir = str(HERE)
     cc.target_cpu = 'host'  # built where it runs (make setup), like the JIT kernels
     cc.verbose = False
-    # Exported: functions that call the JIT kernels, not the kernels' Python bodies. pycc
-    # compiles an exported body with its default flags (Python's error model, a zero check
-    # on every division: 12 % slower); a callee keeps its decorator's.
-    advance, settle_periodic = kernels.advance, kernels.settle_periodic
-
-    def call_advance(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out):
-        return advance(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out)
-
-    def call_settle_periodic(w, seat_cycle, seat_disp_cycle, heart_hz, dt, method, q, anchor,
-                             acc_buf, disp_buf, head_prev, tol, hold, max_cycles, fixed_cycles):
-        return settle_periodic(w, seat_cycle, seat_disp_cycle, heart_hz, dt, method, q, anchor,
-                               acc_buf, disp_buf, head_prev, tol, hold, max_cycles, fixed_cycles)
-
-    cc.export('advance', SIGNATURES['advance'])(call_advance)
-    cc.export('settle_periodic', SIGNATURES['settle_periodic'])(call_settle_periodic)
+    for name, (_, signature) in EXPORTS.items():
+        cc.export(name, signature)(_caller(jit_kernel(name)))
     digest = source_hash()
     cc.compile()
     HASH_FILE.write_text(digest + '\n')
     return Path(cc.output_file)
-
-
-def is_current() -> bool:
-    """Whether the built module matches the sources (what make setup checks)."""
-    try:
-        return HASH_FILE.read_text().strip() == source_hash()
-    except OSError:
-        return False

@@ -5,7 +5,7 @@ block per tick (its end time, its sample count, and per channel the maximum of |
 sum of a^2), and the window holds the ticks whose end lies within window_s of the newest
 tick's end (always at least the newest one). update() is O(n) for a tick of n substeps
 and runs compiled (the node calls it at up to 1 kHz, where numpy's per-call cost was a
-third of the tick); a query is O(ticks in the window) and cached until the next update.
+third of the tick; ratio_kernels.py, ahead of time when aot.py's module is current); a query is O(ticks in the window) and cached until the next update.
 
 Changing the window at run time: a shorter window applies at once; a longer one can only
 cover the history that was kept (the old window), so it fills up as new ticks arrive
@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from seat_occupant_sim.model import aot
 
 
 class RunningRatios:
@@ -31,6 +31,8 @@ class RunningRatios:
         if int(body_count) < 1:
             raise ValueError(f'body_count must be >= 1, got {body_count!r}')
         self.body_count = int(body_count)
+        self._push_tick = aot.kernel('push_tick')
+        self._first_in_window = aot.kernel('first_in_window')
         self._capacity = 64
         self._allocate(self._capacity)
         self.reset()
@@ -72,8 +74,8 @@ class RunningRatios:
         if self._hi > self._lo and t_end < self._t_end[self._hi - 1]:
             self.reset()
         self._make_room()
-        self._lo = _push_tick(self._t_end, self._n, self._peak, self._sumsq, self._lo, self._hi,
-                              float(t_end), seat, body, self._window_s)
+        self._lo = self._push_tick(self._t_end, self._n, self._peak, self._sumsq, self._lo,
+                                   self._hi, float(t_end), seat, body, self._window_s)
         self._hi += 1
         self._cache = None
 
@@ -95,7 +97,7 @@ class RunningRatios:
     def _prune(self) -> None:
         """Drop ticks that ended window_s or more before the newest tick's end."""
         if self._hi > self._lo:
-            self._lo = _first_in_window(self._t_end, self._lo, self._hi, self._window_s)
+            self._lo = self._first_in_window(self._t_end, self._lo, self._hi, self._window_s)
 
     def _figures(self) -> tuple[np.ndarray, np.ndarray, int]:
         """(peak per channel, rms per channel, samples) over the window; channel 0 = seat."""
@@ -139,37 +141,3 @@ class RunningRatios:
     def sample_count(self) -> int:
         """Model substeps inside the window."""
         return self._figures()[2]
-
-
-@njit(cache=True, nogil=True)
-def _first_in_window(t_end, lo, hi, window_s):
-    """Index of the oldest tick in rows lo..hi-1 whose end lies within window_s of the
-    newest's (the newest always stays)."""
-    newest = t_end[hi - 1]
-    cutoff = newest - window_s + 1e-9 * max(1.0, abs(newest))
-    while lo < hi - 1 and t_end[lo] < cutoff:
-        lo += 1
-    return lo
-
-
-@njit(cache=True, nogil=True)
-def _push_tick(t_end, n, peak, sumsq, lo, hi, tick_end, seat, body, window_s):
-    """Store one tick's figures in row hi (channel 0: seat); the window's new first row."""
-    t_end[hi] = tick_end
-    n[hi] = seat.shape[0]
-    peak[hi, :] = 0.0
-    sumsq[hi, :] = 0.0
-    for k in range(seat.shape[0]):
-        _accumulate(peak, sumsq, hi, 0, seat[k])
-        for j in range(body.shape[1]):
-            _accumulate(peak, sumsq, hi, j + 1, body[k, j])
-    return _first_in_window(t_end, lo, hi + 1, window_s)
-
-
-@njit(cache=True, inline='always')
-def _accumulate(peak, sumsq, row, channel, a):
-    """max |a| and sum a^2; a NaN stays NaN in both (as numpy's max would keep it)."""
-    m = abs(a)
-    if m > peak[row, channel] or m != m:
-        peak[row, channel] = m
-    sumsq[row, channel] += a * a

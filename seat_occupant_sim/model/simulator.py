@@ -3,7 +3,8 @@
 ``advance`` takes the seat acceleration on the half-step grid of one tick (2n + 1 points for n
 steps: RK stages sit at t, t + dt/2 and t + dt) and returns the absolute body accelerations at
 the end of each step, in a buffer the simulator owns. The 'numba' backend runs the whole tick in
-one compiled call without allocating; 'python' is the readable reference over dynamics.py.
+one compiled call without allocating (aot.kernel: built ahead of time when current, else
+numba's JIT; 'jit' always the JIT); 'python' is the readable reference over dynamics.py.
 Both keep the state in the same workspace layout (integrators.WORK_SHAPE).
 """
 
@@ -12,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from seat_occupant_sim.model import aot
 from seat_occupant_sim.model.dynamics import state_derivative
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS, heart_rate_hz
 from seat_occupant_sim.model.friction import warn_about_friction
@@ -20,7 +22,7 @@ from seat_occupant_sim.model.integrators import (
 from seat_occupant_sim.model.packing import pack
 from seat_occupant_sim.model.params import IntegrationParams, ModelParams
 
-BACKENDS = ('numba', 'python')
+BACKENDS = ('numba', 'jit', 'python')
 
 
 @dataclass(frozen=True)
@@ -55,9 +57,8 @@ class Simulator:
         self._heart_hz = params.heart_rate_bpm / 60.0
         self._advance = self._advance_python
         self.reset()
-        if backend == 'numba':
-            from seat_occupant_sim.model import kernels
-            self._kernel = kernels.advance
+        if backend != 'python':
+            self._kernel = (aot.kernel if backend == 'numba' else aot.jit_kernel)('advance')
             self._packed = pack(params)
             self._method = METHOD_CODES[self.integration.method]
             self._advance = self._advance_numba

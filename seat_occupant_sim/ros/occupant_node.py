@@ -25,7 +25,7 @@ from std_srvs.srv import Trigger
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
 from seat_occupant_sim.comfort import ComfortMeterBank, TickFeed, minimum_sample_rate
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
-                                     model_from_options)
+                                     aot, model_from_options)
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu, fill_state,
@@ -330,14 +330,19 @@ class OccupantNode(Node):
                            key_values)
 
     def _model_status(self):
+        kernels = aot.status()
         values = diag.key_values([('finite', self.sim.is_finite()),
                                   ('divergence_resets', self.divergences),
                                   ('tick_errors', self.tick_errors),
-                                  ('pending_until_reset', ','.join(sorted(self.pending_reset)))])
+                                  ('pending_until_reset', ','.join(sorted(self.pending_reset))),
+                                  ('kernels', kernels)])
         if self.divergences or self.tick_errors:
             return diag.status('occupant_node: model', diag.ERROR,
                                f'state went non-finite {self.divergences} time(s), tick failed '
                                f'{self.tick_errors} time(s); restarted each time', values)
+        if kernels != 'aot':  # works, but numba's JIT holds ~150 MB more
+            return diag.status('occupant_node: model', diag.WARN,
+                               f'finite; kernels: {kernels}', values)
         return diag.status('occupant_node: model', diag.OK, 'finite', values)
 
     def _parameter_status(self):
@@ -495,6 +500,9 @@ class OccupantNode(Node):
             f'{s["ratios.window_s"]:g} s at {s["ratios.rate_hz"]:g} Hz, comfort '
             f'({s["comfort.weighting"]}) at {s["comfort.rate_hz"]:g} Hz'
             + (', ' + self.recorder.describe() if self.recorder else ''))
+        if aot.status() != 'aot':
+            self.get_logger().warning(f'compiled kernels: {aot.status()}; numba\'s JIT holds '
+                                      'about 150 MB more than the ahead-of-time build')
 
     def shutdown(self) -> None:
         """Stop stepping, then the recorder child (it finalises its file), before the node

@@ -12,10 +12,13 @@ DEFAULT_PARAMS = REPO / 'config' / 'occupant.yaml'
 
 
 class NodeProcess:
-    """occupant_node with a params file and ``-p name:=value`` overrides; output to a log."""
+    """occupant_node with a params file and ``-p name:=value`` overrides; output to a log.
+
+    ``env``: extra environment variables for the node process.
+    """
 
     def __init__(self, log_dir: Path, params_file: Path | None = DEFAULT_PARAMS,
-                 **overrides) -> None:
+                 env: dict[str, str] | None = None, **overrides) -> None:
         args = [str(EXECUTABLE), '--ros-args']
         if params_file is not None:
             args += ['--params-file', str(params_file)]
@@ -23,8 +26,8 @@ class NodeProcess:
             args += ['-p', f'{name.replace("__", ".")}:={format_value(value)}']
         self.log_path = log_dir / 'occupant_node.log'
         self.log = open(self.log_path, 'w')
-        self.process = subprocess.Popen(args, cwd=REPO, env=ros_env(), stdout=self.log,
-                                        stderr=subprocess.STDOUT)
+        self.process = subprocess.Popen(args, cwd=REPO, env=ros_env(**(env or {})),
+                                        stdout=self.log, stderr=subprocess.STDOUT)
 
     def output(self) -> str:
         """Everything the node printed so far."""

@@ -1,0 +1,126 @@
+"""Live node's resident memory and start-up: VmRSS, what is mapped, time to the first state.
+
+Starts the installed occupant_node (what `ros2 run` executes) with the shipped YAML, times
+from the process start to the first occupant/state message heard here, lets it run, then
+reads /proc/PID/status (VmRSS and its anonymous / file parts) and /proc/PID/smaps (the
+resident share of llvmlite's library and of scipy.signal's extension modules, and whether
+numba or llvmlite are mapped at all). One row per run, then the medians.
+
+    tools/ros_env.sh python benchmarks/bench_node_memory.py [--runs 3] [--settle 3]
+"""
+
+import argparse
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from seat_occupant_msgs.msg import OccupantState
+
+ROOT = Path(__file__).resolve().parents[1]
+NODE = ROOT / 'install' / 'seat_occupant_sim' / 'lib' / 'seat_occupant_sim' / 'occupant_node'
+GROUPS = {'llvmlite': '/llvmlite/', 'scipy.signal': '/scipy/signal/'}
+
+
+def status_kb(pid: int) -> dict[str, int]:
+    """The memory lines of /proc/PID/status, kB."""
+    values = {}
+    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+        key, _, rest = line.partition(':')
+        if key in ('VmRSS', 'RssAnon', 'RssFile', 'VmHWM'):
+            values[key] = int(rest.split()[0])
+    return values
+
+
+def mapped_rss_kb(pid: int) -> dict[str, int]:
+    """Resident kB of the mappings whose path contains each GROUPS pattern (-1: not mapped)."""
+    totals = dict.fromkeys(GROUPS, -1)
+    path = ''
+    for line in Path(f'/proc/{pid}/smaps').read_text().splitlines():
+        fields = line.split()
+        if not fields[0].endswith(':'):  # a mapping's header: address perms offset dev inode path
+            path = fields[5] if len(fields) > 5 else ''
+        elif fields[0] == 'Rss:':
+            for name, pattern in GROUPS.items():
+                if pattern in path:
+                    totals[name] = max(totals[name], 0) + int(fields[1])
+    return totals
+
+
+def kernel_kind(diagnostics: list) -> str:
+    """What the node reports as its kernels ('?' if no diagnostics arrived)."""
+    for array in reversed(diagnostics):
+        for status in array.status:
+            for kv in status.values:
+                if kv.key == 'kernels':
+                    return kv.value
+    return '?'
+
+
+def run(listener, settle_s: float) -> dict:
+    """One node: seconds to the first state, memory after ``settle_s`` more."""
+    first, diagnostics = [], []
+    state_sub = listener.create_subscription(
+        OccupantState, 'occupant/state', lambda m: first or first.append(time.monotonic()),
+        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    diag_sub = listener.create_subscription(DiagnosticArray, '/diagnostics',
+                                            diagnostics.append, 10)
+    start = time.monotonic()
+    node = subprocess.Popen([str(NODE), '--ros-args', '--params-file',
+                             str(ROOT / 'config' / 'occupant.yaml'), '-p',
+                             'log.ratios_period_s:=0.0'],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    while not first and time.monotonic() - start < 60:
+        rclpy.spin_once(listener, timeout_sec=0.005)
+    end = time.monotonic() + settle_s
+    while time.monotonic() < end:
+        rclpy.spin_once(listener, timeout_sec=0.01)
+    memory = status_kb(node.pid)
+    mapped = mapped_rss_kb(node.pid)
+    node.send_signal(signal.SIGINT)
+    node.wait(30)
+    listener.destroy_subscription(state_sub)
+    listener.destroy_subscription(diag_sub)
+    return {'first_s': first[0] - start if first else float('nan'), **memory, **mapped,
+            'kernels': kernel_kind(diagnostics)}
+
+
+def megabytes(kb: int) -> str:
+    return 'absent' if kb < 0 else f'{kb / 1024:.1f}'
+
+
+def main() -> None:
+    """Run the node ``--runs`` times and print one row each, then the medians."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--runs', type=int, default=3)
+    parser.add_argument('--settle', type=float, default=3.0,
+                        help='seconds of running after the first state before measuring')
+    args = parser.parse_args()
+    rclpy.init()
+    listener = rclpy.create_node('bench_node_memory_listener')
+    print(f'config/occupant.yaml; memory {args.settle:g} s after the first state, MB '
+          '(llvmlite, scipy.signal: resident part of their mapped libraries)')
+    header = (f'{"first state s":>13} {"VmRSS":>7} {"anon":>7} {"file":>7} {"llvmlite":>8} '
+              f'{"scipy.signal":>12}  kernels')
+    print(header)
+    rows = []
+    for _ in range(args.runs):
+        r = run(listener, args.settle)
+        rows.append(r)
+        print(f'{r["first_s"]:13.3f} {megabytes(r["VmRSS"]):>7} {megabytes(r["RssAnon"]):>7} '
+              f'{megabytes(r["RssFile"]):>7} {megabytes(r["llvmlite"]):>8} '
+              f'{megabytes(r["scipy.signal"]):>12}  {r["kernels"]}', flush=True)
+
+    def median(key):
+        return float(np.median([r[key] for r in rows]))
+    print(f'median: first state {median("first_s"):.3f} s, VmRSS {median("VmRSS") / 1024:.1f} MB')
+    listener.destroy_node()
+    rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
