@@ -1,15 +1,19 @@
 """Live node's resident memory and start-up: VmRSS, what is mapped, time to the first state.
 
 Starts the installed occupant_node (what `ros2 run` executes) with the shipped YAML, times
-from the process start to the first occupant/state message heard here, lets it run, then
+from the process start to the first occupant/state message heard here (wall time, and the
+node's CPU time by then, which a loaded machine changes less), lets it run, then
 reads /proc/PID/status (VmRSS and its anonymous / file parts) and /proc/PID/smaps (the
 resident share of llvmlite's library and of scipy.signal's extension modules, and whether
 numba or llvmlite are mapped at all). One row per run, then the medians.
 
-    tools/ros_env.sh python benchmarks/bench_node_memory.py [--runs 3] [--settle 3]
+    tools/ros_env.sh python benchmarks/bench_node_memory.py [--runs 3] [--settle 3] [--jit]
+
+--jit runs the node with SEAT_OCCUPANT_SIM_KERNELS=jit (numba's JIT kernels, cache warm).
 """
 
 import argparse
+import os
 import signal
 import subprocess
 import time
@@ -20,10 +24,17 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from seat_occupant_msgs.msg import OccupantState
+from seat_occupant_sim.model import aot
 
 ROOT = Path(__file__).resolve().parents[1]
 NODE = ROOT / 'install' / 'seat_occupant_sim' / 'lib' / 'seat_occupant_sim' / 'occupant_node'
 GROUPS = {'llvmlite': '/llvmlite/', 'scipy.signal': '/scipy/signal/'}
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process, from /proc."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def status_kb(pid: int) -> dict[str, int]:
@@ -61,7 +72,7 @@ def kernel_kind(diagnostics: list) -> str:
     return '?'
 
 
-def run(listener, settle_s: float) -> dict:
+def run(listener, settle_s: float, env: dict) -> dict:
     """One node: seconds to the first state, memory after ``settle_s`` more."""
     first, diagnostics = [], []
     state_sub = listener.create_subscription(
@@ -73,9 +84,10 @@ def run(listener, settle_s: float) -> dict:
     node = subprocess.Popen([str(NODE), '--ros-args', '--params-file',
                              str(ROOT / 'config' / 'occupant.yaml'), '-p',
                              'log.ratios_period_s:=0.0'],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, env=env)
     while not first and time.monotonic() - start < 60:
         rclpy.spin_once(listener, timeout_sec=0.005)
+    cpu = cpu_seconds(node.pid)
     end = time.monotonic() + settle_s
     while time.monotonic() < end:
         rclpy.spin_once(listener, timeout_sec=0.01)
@@ -85,7 +97,8 @@ def run(listener, settle_s: float) -> dict:
     node.wait(30)
     listener.destroy_subscription(state_sub)
     listener.destroy_subscription(diag_sub)
-    return {'first_s': first[0] - start if first else float('nan'), **memory, **mapped,
+    return {'first_s': first[0] - start if first else float('nan'), 'cpu_s': cpu,
+            **memory, **mapped,
             'kernels': kernel_kind(diagnostics)}
 
 
@@ -99,25 +112,28 @@ def main() -> None:
     parser.add_argument('--runs', type=int, default=3)
     parser.add_argument('--settle', type=float, default=3.0,
                         help='seconds of running after the first state before measuring')
+    parser.add_argument('--jit', action='store_true', help="force numba's JIT kernels")
     args = parser.parse_args()
+    env = dict(os.environ, **({aot.FORCE_JIT_ENV: 'jit'} if args.jit else {}))
     rclpy.init()
     listener = rclpy.create_node('bench_node_memory_listener')
     print(f'config/occupant.yaml; memory {args.settle:g} s after the first state, MB '
           '(llvmlite, scipy.signal: resident part of their mapped libraries)')
-    header = (f'{"first state s":>13} {"VmRSS":>7} {"anon":>7} {"file":>7} {"llvmlite":>8} '
+    header = (f'{"first state s":>13} {"CPU s":>6} {"VmRSS":>7} {"anon":>7} {"file":>7} {"llvmlite":>8} '
               f'{"scipy.signal":>12}  kernels')
     print(header)
     rows = []
     for _ in range(args.runs):
-        r = run(listener, args.settle)
+        r = run(listener, args.settle, env)
         rows.append(r)
-        print(f'{r["first_s"]:13.3f} {megabytes(r["VmRSS"]):>7} {megabytes(r["RssAnon"]):>7} '
+        print(f'{r["first_s"]:13.3f} {r["cpu_s"]:6.2f} {megabytes(r["VmRSS"]):>7} {megabytes(r["RssAnon"]):>7} '
               f'{megabytes(r["RssFile"]):>7} {megabytes(r["llvmlite"]):>8} '
               f'{megabytes(r["scipy.signal"]):>12}  {r["kernels"]}', flush=True)
 
     def median(key):
         return float(np.median([r[key] for r in rows]))
-    print(f'median: first state {median("first_s"):.3f} s, VmRSS {median("VmRSS") / 1024:.1f} MB')
+    print(f'median: first state {median("first_s"):.3f} s ({median("cpu_s"):.2f} s CPU), '
+          f'VmRSS {median("VmRSS") / 1024:.1f} MB')
     listener.destroy_node()
     rclpy.try_shutdown()
 

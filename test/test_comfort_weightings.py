@@ -1,5 +1,7 @@
 """Frequency weightings against ISO 2631-1 Tables 3/4, and the digital filters against them."""
 
+import math
+
 import numpy as np
 import pytest
 from scipy import signal
@@ -8,6 +10,7 @@ from seat_occupant_sim.comfort import (design_sos, digital_response, minimum_sam
                                        PARAMETERS, weight, weighting_magnitude,
                                        weighting_response, WEIGHTINGS, WeightingFilter)
 from seat_occupant_sim.comfort.digital import filter_error
+from seat_occupant_sim.comfort.weightings import analogue_sections
 
 # Nominal one-third-octave centre frequencies (Hz), as the tables list them.
 BANDS = ('0.02 0.025 0.0315 0.04 0.05 0.063 0.08 0.1 0.125 0.16 0.2 0.25 0.315 0.4 0.5 0.63 '
@@ -183,8 +186,34 @@ def test_filter_error_report():
 
 
 def test_sections_are_what_sosfilt_runs():
-    """The SOS layout is scipy's: [b0 b1 b2 1 a1 a2] with a0 = 1 per row."""
+    """The SOS layout is scipy's: [b0 b1 b2 1 a1 a2] with a0 = 1 per row; the compiled
+    filter gives sosfilt's samples."""
     sos = design_sos('Wk', 1000.0)
     assert sos.shape == (4, 6) and np.allclose(sos[:, 3], 1.0)
     x = np.random.default_rng(4).standard_normal(1000)
-    assert np.allclose(signal.sosfilt(sos, x), weight(x, 1000.0, 'Wk'))
+    reference = signal.sosfilt(sos, x)
+    assert np.allclose(weight(x, 1000.0, 'Wk'), reference, rtol=1e-12,
+                       atol=1e-12 * np.abs(reference).max())
+
+
+def test_streaming_channels_in_blocks_give_sosfilt_of_the_whole_record():
+    x = np.random.default_rng(5).standard_normal((3000, 3))
+    streaming = WeightingFilter('Wk', 10000.0, channels=3)
+    blocks = [streaming.process(x[a:b]) for a, b in ((0, 1), (1, 700), (700, 700), (700, 3000))]
+    reference = signal.sosfilt(design_sos('Wk', 10000.0), x, axis=0)
+    assert np.allclose(np.concatenate(blocks), reference, rtol=1e-12,
+                       atol=1e-12 * np.abs(reference).max())
+
+
+@pytest.mark.parametrize('name', WEIGHTINGS)
+def test_the_closed_form_bilinear_transform_is_scipys(name):
+    """design_sos maps each analogue section without scipy.signal; scipy's bilinear with the
+    same prewarped constant gives the same biquads."""
+    fs = 1000.0
+    rows = []
+    for section in analogue_sections(name):
+        w_ref = 2.0 * math.pi * section.f_ref
+        bz, az = signal.bilinear(section.b, section.a,
+                                 fs=w_ref / math.tan(w_ref / (2.0 * fs)) / 2.0)
+        rows.append(np.concatenate([bz, az]) / az[0])
+    assert np.allclose(design_sos(name, fs), np.array(rows), rtol=1e-12, atol=1e-15)

@@ -71,6 +71,24 @@ def test_the_ratio_accumulation_kernels_agree_with_the_jit_ones():
         assert np.array_equal(a, j)
 
 
+def test_the_filter_kernels_agree_with_the_jit_ones():
+    """sosfilt (comfort weighting, exponential running RMS) and first_order (seat integrator)."""
+    from seat_occupant_sim.comfort import design_sos
+    rng = np.random.default_rng(4)
+    sos, x = design_sos('Wk', 10000.0), rng.normal(size=(300, 3))
+    u, z0 = rng.normal(size=101), complex(0.1, -0.2)
+    outputs = []
+    for get in (aot.kernel, aot.jit_kernel):
+        zi, out = np.zeros((sos.shape[0], 2, 3)), np.empty((300, 3))
+        get('sosfilt')(sos, x[:, :], zi, out)
+        modes = np.empty(101, dtype=complex)
+        last = get('first_order')(complex(1e-4, 2e-5), complex(-3e-5, 1e-6),
+                                  complex(0.999, 0.01), u[::1], z0, modes)
+        outputs.append((out, zi, modes, np.array([last])))
+    for a, j in zip(*outputs):
+        assert np.allclose(a, j, rtol=1e-12, atol=0)
+
+
 def test_running_ratios_use_the_aot_kernels():
     ratios = RunningRatios(1.0)
     assert ratios._push_tick is aot.kernel('push_tick')

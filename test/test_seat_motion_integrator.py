@@ -95,3 +95,18 @@ def test_refuses_bad_arguments():
         SeatIntegrator(0.0)
     with pytest.raises(ValueError, match='1-d'):
         SeatIntegrator(DT).update(np.zeros((2, 3)))
+
+
+def test_the_compiled_modes_give_lfilters_samples():
+    """The recursion that replaced scipy.signal.lfilter, on the integrator's own modes."""
+    from scipy.signal import lfilter
+    integrator = SeatIntegrator(DT)
+    u = Sinusoid(5.0, 1.0).kinematics(grid(0.2))[2] + 0.3
+    velocity, displacement = integrator.update(u)
+    modes = []
+    for b0, b1, pole_step in integrator._filters:
+        modes.append(lfilter([b0, b1], [1.0, -pole_step], u, zi=[-b0 * u[0]])[0])
+    (v0, d0), (v1, d1) = integrator._weights
+    for ours, theirs in ((velocity, (v0 * modes[0] + v1 * modes[1]).real),
+                         (displacement, (d0 * modes[0] + d1 * modes[1]).real)):
+        assert np.allclose(ours, theirs, rtol=1e-12, atol=1e-12 * np.abs(theirs).max())

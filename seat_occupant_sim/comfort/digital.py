@@ -4,17 +4,20 @@ Why per section: the bilinear transform maps one frequency exactly and compresse
 others towards Nyquist. Prewarping each section at its own corner (f1 for the high pass,
 f2 for the low pass, f4 for the transition, √(f5·f6) for the step) keeps every corner where
 the standard puts it, so the error left is the small warp between corners. The result is a
-cascade of second-order sections run causally with ``scipy.signal.sosfilt``: the weighting
-is applied once, with the analogue phase (no zero-phase filtering, which would square |W|).
+cascade of second-order sections (scipy's ``sos`` layout) run causally by a compiled
+sosfilt (filter_kernels.py, scipy's recursion): the weighting is applied once, with the
+analogue phase (no zero-phase filtering, which would square |W|). Neither the design nor
+the filtering imports scipy.signal (~70 MB and seconds of a node's start-up); only
+digital_response does, for the offline checks.
 """
 
 import math
 
 import numpy as np
-from scipy import signal
 
 from seat_occupant_sim.comfort.weightings import (analogue_sections, EVALUATION_BANDS,
                                                   parameters, weighting_magnitude)
+from seat_occupant_sim.model import aot
 
 #: The band-limiting low pass f2 must lie below this fraction of the sample rate.
 MIN_RATE_FACTOR = 2.5
@@ -45,9 +48,11 @@ def _bilinear_prewarped(b: tuple[float, ...], a: tuple[float, ...], f_ref: float
                         fs: float) -> np.ndarray:
     """One analogue section to a digital biquad [b0 b1 b2 1 a1 a2], exact at f_ref."""
     w_ref = 2.0 * math.pi * f_ref
-    # s = c·(z−1)/(z+1) with c = ω_ref / tan(ω_ref / 2fs); scipy's bilinear uses c = 2·fs'.
+    # s = c·(1−z⁻¹)/(1+z⁻¹) with c = ω_ref / tan(ω_ref / 2fs); times (1+z⁻¹)², a quadratic
+    # p2·s² + p1·s + p0 becomes p2·c²·(1−z⁻¹)² + p1·c·(1−z⁻²) + p0·(1+z⁻¹)².
     c = w_ref / math.tan(w_ref / (2.0 * fs))
-    bz, az = signal.bilinear(b, a, fs=c / 2.0)   # both of length 3: a(s) is quadratic
+    basis = np.array([[c * c, -2.0 * c * c, c * c], [c, 0.0, -c], [1.0, 2.0, 1.0]])
+    bz, az = (np.pad(np.asarray(p, dtype=float), (3 - len(p), 0)) @ basis for p in (b, a))
     return np.concatenate([bz, az]) / az[0]
 
 
@@ -60,6 +65,7 @@ def design_sos(name: str, fs: float) -> np.ndarray:
 
 def digital_response(name: str, fs: float, f_hz: np.ndarray) -> np.ndarray:
     """Complex response of the digital weighting at the frequencies f_hz (Hz)."""
+    from scipy import signal
     _, h = signal.sosfreqz(design_sos(name, fs), worN=np.asarray(f_hz, dtype=float), fs=fs)
     return h
 
@@ -80,7 +86,7 @@ class WeightingFilter:
     """Streaming weighting: sample blocks in, weighted blocks out, state kept between calls.
 
     Filtering the blocks one after another gives exactly the samples filtering their
-    concatenation gives (sosfilt carries the state ``zi``); the state starts at rest.
+    concatenation gives (the state ``zi`` is carried); the state starts at rest.
     Blocks are 1-D, or (n, channels) with time along axis 0 when ``channels`` is given.
     """
 
@@ -88,8 +94,8 @@ class WeightingFilter:
         self.name = name
         self.fs = float(fs)
         self.sos = design_sos(name, self.fs)
-        shape = (self.sos.shape[0], 2) if channels is None else (self.sos.shape[0], 2, channels)
-        self._zi = np.zeros(shape)
+        self._zi = np.zeros((self.sos.shape[0], 2, channels or 1))
+        self._sosfilt = aot.kernel('sosfilt')
 
     def reset(self) -> None:
         """Back to rest (zero input history)."""
@@ -97,9 +103,11 @@ class WeightingFilter:
 
     def process(self, block: np.ndarray) -> np.ndarray:
         """Weight one block of samples; returns a new array of the same shape."""
-        out, self._zi = signal.sosfilt(self.sos, np.asarray(block, dtype=float), axis=0,
-                                       zi=self._zi)
-        return out
+        samples = np.asarray(block, dtype=np.float64)
+        columns = samples.reshape(samples.shape[0], self._zi.shape[2])  # ValueError if not
+        out = np.empty(columns.shape)
+        self._sosfilt(self.sos, columns, self._zi, out)
+        return out.reshape(samples.shape)
 
 
 def weight(signal_in: np.ndarray, fs: float, name: str) -> np.ndarray:

@@ -8,7 +8,8 @@ which is the standard's integral applied literally to a record that starts at t 
 import math
 
 import numpy as np
-from scipy import signal
+
+from seat_occupant_sim.model import aot
 
 
 def _check_tau(tau_s: float) -> None:
@@ -61,15 +62,16 @@ class LinearRunningMeanSquare:
 class ExponentialRunningMeanSquare:
     """(1/τ)·∫_{−∞}^{t} a²·e^{(s−t)/τ} ds as the one-pole recursion y ← α·y + (1−α)·a².
 
-    α = exp(−1/(τ·fs)); the (1−α) gain makes a constant a² come out exactly as a².
+    α = exp(−1/(τ·fs)); the (1−α) gain makes a constant a² come out exactly as a². Run as a
+    one-pole section by the comfort filters' compiled sosfilt (the operations of lfilter's).
     """
 
     def __init__(self, tau_s: float, fs: float, channels: int = 1) -> None:
         _check_tau(tau_s)
         alpha = math.exp(-1.0 / (tau_s * fs))
-        self._b = np.array([1.0 - alpha])
-        self._a = np.array([1.0, -alpha])
-        self._zi = np.zeros((1, channels))
+        self._sos = np.array([[1.0 - alpha, 0.0, 0.0, 1.0, -alpha, 0.0]])
+        self._zi = np.zeros((1, 2, channels))
+        self._sosfilt = aot.kernel('sosfilt')
 
     def reset(self) -> None:
         """Back to a zero history."""
@@ -77,5 +79,6 @@ class ExponentialRunningMeanSquare:
 
     def update(self, squares: np.ndarray) -> np.ndarray:
         """Take the squares of one (n, channels) block; return the running mean squares."""
-        out, self._zi = signal.lfilter(self._b, self._a, squares, axis=0, zi=self._zi)
+        out = np.empty(squares.shape)
+        self._sosfilt(self._sos, squares, self._zi, out)
         return out

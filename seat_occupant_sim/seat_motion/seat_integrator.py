@@ -15,8 +15,9 @@ plain double integration (no drift control) for clean, bias-free inputs.
 The input is the model's grid (2n+1 points dt/2 apart, the first equal to the previous
 call's last) taken as piecewise linear, and the filter is discretised exactly for that:
 the system is split into its three first-order modes (one real, a conjugate pair), each
-advanced by scipy.signal.lfilter with exact first-order-hold coefficients. First-order
-sections stay well conditioned at 10 kHz, where the poles sit 3e-5 from z = 1.
+advanced with exact first-order-hold coefficients by a compiled recursion
+(integrator_kernels.py, lfilter's). First-order sections stay well conditioned at 10 kHz,
+where the poles sit 3e-5 from z = 1.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import lfilter
+
+from seat_occupant_sim.model import aot
 
 _SERIES_TERMS = 12
 
@@ -55,6 +57,7 @@ class SeatIntegrator:
         self.dt = float(dt)
         self.corner_hz = float(corner_hz)
         self._h = 0.5 * self.dt
+        self._first_order = aot.kernel('first_order')
         if self.corner_hz > 0.0:
             self._setup_modes(2.0 * math.pi * self.corner_hz)
         self.reset()
@@ -68,8 +71,8 @@ class SeatIntegrator:
             slope = 3.0 * pole**2 + 4.0 * wc * pole + 2.0 * wc**2   # d/ds of the denominator
             weights.append(multiplicity * np.array([pole**2, pole]) / slope)  # (v, d) residues
             phi1, phi2 = _phi_functions(pole * self._h)
-            b = self._h * np.array([phi2, phi1 - phi2])
-            self._filters.append((b, np.array([1.0, -complex(np.exp(pole * self._h))])))
+            b0, b1 = self._h * phi2, self._h * (phi1 - phi2)
+            self._filters.append((b0, b1, complex(np.exp(pole * self._h))))
         self._weights = np.array(weights)                   # (mode, output)
 
     def reset(self) -> None:
@@ -86,9 +89,10 @@ class SeatIntegrator:
         if self.corner_hz == 0.0:
             velocity, displacement = self._integrate_plain(u)
         else:
-            (b0, a0), (b1, a1) = self._filters
-            real_mode, _ = lfilter(b0, a0, u, zi=self._modes[:1] - b0[0] * u[0])
-            pair_mode, _ = lfilter(b1, a1, u, zi=self._modes[1:] - b1[0] * u[0])
+            real_mode, pair_mode = np.empty((2, u.size), dtype=complex)
+            for mode, out, (b0, b1, pole_step) in zip(self._modes, (real_mode, pair_mode),
+                                                      self._filters):
+                self._first_order(b0, b1, pole_step, u, mode - b0 * u[0], out)
             self._modes[0], self._modes[1] = real_mode[-1], pair_mode[-1]
             (v0, d0), (v1, d1) = self._weights
             velocity = (v0 * real_mode + v1 * pair_mode).real

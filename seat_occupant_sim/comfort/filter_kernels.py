@@ -1,0 +1,24 @@
+"""Compiled causal filters for the streaming comfort meters (numba; AOT-exported in model/aot.py).
+
+scipy.signal's sosfilt and lfilter did this before, but importing scipy.signal (it pulls in
+scipy.stats, optimize, interpolate, ...) cost the live node ~70 MB and, on this machine,
+most of its start-up time. The recursion is scipy's (transposed direct form II, same
+operation order), so the samples agree with sosfilt's to rounding (tests compare them).
+"""
+
+from numba import njit
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def sosfilt(sos, x, zi, out):
+    """out = the cascade of biquads ``sos`` (rows [b0 b1 b2 1 a1 a2]) applied to x along
+    axis 0, column by column, from and into the state zi (sections, 2, columns)."""
+    for k in range(x.shape[0]):
+        for j in range(x.shape[1]):
+            value = x[k, j]
+            for s in range(sos.shape[0]):
+                y = sos[s, 0] * value + zi[s, 0, j]
+                zi[s, 0, j] = sos[s, 1] * value - sos[s, 4] * y + zi[s, 1, j]
+                zi[s, 1, j] = sos[s, 2] * value - sos[s, 5] * y
+                value = y
+            out[k, j] = value
