@@ -90,10 +90,10 @@ def test_reset_service_restarts_model_time(tmp_path, probe):
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
 def test_signal_ends_the_node_cleanly(tmp_path, probe, sig):
     states = probe.listen(OccupantState, 'occupant/state')
-    node = NodeProcess(tmp_path)
-    probe.wait_for(lambda: len(states) > 10, 60, 'states')
-    assert node.stop(sig) == 0, node.output()
-    assert 'Traceback' not in node.output()
+    with NodeProcess(tmp_path) as node:  # stopped even if no state comes
+        probe.wait_for(lambda: len(states) > 10, 60, 'states')
+        assert node.stop(sig) == 0, node.output()
+        assert 'Traceback' not in node.output()
 
 
 def test_every_node_parameter_is_declared_with_a_description(tmp_path, probe):

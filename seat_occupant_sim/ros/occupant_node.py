@@ -438,7 +438,8 @@ class OccupantNode(Node):
         """(Re)time the stepping pacer and the slower outputs from the settings."""
         s = self.settings
         if self.pacer is None:
-            self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
+            with self.lock:  # the first tick (which reads self.pacer) waits for the name
+                self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
         else:
             self.pacer.set_period(self._period())
         self.outputs.set('ratios', 1.0 / s['ratios.rate_hz'], self._publish_ratios)
