@@ -119,15 +119,15 @@ def main() -> None:
     listener = rclpy.create_node('bench_node_memory_listener')
     print(f'config/occupant.yaml; memory {args.settle:g} s after the first state, MB '
           '(llvmlite, scipy.signal: resident part of their mapped libraries)')
-    header = (f'{"first state s":>13} {"CPU s":>6} {"VmRSS":>7} {"anon":>7} {"file":>7} {"llvmlite":>8} '
-              f'{"scipy.signal":>12}  kernels')
-    print(header)
+    print(f'{"first state s":>13} {"CPU s":>6} {"VmRSS":>7} {"anon":>7} {"file":>7} '
+          f'{"llvmlite":>8} {"scipy.signal":>12}  kernels')
     rows = []
     for _ in range(args.runs):
         r = run(listener, args.settle, env)
         rows.append(r)
-        print(f'{r["first_s"]:13.3f} {r["cpu_s"]:6.2f} {megabytes(r["VmRSS"]):>7} {megabytes(r["RssAnon"]):>7} '
-              f'{megabytes(r["RssFile"]):>7} {megabytes(r["llvmlite"]):>8} '
+        print(f'{r["first_s"]:13.3f} {r["cpu_s"]:6.2f} {megabytes(r["VmRSS"]):>7} '
+              f'{megabytes(r["RssAnon"]):>7} {megabytes(r["RssFile"]):>7} '
+              f'{megabytes(r["llvmlite"]):>8} '
               f'{megabytes(r["scipy.signal"]):>12}  {r["kernels"]}', flush=True)
 
     def median(key):

@@ -5,7 +5,8 @@ block per tick (its end time, its sample count, and per channel the maximum of |
 sum of a^2), and the window holds the ticks whose end lies within window_s of the newest
 tick's end (always at least the newest one). update() is O(n) for a tick of n substeps
 and runs compiled (the node calls it at up to 1 kHz, where numpy's per-call cost was a
-third of the tick; ratio_kernels.py, ahead of time when aot.py's module is current); a query is O(ticks in the window) and cached until the next update.
+third of the tick): ratio_kernels.py, built ahead of time when aot.py's module is current.
+A query is O(ticks in the window) and cached until the next update.
 
 Changing the window at run time: a shorter window applies at once; a longer one can only
 cover the history that was kept (the old window), so it fills up as new ticks arrive
