@@ -26,7 +26,7 @@ from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfor
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort import SubstepComfort, TickFeed, minimum_sample_rate
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
-                                     model_from_options)
+                                     aot, model_from_options)
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu, fill_state,
@@ -337,14 +337,19 @@ class OccupantNode(Node):
                            key_values)
 
     def _model_status(self):
+        kernels = aot.status()
         values = diag.key_values([('finite', self.sim.is_finite()),
                                   ('divergence_resets', self.divergences),
                                   ('tick_errors', self.tick_errors),
-                                  ('pending_until_reset', ','.join(sorted(self.pending_reset)))])
+                                  ('pending_until_reset', ','.join(sorted(self.pending_reset))),
+                                  ('kernels', kernels)])
         if self.divergences or self.tick_errors:
             return diag.status('occupant_node: model', diag.ERROR,
                                f'state went non-finite {self.divergences} time(s), tick failed '
                                f'{self.tick_errors} time(s); restarted each time', values)
+        if kernels != 'aot':  # works, but numba's JIT holds ~150 MB more
+            return diag.status('occupant_node: model', diag.WARN,
+                               f'finite; kernels: {kernels}', values)
         return diag.status('occupant_node: model', diag.OK, 'finite', values)
 
     def _parameter_status(self):
@@ -440,7 +445,8 @@ class OccupantNode(Node):
         """(Re)time the stepping pacer and the slower outputs from the settings."""
         s = self.settings
         if self.pacer is None:
-            self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
+            with self.lock:  # the first tick (which reads self.pacer) waits for the name
+                self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
         else:
             self.pacer.set_period(self._period())
         self.outputs.set('ratios', 1.0 / s['ratios.rate_hz'], self._publish_ratios)
@@ -502,6 +508,9 @@ class OccupantNode(Node):
             f'{s["ratios.window_s"]:g} s at {s["ratios.rate_hz"]:g} Hz, comfort '
             f'({s["comfort.weighting"]}) at {s["comfort.rate_hz"]:g} Hz'
             + (', ' + self.recorder.describe() if self.recorder else ''))
+        if aot.status() != 'aot':
+            self.get_logger().warning(f'compiled kernels: {aot.status()}; numba\'s JIT holds '
+                                      'about 150 MB more than the ahead-of-time build')
 
     def shutdown(self) -> None:
         """Stop stepping, then the recorder child (it finalises its file), before the node
