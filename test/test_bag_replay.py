@@ -46,7 +46,8 @@ def test_out_holds_the_input_copy_and_every_occupant_topic_in_log_time(log, tmp_
     ratios = [m for topic, m in decoded if topic == '/occupant/acceleration_ratios']
     comfort = [m for topic, m in decoded if topic == '/occupant/ride_comfort']
     assert counts == {'/seat/imu': 3000, '/occupant/state': 3000,
-                      '/occupant/acceleration_ratios': 30, '/occupant/ride_comfort': 9}
+                      '/occupant/acceleration_ratios': 30, '/occupant/ride_comfort': 9,
+                      '/occupant/markers': 90}
     log_times = [t for _, t, _ in rows]
     assert log_times == sorted(log_times)                       # file order = log-time order
     with open(log, 'rb') as stream:

@@ -5,7 +5,8 @@ so memory stays flat in the log length. Outputs, all optional but the summary:
 
 - OUT.mcap, rosbag2-shaped: the input messages copied byte for byte (schema and QoS taken from
   the log), ``occupant/state`` for every input sample, ``occupant/acceleration_ratios`` and
-  ``occupant/ride_comfort`` at the node's rates; every message in the input's log time, so
+  ``occupant/ride_comfort`` and ``occupant/markers`` (bag/marker_stream.py) at the node's
+  rates; every message in the input's log time, so
   plots of the two files line up;
 - a summary: whole-log peak and RMS acceleration ratios, ISO 2631-1 figures of the seat, head
   and torso (comfort.report), and every problem met on the way.
@@ -19,7 +20,7 @@ import dataclasses
 import math
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,6 +29,7 @@ import numpy as np
 from seat_occupant_sim.bag.definitions import MessageDefinition
 from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPANT_STATE_FIELDS,
                                              HeaderedLayout)
+from seat_occupant_sim.bag.marker_stream import MarkerStream
 from seat_occupant_sim.bag.qos import parse_profiles
 from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog
 from seat_occupant_sim.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_COMPRESSION, Ros2McapWriter
@@ -37,6 +39,7 @@ from seat_occupant_sim.comfort.report import ComfortReport, LocationFigures, bui
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams, Simulator
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.seat_motion import simulate_samples
+from seat_occupant_sim.visual.markers import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
 STATE_TOPIC = '/occupant/state'
 RATIOS_TOPIC = '/occupant/acceleration_ratios'
@@ -58,6 +61,9 @@ class ReplayOptions:
     ratios_window_s: float = 2.0
     ratios_rate_hz: float = 10.0
     comfort_rate_hz: float = 1.0
+    markers_rate_hz: float = DEFAULT_RATE_HZ        # 0: no markers in OUT
+    markers_scale: float = DEFAULT_SCALE
+    markers_motion: str = MOTIONS[0]
     weighting: str = 'Wk'
     compression: str = DEFAULT_COMPRESSION
     chunk_size: int = DEFAULT_CHUNK_SIZE
@@ -183,7 +189,7 @@ class _Cadence:
 class _Outputs:
     """The OUT file: topics, fast state rows, ratio and comfort messages in log-time order."""
 
-    def __init__(self, options: ReplayOptions, log: SeatMotionLog) -> None:
+    def __init__(self, options: ReplayOptions, log: SeatMotionLog, params: ModelParams) -> None:
         self.writer = Ros2McapWriter(options.out, chunk_size=options.chunk_size,
                                      compression=options.compression,
                                      overwrite=options.overwrite)
@@ -201,13 +207,20 @@ class _Outputs:
         self.layout = HeaderedLayout(options.frame_id, OCCUPANT_STATE_FIELDS)
         self.ratios_layout = HeaderedLayout(options.frame_id, ACCELERATION_RATIOS_FIELDS)
         self.frame_id = options.frame_id
+        self.markers = None
+        if options.markers_rate_hz > 0:
+            self.markers = MarkerStream(self.writer, params, options.frame_id,
+                                        options.markers_rate_hz, options.ratios_window_s,
+                                        options.markers_scale, options.markers_motion)
 
 
 def run_replay(path: str | Path, params: ModelParams, integration: IntegrationParams, *,
                topic: str | None = None, axis: str = 'z', remove_gravity: bool = True,
                time_source: str = 'header', options: ReplayOptions = ReplayOptions(),
-               progress: Callable[[float], None] | None = None) -> ReplaySummary:
-    """Replay the seat motion of the log at ``path``; ``progress`` gets log seconds done.
+               progress: Callable[[float], None] | None = None,
+               taps: Sequence[Callable] = ()) -> ReplaySummary:
+    """Replay the seat motion of the log at ``path``; ``progress`` gets log seconds done,
+    each of ``taps`` every answered block (a SampleResponse), e.g. to draw the drive.
 
     Raises SeatMotionError when the log has no usable seat motion, FileExistsError when OUT
     exists (and ``overwrite`` is off) and ValueError when OUT would be the log itself.
@@ -219,7 +232,7 @@ def run_replay(path: str | Path, params: ModelParams, integration: IntegrationPa
     sim = Simulator(params, integration)             # loads the compiled kernel: ~1 s, once
     sim.set_seat_frequency(None)                     # a recorded ride: the parameter heart rate
     startup_s = time.perf_counter() - started
-    replay = _Replay(log, sim, options, progress)
+    replay = _Replay(log, sim, options, progress, taps)
     try:
         replay.run()
     finally:
@@ -232,8 +245,9 @@ class _Replay:
     """One pass: feeds the driver, pairs its answers with the input rows, writes and meters."""
 
     def __init__(self, log: SeatMotionLog, sim: Simulator, options: ReplayOptions,
-                 progress: Callable[[float], None] | None) -> None:
+                 progress: Callable[[float], None] | None, taps: Sequence[Callable]) -> None:
         self.log, self.sim, self.options, self.progress = log, sim, options, progress
+        self.taps = tuple(taps)
         self.outputs: _Outputs | None = None
         self.pending: list[SeatBlock] = []
         self.whole = _WholeLogRatios()
@@ -264,7 +278,7 @@ class _Replay:
         keep = self.options.out is not None
         for block in self.log.blocks(keep_payloads=keep):
             if keep and self.outputs is None:
-                self.outputs = _Outputs(self.options, self.log)
+                self.outputs = _Outputs(self.options, self.log, self.sim.params)
             self.pending.append(block)
             yield block.t_ns, block.accel
 
@@ -309,6 +323,8 @@ class _Replay:
         self.samples += len(r.t_ns)
         self.whole.update(r.sample_acceleration, r.acceleration)
         inserts = self._periodic(r, log_times)
+        for tap in self.taps:
+            tap(r)
         self.last_row = (int(r.state_t_ns[-1]), int(log_times[-1]))
         if self.outputs is not None:
             out = self.outputs
@@ -318,6 +334,8 @@ class _Replay:
                 seat_acceleration=r.seat_acceleration, displacement=r.displacement,
                 velocity=r.velocity, acceleration=r.acceleration,
                 relative_displacement=r.relative_displacement)
+            if out.markers is not None:
+                inserts += out.markers.inserts(r)
             out.writer.write_rows([out.input_id, out.state_id], [payloads, state], log_times,
                                   after=inserts)
         if self.progress is not None:

@@ -8,6 +8,7 @@ are read at start-up (``startup``) or at the next ``~/reset`` (``reset``).
 from dataclasses import dataclass
 
 from seat_occupant_sim.model import Option
+from seat_occupant_sim.visual.markers import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
 SOURCES = ('sinusoid', 'sweep', 'random', 'topic')
 
@@ -105,6 +106,13 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
          'figures.', applies='reset', choices=('Wk', 'Wb')),
     _opt('diagnostics.rate_hz', 1.0, 'Publish rate of /diagnostics, Hz.',
          minimum=0.1, maximum=10.0),
+    _opt('markers.rate_hz', DEFAULT_RATE_HZ, 'Publish rate of occupant/markers (built only while '
+         'someone subscribes), Hz.', minimum=0.1, maximum=100.0),
+    _opt('markers.scale', DEFAULT_SCALE, 'Body displacements are drawn this many times their size '
+         '(they are millimetres).', minimum=0.0, maximum=1000.0),
+    _opt('markers.motion', MOTIONS[0], 'relative: the seat stays put and the bodies move by '
+         'their displacement relative to it; absolute: seat and bodies move by their own.',
+         choices=MOTIONS),
     _opt('log.ratios_period_s', 5.0, 'Period of the log line with the current ratios; '
          '0 turns it off, s.', minimum=0.0, maximum=3600.0),
     # Recording.

@@ -28,6 +28,7 @@ from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, 
                                      model_from_options)
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.ros import diagnostics as diag
+from seat_occupant_sim.ros.markers import MarkerOutput
 from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu, fill_state,
                                             new_seat_imu)
 from seat_occupant_sim.ros.node_options import NODE_OPTIONS
@@ -90,6 +91,8 @@ class OccupantNode(Node):
                                                 'occupant/acceleration_ratios', 10)
         self.comfort_pub = self.create_publisher(RideComfort, 'occupant/ride_comfort', 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.markers = MarkerOutput(self, self.sim.params, self.settings)
+        self.seat_now = (0.0, 0.0, 0.0)  # seat (displacement, velocity, acceleration)
         self.seat_pub = None
         if self.settings['excitation.publish_seat_input'] and not self.topic_mode:
             self.seat_pub = self.create_publisher(Imu, SEAT_INPUT_TOPIC, qos)
@@ -237,7 +240,7 @@ class OccupantNode(Node):
         seat_ends = seat[2::2]
         self.ratios.update(self.sim.time, seat_ends, accel)
         self.comfort.add(seat_ends, accel[:, COMFORT_BODIES])
-        seat_now = self._seat_kinematics(seat)
+        seat_now = self.seat_now = self._seat_kinematics(seat)
         stamp_ns = self.planner.stamp_ns(self.sim.time)
         if self.state_heard:
             fill_state(self.state_msg, stamp_ns, self.sim.time, seat_now, self.sim.displacement,
@@ -281,6 +284,11 @@ class OccupantNode(Node):
         for figures, location in zip(self.comfort.figures(), COMFORT_LOCATIONS):
             fill_comfort(self.comfort_msg, stamp, location, figures)
             self.comfort_pub.publish(self.comfort_msg)
+
+    def _publish_markers(self) -> None:
+        if self.started:
+            self.markers.publish(self.planner.stamp_ns(self.sim.time), self.sim.displacement,
+                                 self.seat_now[0], self.ratios.peak())
 
     def _log_ratios(self) -> None:
         peak = ', '.join(f'{n} {r:.3f}' for n, r in zip(BODY_NAMES, self.ratios.peak()))
@@ -415,8 +423,10 @@ class OccupantNode(Node):
             self.planner.max_catchup_s = self.settings['stepping.max_catchup_s']
             self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
         if changed & {'publish_rate_hz', 'ratios.rate_hz', 'comfort.rate_hz',
-                      'diagnostics.rate_hz', 'log.ratios_period_s'}:
+                      'diagnostics.rate_hz', 'log.ratios_period_s', 'markers.rate_hz'}:
             self._start_timers()
+        if any(name.startswith('markers.') for name in changed):
+            self.markers.configure(self.sim.params, self.settings)
         if self.pending_reset & changed:
             self.get_logger().info('takes effect at the next ~/reset: '
                                    + ', '.join(sorted(self.pending_reset & changed)))
@@ -443,6 +453,7 @@ class OccupantNode(Node):
         self.outputs.set('diagnostics', 1.0 / s['diagnostics.rate_hz'],
                          self._publish_diagnostics)
         self.outputs.set('log', s['log.ratios_period_s'], self._log_ratios)
+        self.outputs.set('markers', 1.0 / s['markers.rate_hz'], self._publish_markers)
         if not gc.isenabled():
             self.outputs.set('gc', GC_PERIOD_S, lambda: gc.collect(1))
 
@@ -474,6 +485,7 @@ class OccupantNode(Node):
             applied = ', '.join(sorted(self.pending_reset))
             self.pending_reset.clear()
             self._build_simulation()
+            self.markers.configure(self.sim.params, self.settings)
             response.message = f'restarted from equilibrium; applied {applied}'
         else:
             self._reset_state()

@@ -1,0 +1,1 @@
+"""Pictures of the occupant: markers for RViz/Foxglove and the drive report."""
