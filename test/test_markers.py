@@ -1,0 +1,84 @@
+"""The marker geometry, its CDR bytes and the markers in a replay's OUT file."""
+
+import math
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+
+from seat_occupant_sim.bag.marker_cdr import encode_marker_array
+from seat_occupant_sim.bag.replay import ReplayOptions, run_replay
+from seat_occupant_sim.bag.writer import Ros2McapWriter
+from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, load_preset
+from seat_occupant_sim.model.topology import ELEMENT_NAMES, element_joins
+from seat_occupant_sim.visual.markers import (LINE_LIST, NOMINAL_XZ, OccupantMarkers, ar_colour,
+                                              marker_array_dict)
+from test_bag_fixtures import imu_log
+
+PARAMS = load_preset('muksian_nash_1974')
+
+
+def test_colour_map_runs_blue_green_yellow_red_and_grey_when_undefined():
+    assert ar_colour(0.0) == (0.0, 0.2, 1.0, 1.0)
+    assert ar_colour(1.0) == (0.0, 0.8, 0.2, 1.0)
+    assert ar_colour(3.0) == ar_colour(7.0) == (1.0, 0.0, 0.0, 1.0)
+    assert ar_colour(float('nan')) == (0.5, 0.5, 0.5, 1.0)
+    assert ar_colour(1.5)[0] == pytest.approx(0.5)
+
+
+def test_joins_are_the_topology_elements_and_bodies_move_by_scale_times_displacement():
+    markers = OccupantMarkers(PARAMS, scale=10.0)
+    displacement = np.array([0.001, -0.002, 0.0, 0.003, 0.0, -0.001])
+    specs = markers.build(displacement, 0.05, [1.2] * 6)
+    bodies = {s.id: s for s in specs if s.ns == 'bodies'}
+    for i, name in enumerate(BODY_NAMES):
+        assert bodies[i].position[2] == pytest.approx(NOMINAL_XZ[name][1] + 10 * displacement[i])
+    seat = next(s for s in specs if s.ns == 'seat')
+    assert seat.position[2] < 0.0                       # relative: the seat stays put
+    joins = next(s for s in specs if s.ns == 'joins')
+    assert joins.type == LINE_LIST
+    expected = {element_joins(n, PARAMS.thorax_anchor) for n in ELEMENT_NAMES}
+    assert len(joins.points) == 2 * len(expected)
+    absolute = OccupantMarkers(PARAMS, scale=10.0, motion='absolute').build(
+        displacement, 0.05, [1.2] * 6)
+    lifted = {s.id: s for s in absolute if s.ns == 'bodies'}
+    assert lifted[0].position[2] == pytest.approx(bodies[0].position[2] + 0.5)
+    labels = [s.text for s in specs if s.ns == 'labels']
+    assert labels[0] == 'head 1.20'
+
+
+def test_marker_bytes_are_what_mcap_ros2_encodes(tmp_path):
+    specs = OccupantMarkers(PARAMS).build([0.001, 0.0, -0.002, 0.0, 0.0, 0.001], 0.01,
+                                          [1.0, 0.5, 2.0, 13.5, math.nan, 1.2])
+    with Ros2McapWriter(tmp_path / 'x.mcap') as writer:
+        for stamp, frame, life in ((1_000_000_005, 'seat', 0.1), (7, 'a_longer_frame', 2.5)):
+            reference = writer.encode('visualization_msgs/msg/MarkerArray',
+                                      marker_array_dict(specs, stamp, frame, life))
+            assert encode_marker_array(specs, stamp, frame, life) == reference
+
+
+def test_replay_out_has_markers_that_rosbags_reads(tmp_path):
+    log = imu_log(tmp_path / 'drive', count=2000)
+    out = tmp_path / 'out.mcap'
+    run_replay(log, PARAMS, IntegrationParams(),
+               options=ReplayOptions(out=out, markers_rate_hz=20.0))
+    with AnyReader([out]) as reader:
+        connections = [c for c in reader.connections if c.topic == '/occupant/markers']
+        arrays = [(t, reader.deserialize(raw, c.msgtype))
+                  for c, t, raw in reader.messages(connections=connections)]
+        states = {t: reader.deserialize(raw, c.msgtype) for c, t, raw in reader.messages(
+            connections=[c for c in reader.connections if c.topic == '/occupant/state'])}
+    assert connections[0].msgtype == 'visualization_msgs/msg/MarkerArray'
+    assert len(arrays) == 40                                 # 2 s at 20 Hz
+    heads = []
+    for log_time, array in arrays:
+        head = next(m for m in array.markers if m.ns == 'bodies' and m.id == 0)
+        state = states[log_time]                             # written right after its state
+        stamp = head.header.stamp.sec * 10**9 + head.header.stamp.nanosec
+        assert stamp == state.header.stamp.sec * 10**9 + state.header.stamp.nanosec
+        assert head.pose.position.z == pytest.approx(
+            NOMINAL_XZ['head'][1] + 20.0 * state.relative_displacement[0])
+        heads.append(head.pose.position.z)
+    assert np.ptp(heads) > 1e-3
+    labels = [m.text for m in arrays[-1][1].markers if m.ns == 'labels']
+    assert labels[0].startswith('head ') and labels[0] != 'head -'
