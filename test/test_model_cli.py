@@ -71,3 +71,17 @@ def test_freqs_syntax():
     assert parse_freqs('1:30:1') == [float(f) for f in range(1, 31)]
     assert parse_freqs('0.5:2:0.5') == [0.5, 1.0, 1.5, 2.0]
     assert parse_freqs('3') == [3.0] and parse_freqs('1,5,12') == [1.0, 5.0, 12.0]
+
+
+def test_sweep_plot_draws_the_iso5982_curve_on_request(tmp_path, capsys):
+    args = ['sweep', '--freqs', '3,6', '--no-heart']
+    assert main(args + ['--iso5982']) == 2
+    assert '--iso5982 is drawn on the --plot figure' in capsys.readouterr().err
+    plain, iso = tmp_path / 'plain.png', tmp_path / 'iso.png'
+    assert main(args + ['--plot', str(plain)]) == 0
+    assert main(args + ['--plot', str(iso), '--iso5982']) == 0
+    from matplotlib.image import imread
+    a, b = imread(plain), imread(iso)
+    assert a.shape == b.shape
+    dark = (b[..., :3].max(axis=2) < 0.5) & (a[..., :3].max(axis=2) > 0.9)
+    assert dark.sum() > 500, 'a dark curve where the plain plot is white'

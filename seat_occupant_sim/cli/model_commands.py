@@ -84,6 +84,9 @@ def register(subparsers) -> None:
                        help='peak seat acceleration in g (default 1)')
     sweep.add_argument('--ratio', choices=('peak', 'fundamental', 'rms'), default='peak',
                        help='AR definition (default peak, the paper\'s)')
+    sweep.add_argument('--iso5982', action='store_true',
+                       help='with --plot: draw the ISO 5982:2001 idealised seat-to-head '
+                            'transmissibility (seated, 0.5-20 Hz) beside the head curve')
     sweep.add_argument('--jobs', type=int, default=min(2, os.cpu_count() or 1), metavar='N',
                        help='frequencies run on N threads at once (default %(default)s)')
     sweep.set_defaults(func=run_sweep_command)
@@ -154,7 +157,8 @@ def _import_matplotlib() -> None:
     import matplotlib.figure  # noqa: F401  (the import is the slow part)
 
 
-def _plot(path: str, freqs: Sequence[float], ratios, title: str, ylabel: str) -> None:
+def _plot(path: str, freqs: Sequence[float], ratios, title: str, ylabel: str,
+          iso5982: bool = False) -> None:
     _import_matplotlib()
     from matplotlib.figure import Figure
     fig = Figure(figsize=(9, 5.5), layout='constrained')
@@ -163,6 +167,11 @@ def _plot(path: str, freqs: Sequence[float], ratios, title: str, ylabel: str) ->
     for body, style, column in zip(BODY_NAMES, styles, range(len(BODY_NAMES))):
         ax.plot(freqs, [r[column] for r in ratios], style, label=body, markersize=4,
                 linewidth=1.6)
+    if iso5982:
+        from seat_occupant_sim.model.iso5982 import band_frequencies, seat_to_head
+        band = band_frequencies()
+        ax.plot(band, abs(seat_to_head(band)), color='k', linewidth=2.2, alpha=0.6,
+                label='ISO 5982 head (seated)')
     ax.axhline(1.0, color='0.6', linewidth=0.8)
     ax.set_xlabel('seat frequency (Hz)')
     ax.set_ylabel(ylabel)
@@ -185,6 +194,8 @@ def run_sweep_command(args) -> int:
         params, integration = _load(args)
     except (ParameterError, OSError) as error:
         return _fail('sweep', error)
+    if args.iso5982 and not args.plot:
+        return _fail('sweep', ValueError('--iso5982 is drawn on the --plot figure: give --plot'))
     # matplotlib's import (~0.25 s) overlaps the sweep, whose workers are other processes
     # (or threads that drop the GIL); started once they run, so that none is forked from a
     # process that is importing on another thread.
@@ -217,7 +228,7 @@ def run_sweep_command(args) -> int:
         _plot(args.plot, list(result.frequency_hz), result.ratios,
               f'{params.name}: {params.friction.model} friction, {forces}, {args.g:g} g, '
               f'{integration.method} dt={integration.dt:g} s',
-              f'{args.ratio} AR (body / seat acceleration)')
+              f'{args.ratio} AR (body / seat acceleration)', iso5982=args.iso5982)
     return 0
 
 

@@ -67,6 +67,23 @@ def frequency_response(params: ModelParams, freqs_hz) -> np.ndarray:
     return out
 
 
+def linearised_response(params: ModelParams, freqs_hz, friction: str = 'auto') -> np.ndarray:
+    """(n_freq, 6) complex AR body/seat of the model linearised about equilibrium (cubic
+    terms dropped, friction as ``friction``'s limit): a small-motion estimate for any preset,
+    exact for a linear one."""
+    friction = _resolve_friction(params, friction)
+    m, c, k = linear_matrices(params)
+    basis = _stick_basis() if friction == 'stick' else np.eye(6)
+    m_r, c_r, k_r = (basis.T @ a @ basis for a in (m, c, k))
+    force = basis.T @ (-m @ np.ones(6))
+    out = np.empty((np.size(freqs_hz), 6), dtype=complex)
+    for i, f in enumerate(np.atleast_1d(freqs_hz)):
+        w = 2.0 * np.pi * f
+        y = basis @ np.linalg.solve(-w ** 2 * m_r + 1j * w * c_r + k_r, force)
+        out[i] = 1.0 - w ** 2 * y
+    return out
+
+
 @dataclass(frozen=True)
 class LinearModes:
     """Undamped modes, their modal damping ratios and the damped system's eigenvalues."""
