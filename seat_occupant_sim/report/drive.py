@@ -1,0 +1,81 @@
+"""What the report draws, gathered while the replay driver runs over the log.
+
+A tap of run_replay: every answered block goes into envelopes of the accelerations and of the
+running peak ARs (bounded memory however long the drive) and into the seat and head series the
+transmissibility needs (two float64 arrays: 58 MB for an hour at 1 kHz).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from seat_occupant_sim.bag.replay import ReplayOptions, ReplaySummary, run_replay
+from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams
+from seat_occupant_sim.report.envelope import Envelope
+from seat_occupant_sim.visual.peak_sampler import PeakSampler
+
+HEAD = BODY_NAMES.index('head')
+PLOT_BINS = 2000          # to 4000 (min, max) pairs per signal: ~1 bin a pixel, zoomable
+
+
+class DriveTap:
+    """Collects one replay's blocks (call it with each SampleResponse)."""
+
+    def __init__(self, window_s: float, ratios_rate_hz: float) -> None:
+        self.accel = Envelope(1 + len(BODY_NAMES), PLOT_BINS)  # seat, then the bodies
+        self.peaks = Envelope(len(BODY_NAMES), PLOT_BINS)
+        self.sampler = PeakSampler(window_s, ratios_rate_hz)
+        self._seat: list[np.ndarray] = []
+        self._head: list[np.ndarray] = []
+
+    def __call__(self, r) -> None:
+        self.accel.add(r.state_t_ns, np.column_stack((r.sample_acceleration, r.acceleration)))
+        readings = self.sampler.take(r.state_t_ns, r.sample_acceleration, r.acceleration)
+        if readings:
+            rows = [row for row, _ in readings]
+            self.peaks.add(r.state_t_ns[rows], np.array([peak for _, peak in readings]))
+        self._seat.append(np.array(r.sample_acceleration, float))
+        self._head.append(np.array(r.acceleration[:, HEAD], float))
+
+    def series(self) -> tuple[np.ndarray, np.ndarray]:
+        """Seat and head acceleration, every sample (m/s^2)."""
+        return np.concatenate(self._seat or [np.empty(0)]), np.concatenate(
+            self._head or [np.empty(0)])
+
+    @property
+    def peak_time_offset_s(self) -> float:
+        """Where the peak envelope's zero lies on the acceleration envelope's time axis."""
+        if self.peaks.origin is None or self.accel.origin is None:
+            return 0.0
+        return (self.peaks.origin - self.accel.origin) * 1e-9
+
+
+@dataclass
+class Drive:
+    """A replayed log and what was gathered from it."""
+
+    summary: ReplaySummary
+    tap: DriveTap
+    params: ModelParams
+    sample_rate_hz: float | None
+
+
+def replay_drive(path: str | Path, params: ModelParams, integration: IntegrationParams,
+                 **replay_args) -> Drive:
+    """Replay ``path`` (as ``seat-occupant replay`` does, without OUT) and gather the drive."""
+    options = ReplayOptions()
+    tap = DriveTap(options.ratios_window_s, options.ratios_rate_hz)
+    summary = run_replay(path, params, integration, options=options, taps=[tap],
+                         **replay_args)
+    fs = (summary.comfort.locations['seat'].sample_rate_hz if summary.comfort is not None
+          else _rate_from(summary))
+    return Drive(summary, tap, params, fs)
+
+
+def _rate_from(summary: ReplaySummary) -> float | None:
+    if summary.samples > 1 and summary.log_duration_s > 0:
+        return (summary.samples - 1) / summary.log_duration_s
+    return None

@@ -1,0 +1,69 @@
+"""The numbers behind the report's figures, shared by the HTML page and the PNG.
+
+The model's curve is its linearisation about equilibrium (model.linear.linearised_response:
+friction stuck, cubic terms dropped): the small-motion answer, exact for a linear preset.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from seat_occupant_sim.model import BODY_NAMES
+from seat_occupant_sim.model.iso5982 import band_frequencies, seat_to_head
+from seat_occupant_sim.model.linear import linearised_response
+from seat_occupant_sim.report.drive import HEAD, Drive
+from seat_occupant_sim.report.transmissibility import NotMeasurable, Transmissibility, measure
+
+SIGNALS = ('seat', *BODY_NAMES)
+COLOURS = ('#444444', '#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b')
+COHERENCE_TRUSTED = 0.8     # above this the H1 points are drawn solid, below faint
+
+
+@dataclass(frozen=True)
+class ReferenceCurves:
+    frequency_hz: np.ndarray
+    iso5982: np.ndarray          # |H| of ISO 5982:2001 seated seat-to-head
+    model_head: np.ndarray       # |AR| of the linearised model's head
+
+
+def reference_curves(drive: Drive) -> ReferenceCurves:
+    f = band_frequencies()
+    return ReferenceCurves(f, np.abs(seat_to_head(f)),
+                           np.abs(linearised_response(drive.params, f)[:, HEAD]))
+
+
+def measured_transmissibility(drive: Drive) -> Transmissibility | str:
+    """H1 of the drive, or the reason there is none."""
+    if drive.sample_rate_hz is None:
+        return 'too few samples to know the sample rate'
+    seat, head = drive.tap.series()
+    try:
+        return measure(seat, head, drive.sample_rate_hz)
+    except NotMeasurable as reason:
+        return str(reason)
+
+
+def comfort_rows(drive: Drive) -> list[dict]:
+    """One row per location and weighting: the figures, the Annex C class and what ISO 2631-1
+    (6.2.1, 6.3.3) says must be reported besides a_w."""
+    report = drive.summary.comfort
+    if report is None:
+        return []
+    rows = []
+    for location, figures in report.locations.items():
+        for weighting, fig in figures.figures.items():
+            needed = []
+            if fig.crest_factor_high:
+                needed.append('crest factor > 9: the basic method may underestimate')
+            if fig.mtvv_needed:
+                needed.append('MTVV/a_w > 1.5: report MTVV')
+            if fig.vdv_needed:
+                needed.append('VDV ratio > 1.75: report VDV')
+            rows.append({'location': location, 'weighting': weighting, 'a_w': fig.a_w,
+                         'mtvv': fig.mtvv, 'vdv': fig.vdv, 'crest': fig.crest_factor,
+                         'mtvv_ratio': fig.mtvv_ratio, 'vdv_ratio': fig.vdv_ratio,
+                         'comfort': fig.comfort_text or '-',
+                         'needed': '; '.join(needed) or 'a_w suffices (basic method)'})
+    return rows

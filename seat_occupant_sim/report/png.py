@@ -1,0 +1,63 @@
+"""The drive report's main figures as one static PNG (matplotlib), for documents and issues."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from seat_occupant_sim.model import BODY_NAMES
+from seat_occupant_sim.report.drive import Drive
+from seat_occupant_sim.report.figures import (COHERENCE_TRUSTED, COLOURS, SIGNALS,
+                                              measured_transmissibility, reference_curves)
+
+
+def write_png(drive: Drive, path: str | Path, title: str) -> None:
+    """Accelerations (envelopes), running peak ARs, transmissibility with its coherence."""
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(12, 9), layout='constrained')
+    figure.suptitle(title)
+    grid = figure.add_gridspec(3, 2, height_ratios=(1, 1, 0.45))
+    accel = figure.add_subplot(grid[0, :])
+    env = drive.tap.accel
+    t = env.times_s()
+    for i in (0, 1 + BODY_NAMES.index('head'), 1 + BODY_NAMES.index('torso')):
+        accel.fill_between(t, env.low[:, i], env.high[:, i], color=COLOURS[i], alpha=0.5,
+                           linewidth=0.5, label=SIGNALS[i])
+    accel.set(xlabel='time since the first sample (s)', ylabel='acceleration (m/s²)',
+              title='min/max envelope')
+    accel.legend(loc='upper right')
+    peaks = figure.add_subplot(grid[1, 0])
+    pt = drive.tap.peaks.times_s() + drive.tap.peak_time_offset_s
+    for i, name in enumerate(BODY_NAMES):
+        peaks.plot(pt, drive.tap.peaks.high[:, i], color=COLOURS[i + 1], label=name)
+    peaks.axhline(1.0, color='0.6', linewidth=0.8)
+    peaks.set(xlabel='time (s)', ylabel='running peak AR',
+              title=f'running peak AR ({drive.tap.sampler.ratios.window_s:g} s window)')
+    peaks.legend(ncols=2, fontsize='small')
+    trans = figure.add_subplot(grid[1, 1])
+    coherence = figure.add_subplot(grid[2, 1], sharex=trans)
+    curves = reference_curves(drive)
+    measured = measured_transmissibility(drive)
+    if isinstance(measured, str):
+        trans.text(0.5, 0.9, f'not measured: {measured}', transform=trans.transAxes,
+                   ha='center', wrap=True, color='#a00')
+    else:
+        ok = measured.coherence >= COHERENCE_TRUSTED
+        trans.plot(measured.frequency_hz[ok], abs(measured.h1[ok]), '.', color=COLOURS[1],
+                   label='measured H1')
+        trans.plot(measured.frequency_hz[~ok], abs(measured.h1[~ok]), '.', color=COLOURS[1],
+                   alpha=0.25, label=f'H1, coherence < {COHERENCE_TRUSTED:g}')
+        coherence.plot(measured.frequency_hz, measured.coherence, color=COLOURS[1])
+    trans.plot(curves.frequency_hz, curves.model_head, color=COLOURS[4], linewidth=2,
+               label=f'model {drive.params.name}, linearised')
+    trans.plot(curves.frequency_hz, curves.iso5982, 'k--', linewidth=2,
+               label='ISO 5982:2001 seated')
+    trans.set(xscale='log', xlim=(0.5, 20.0), ylabel='|head / seat|',
+              title='seat-to-head transmissibility')
+    trans.legend(fontsize='small')
+    coherence.set(xlabel='frequency (Hz)', ylabel='coherence', ylim=(0, 1.05))
+    for axes in (accel, peaks, trans, coherence):
+        axes.grid(True, alpha=0.4)
+    figure.savefig(path, dpi=100)
