@@ -1,0 +1,87 @@
+"""config/foxglove_layout.json: a Foxglove layout that names only what the node publishes."""
+
+import ast
+import json
+import re
+
+import pytest
+
+from helpers.processes import REPO
+from seat_occupant_sim.ros.markers import TOPIC as MARKERS_TOPIC
+
+LAYOUT = json.loads((REPO / 'config' / 'foxglove_layout.json').read_text())
+MSG_DIR = REPO / 'seat_occupant_msgs' / 'msg'
+# A message path: /topic, an optional {field=="value"} filter, then .field[index]...
+PATH = re.compile(r'^(?P<topic>/[\w/]+)(?:\{(?P<filter>\w+)=="[^"]*"\})?(?P<fields>(?:\.\w+'
+                  r'(?:\[\d+\])?)+)$')
+
+
+def node_publishers() -> dict[str, str]:
+    """Topic -> message type name of every create_publisher in the node (absolute names)."""
+    tree = ast.parse((REPO / 'seat_occupant_sim' / 'ros' / 'occupant_node.py').read_text())
+    found = {}
+    for call in ast.walk(tree):
+        if (isinstance(call, ast.Call) and getattr(call.func, 'attr', '') == 'create_publisher'
+                and isinstance(call.args[1], ast.Constant)):
+            found['/' + call.args[1].value.lstrip('/')] = call.args[0].id
+    found['/' + MARKERS_TOPIC] = 'MarkerArray'
+    return found
+
+
+def msg_fields(type_name: str) -> dict[str, int | None]:
+    """Field -> fixed array length (None for a scalar) of one of our .msg files."""
+    fields = {}
+    for line in (MSG_DIR / f'{type_name}.msg').read_text().splitlines():
+        match = re.match(r'^\s*([\w/]+)(?:\[(\d+)\])?\s+(\w+)\s*(?:#.*)?$', line)
+        if match:
+            fields[match.group(3)] = int(match.group(2)) if match.group(2) else None
+    return fields
+
+
+def panels(node):
+    if isinstance(node, str):
+        return [node]
+    return panels(node['first']) + panels(node['second'])
+
+
+def test_layout_has_foxglove_shape_and_every_panel_is_placed():
+    assert set(LAYOUT) >= {'configById', 'layout', 'globalVariables', 'userNodes'}
+    placed = panels(LAYOUT['layout'])
+    assert sorted(placed) == sorted(LAYOUT['configById'])
+    assert {p.split('!')[0] for p in placed} == {'3D', 'Plot', 'DiagnosticSummary'}
+    assert all(re.fullmatch(r'[A-Za-z0-9]+![\w-]+', p) for p in placed)
+
+
+def test_layout_names_only_published_topics_and_existing_fields():
+    published = node_publishers()
+    assert {'/occupant/state', '/occupant/acceleration_ratios', '/occupant/ride_comfort',
+            '/diagnostics', '/occupant/markers'} <= set(published)
+    checked = 0
+    for panel_id, config in LAYOUT['configById'].items():
+        kind = panel_id.split('!')[0]
+        if kind == '3D':
+            assert set(config['topics']) == {'/occupant/markers'}
+            assert config['followTf'] == 'seat'            # the node's default frame_id
+        elif kind == 'DiagnosticSummary':
+            assert config['topicToRender'] in published
+        for path in config.get('paths', []):
+            match = PATH.match(path['value'])
+            assert match, path['value']
+            type_name = published[match['topic']]
+            fields = msg_fields(type_name)
+            if match['filter']:
+                assert match['filter'] in fields
+            name, index = re.match(r'\.(\w+)(?:\[(\d+)\])?', match['fields']).groups()
+            assert name in fields, f'{type_name} has no field {name}'
+            if index is not None:
+                assert fields[name] is not None and int(index) < fields[name]
+            checked += 1
+    assert checked >= 10
+
+
+@pytest.mark.parametrize('bad', ['/occupant/state.acceleration[6]', '/occupant/state.nope'])
+def test_the_field_check_catches_a_bad_path(bad):
+    match = PATH.match(bad)
+    fields = msg_fields('OccupantState')
+    name, index = re.match(r'\.(\w+)(?:\[(\d+)\])?', match['fields']).groups()
+    assert name not in fields or int(index) >= fields[name]
