@@ -17,8 +17,6 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
 from seat_occupant_sim.model.params import ModelParams
 from seat_occupant_sim.model.topology import BODY_NAMES, FRICTION_BODIES, PELVIS
 
@@ -54,9 +52,11 @@ def ar_colour(ratio: float) -> tuple[float, float, float, float]:
     """RGBA of a peak acceleration ratio on the AR_COLOURS map."""
     if not math.isfinite(ratio):
         return UNDEFINED_RGBA
-    stops = np.array([s for s, _ in AR_COLOURS])
-    rgb = [float(np.interp(ratio, stops, [c[i] for _, c in AR_COLOURS])) for i in range(3)]
-    return (*rgb, 1.0)
+    for (a, rgb_a), (b, rgb_b) in zip(AR_COLOURS, AR_COLOURS[1:]):
+        if ratio < b:
+            w = max(0.0, (ratio - a) / (b - a))
+            return (*(ca + w * (cb - ca) for ca, cb in zip(rgb_a, rgb_b)), 1.0)
+    return (*AR_COLOURS[-1][1], 1.0)
 
 
 @dataclass(frozen=True)
