@@ -82,3 +82,16 @@ def test_replay_out_has_markers_that_rosbags_reads(tmp_path):
     assert np.ptp(heads) > 1e-3
     labels = [m.text for m in arrays[-1][1].markers if m.ns == 'labels']
     assert labels[0].startswith('head ') and labels[0] != 'head -'
+
+
+def test_replay_command_leaves_markers_out_at_rate_zero(tmp_path, capsys):
+    from seat_occupant_sim.cli import main as cli
+    log = imu_log(tmp_path / 'drive', count=500)
+    out = tmp_path / 'out.mcap'
+    assert cli(['replay', str(log), '--out', str(out), '--markers-rate', '0',
+                '--no-progress']) == 0
+    with AnyReader([out]) as reader:
+        assert '/occupant/markers' not in {c.topic for c in reader.connections}
+    assert cli(['replay', str(log), '--out', str(out), '--markers-rate', '-1',
+                '--overwrite']) == 1
+    assert 'markers_rate_hz must be >= 0' in capsys.readouterr().err

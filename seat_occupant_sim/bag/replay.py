@@ -72,6 +72,9 @@ class ReplayOptions:
         for name in ('ratios_window_s', 'ratios_rate_hz', 'comfort_rate_hz'):
             if not getattr(self, name) > 0:
                 raise ValueError(f'{name} must be positive, got {getattr(self, name)!r}')
+        if not self.markers_rate_hz >= 0:
+            raise ValueError(f'markers_rate_hz must be >= 0 (0: no markers), got '
+                             f'{self.markers_rate_hz!r}')
 
 
 @dataclass

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES
+from seat_occupant_sim.visual.markers import DEFAULT_RATE_HZ as DEFAULT_MARKERS_HZ
 
 DEFAULT_CLOCK_HZ = 100.0
 
@@ -27,6 +28,9 @@ def register(subparsers) -> None:
     parser.add_argument('--out', type=Path, metavar='OUT.mcap',
                         help='offline: write input and occupant topics here (never over LOG)')
     parser.add_argument('--overwrite', action='store_true', help='replace an existing OUT')
+    parser.add_argument('--markers-rate', type=float, default=DEFAULT_MARKERS_HZ, metavar='HZ',
+                        help='rate of /occupant/markers in OUT (default %(default)g, as the '
+                             'node); 0 leaves them out')
     pace = parser.add_mutually_exclusive_group()
     pace.add_argument('--speed', type=float, metavar='X',
                       help='--live: play X times the recorded pace (default 1)')
@@ -97,7 +101,8 @@ def _offline(args: argparse.Namespace) -> int:
         summary = run_replay(
             args.log, params, integration, topic=args.topic, axis=args.axis,
             remove_gravity=not args.keep_gravity, time_source=args.time_source,
-            options=ReplayOptions(out=args.out, overwrite=args.overwrite),
+            options=ReplayOptions(out=args.out, overwrite=args.overwrite,
+                                  markers_rate_hz=args.markers_rate),
             progress=bar.update_to if bar else None)
     finally:
         if bar:
