@@ -30,8 +30,9 @@ def main() -> None:
         log = Path(work) / 'drive.mcap'
         started = time.perf_counter()
         count = make_log(log, args.minutes * 60.0)
+        written = time.perf_counter() - started
         print(f'log: {count} samples ({args.minutes:g} min at 1 kHz), '
-              f'{log.stat().st_size / 1e6:.1f} MB, written in {time.perf_counter() - started:.1f} s')
+              f'{log.stat().st_size / 1e6:.1f} MB, written in {written:.1f} s')
         for outputs in (['--html'], ['--html', '--png']):
             argv = [sys.executable, '-m', 'seat_occupant_sim.cli', 'report', str(log),
                     '--overwrite']

@@ -11,11 +11,25 @@ from seat_occupant_sim.bag.replay import ReplayOptions, run_replay
 from seat_occupant_sim.bag.writer import Ros2McapWriter
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, load_preset
 from seat_occupant_sim.model.topology import ELEMENT_NAMES, element_joins
-from seat_occupant_sim.visual.markers import (LINE_LIST, NOMINAL_XZ, OccupantMarkers, ar_colour,
-                                              marker_array_dict)
+from seat_occupant_sim.visual.markers import LINE_LIST, NOMINAL_XZ, OccupantMarkers, ar_colour
 from test_bag_fixtures import imu_log
 
 PARAMS = load_preset('muksian_nash_1974')
+
+
+def marker_array_dict(specs, stamp_ns: int, frame_id: str, lifetime: float) -> dict:
+    """The MarkerArray as nested dicts, for mcap_ros2's encoder (the reference)."""
+    sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    life_sec, life_nanosec = divmod(round(lifetime * 1e9), 1_000_000_000)
+    header = {'stamp': {'sec': sec, 'nanosec': nanosec}, 'frame_id': frame_id}
+    return {'markers': [{
+        'header': header, 'ns': s.ns, 'id': s.id, 'type': s.type, 'action': 0,
+        'pose': {'position': dict(zip('xyz', s.position)),
+                 'orientation': {'x': 0.0, 'y': 0.0, 'z': 0.0, 'w': 1.0}},
+        'scale': dict(zip('xyz', s.scale)), 'color': dict(zip('rgba', s.rgba)),
+        'lifetime': {'sec': life_sec, 'nanosec': life_nanosec}, 'frame_locked': False,
+        'points': [dict(zip('xyz', p)) for p in s.points], 'text': s.text,
+    } for s in specs]}
 
 
 def test_colour_map_runs_blue_green_yellow_red_and_grey_when_undefined():

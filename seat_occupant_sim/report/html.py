@@ -83,11 +83,12 @@ def _acceleration_figure(drive: Drive) -> go.Figure:
     t = _f32(env.times_s())
     figure = make_subplots(rows=len(SIGNALS), cols=1, shared_xaxes=True, vertical_spacing=0.01)
     for i, (name, colour) in enumerate(zip(SIGNALS, COLOURS)):
-        figure.add_trace(go.Scatter(x=t, y=_f32(env.high[:, i]), line={'color': colour, 'width': 1},
-                                    name=name, legendgroup=name), row=i + 1, col=1)
-        figure.add_trace(go.Scatter(x=t, y=_f32(env.low[:, i]), line={'color': colour, 'width': 1},
-                                    fill='tonexty', name=name, legendgroup=name,
-                                    showlegend=False), row=i + 1, col=1)
+        line = {'color': colour, 'width': 1}
+        figure.add_trace(go.Scatter(x=t, y=_f32(env.high[:, i]), line=line, name=name,
+                                    legendgroup=name), row=i + 1, col=1)
+        figure.add_trace(go.Scatter(x=t, y=_f32(env.low[:, i]), line=line, fill='tonexty',
+                                    name=name, legendgroup=name, showlegend=False),
+                         row=i + 1, col=1)
         figure.update_yaxes(title_text=f'{name}<br>m/s²', row=i + 1, col=1)
     figure.update_xaxes(title_text='time since the first sample (s)', row=len(SIGNALS), col=1)
     figure.update_layout(height=110 * len(SIGNALS) + 80, margin={'t': 20})

@@ -7,11 +7,13 @@ from pathlib import Path
 from seat_occupant_sim.model import BODY_NAMES
 from seat_occupant_sim.report.drive import Drive
 from seat_occupant_sim.report.figures import (COHERENCE_TRUSTED, COLOURS, SIGNALS,
-                                              measured_transmissibility, reference_curves)
+                                              comfort_rows, measured_transmissibility,
+                                              reference_curves)
 
 
 def write_png(drive: Drive, path: str | Path, title: str) -> None:
-    """Accelerations (envelopes), running peak ARs, transmissibility with its coherence."""
+    """Accelerations (envelopes), running peak ARs, ride comfort, transmissibility with its
+    coherence."""
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib.figure import Figure
@@ -58,6 +60,16 @@ def write_png(drive: Drive, path: str | Path, title: str) -> None:
               title='seat-to-head transmissibility')
     trans.legend(fontsize='small')
     coherence.set(xlabel='frequency (Hz)', ylabel='coherence', ylim=(0, 1.05))
+    table = figure.add_subplot(grid[2, 0])
+    table.axis('off')
+    rows = [[r['location'], r['weighting'], f'{r["a_w"]:.3f}', f'{r["vdv"]:.3f}', r['comfort']]
+            for r in comfort_rows(drive)]
+    if rows:
+        table.table(cellText=rows, colLabels=['location', 'weighting', 'a_w m/s²',
+                                              'VDV m/s^1.75', 'ISO 2631-1 Annex C'],
+                    loc='center', colWidths=(0.14, 0.14, 0.14, 0.16, 0.42))
+    else:
+        table.text(0.5, 0.5, 'no ride comfort figures for this drive', ha='center')
     for axes in (accel, peaks, trans, coherence):
         axes.grid(True, alpha=0.4)
     figure.savefig(path, dpi=100)

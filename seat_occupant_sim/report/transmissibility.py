@@ -1,11 +1,11 @@
 """Seat-to-head transmissibility measured from a drive: the H1 estimate with its coherence.
 
 H1(f) = G_xy(f) / G_xx(f), seat acceleration x, head acceleration y, Welch-averaged cross and
-auto spectra (scipy.signal.csd and welch: Hann windows, half overlap; coherence |G_xy|^2 / (G_xx G_yy)
-from the same spectra). H1 is unbiased by
-noise on the output; coherence near 1 says the head moves linearly with the seat at that
-frequency, low coherence that the estimate there is not to be trusted (friction, nonlinearity,
-forces of the body's own such as the heartbeat, or no seat energy at that frequency).
+auto spectra (scipy.signal.csd and welch: Hann windows, half overlap), with the coherence
+|G_xy|^2 / (G_xx G_yy) from the same spectra. H1 is unbiased by noise on the output; coherence
+near 1 says the head moves linearly with the seat at that frequency, low coherence that the
+estimate there is not to be trusted (friction, nonlinearity, forces of the body's own such as
+the heartbeat, or no seat energy at that frequency).
 """
 
 from __future__ import annotations

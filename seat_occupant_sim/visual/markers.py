@@ -5,7 +5,7 @@ height above it, the joins of topology.py as lines between the bodies they join.
 with their displacement times ``scale`` (they move millimetres; the default makes that
 visible) and are coloured by their running peak AR with AR_COLOURS. Both drivers share this
 module: the node converts the result to visualization_msgs messages (ros/markers.py), the
-offline replay encodes the dict form into its MCAP (marker_array_dict).
+offline replay encodes them straight to CDR for its MCAP (bag/marker_cdr.py).
 
 The heights are a drawing aid, not anthropometry: the model has no geometry, only masses and
 joins along one vertical axis.
@@ -124,19 +124,3 @@ def lifetime_s(rate_hz: float) -> float:
     """How long a marker stays without a refresh: a few periods, so a stopped publisher's
     picture vanishes instead of freezing."""
     return max(0.2, 3.0 / rate_hz)
-
-
-def marker_array_dict(specs: Sequence[MarkerSpec], stamp_ns: int, frame_id: str,
-                      lifetime: float) -> dict:
-    """The MarkerArray as nested dicts, for an encoder that takes them (mcap_ros2's)."""
-    sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
-    life_sec, life_nanosec = divmod(round(lifetime * 1e9), 1_000_000_000)
-    header = {'stamp': {'sec': sec, 'nanosec': nanosec}, 'frame_id': frame_id}
-    return {'markers': [{
-        'header': header, 'ns': s.ns, 'id': s.id, 'type': s.type, 'action': 0,
-        'pose': {'position': dict(zip('xyz', s.position)),
-                 'orientation': {'x': 0.0, 'y': 0.0, 'z': 0.0, 'w': 1.0}},
-        'scale': dict(zip('xyz', s.scale)), 'color': dict(zip('rgba', s.rgba)),
-        'lifetime': {'sec': life_sec, 'nanosec': life_nanosec}, 'frame_locked': False,
-        'points': [dict(zip('xyz', p)) for p in s.points], 'text': s.text,
-    } for s in specs]}
