@@ -33,7 +33,7 @@ class Envelope:
         self._append(*_reduce(index, values, values))
         while len(self.index) > 2 * self.target:
             self.width *= 2
-            self.index, self.low, self.high = _merge(self.index // 2, self.low, self.high)
+            self.index, self.low, self.high = _reduce(self.index // 2, self.low, self.high)
 
     def _append(self, index, low, high) -> None:
         if len(self.index) and index[0] == self.index[-1]:
@@ -50,10 +50,7 @@ class Envelope:
 
 
 def _reduce(index, low, high):
+    """Rows with equal (sorted) index folded into one: their min of ``low``, max of ``high``."""
     starts = np.flatnonzero(np.concatenate(([True], index[1:] != index[:-1])))
     return (index[starts], np.minimum.reduceat(low, starts, axis=0),
             np.maximum.reduceat(high, starts, axis=0))
-
-
-def _merge(index, low, high):
-    return _reduce(index, low, high)
