@@ -10,12 +10,13 @@ from pathlib import Path
 def register(subparsers) -> None:
     """Add the ``report`` sub-command."""
     parser = subparsers.add_parser(
-        'report', help='replay an MCAP log and draw it: self-contained HTML page, PNG',
+        'report', help='replay a rosbag2 log and draw it: self-contained HTML page, PNG',
         description='Run the occupant model over the seat motion of LOG (as replay does) and '
                     'write a page that opens offline: accelerations, running peak ARs, ride '
                     'comfort, and the seat-to-head transmissibility measured from the drive '
                     'beside the model\'s and ISO 5982\'s.')
-    parser.add_argument('log', type=Path, metavar='LOG.mcap')
+    parser.add_argument('log', type=Path, metavar='LOG',
+                        help='any log replay reads: .mcap, .db3, a bag directory')
     parser.add_argument('--html', type=Path, metavar='OUT.html', help='write the page here')
     parser.add_argument('--png', type=Path, metavar='OUT.png', help='write the figures here')
     parser.add_argument('--overwrite', action='store_true', help='replace existing outputs')
