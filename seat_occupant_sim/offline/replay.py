@@ -9,7 +9,8 @@ Outputs, all optional but the summary:
 
 - OUT.mcap, rosbag2-shaped: the input messages copied byte for byte (schema and QoS taken from
   the log), ``occupant/state`` for every input sample, ``occupant/acceleration_ratios`` and
-  ``occupant/ride_comfort`` at the node's rates; every message in the input's log time, so
+  ``occupant/ride_comfort`` and ``occupant/markers`` (bag/marker_stream.py) at the node's
+  rates; every message in the input's log time, so
   plots of the two files line up;
 - a summary: whole-log peak and RMS acceleration ratios, ISO 2631-1 figures of the seat, head
   and torso (comfort.report), and every problem met on the way.
@@ -23,7 +24,7 @@ import dataclasses
 import math
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,6 +34,7 @@ from seat_occupant_sim import contract
 from seat_occupant_sim.bag.definitions import MessageDefinition
 from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPANT_STATE_FIELDS,
                                              HeaderedLayout)
+from seat_occupant_sim.bag.marker_stream import MarkerStream
 from seat_occupant_sim.bag.qos import parse_profiles
 from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog
 from seat_occupant_sim.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_COMPRESSION, Ros2McapWriter
@@ -41,6 +43,7 @@ from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams, Simulator
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.seat_motion import SeatFrame, simulate_samples
+from seat_occupant_sim.visual.markers import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
 COMFORT_BODIES = [BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES]
 STATE_TOPIC = '/occupant/state'
@@ -61,6 +64,9 @@ class ReplayOptions:
     ratios_window_s: float = contract.RATIOS_WINDOW_S
     ratios_rate_hz: float = contract.RATIOS_RATE_HZ
     comfort_rate_hz: float = contract.COMFORT_RATE_HZ
+    markers_rate_hz: float = DEFAULT_RATE_HZ        # 0: no markers in OUT
+    markers_scale: float = DEFAULT_SCALE
+    markers_motion: str = MOTIONS[0]
     weighting: str = contract.DEFAULT_WEIGHTING
     forward: str = contract.DEFAULT_FORWARD_AXIS
     compression: str = DEFAULT_COMPRESSION
@@ -73,6 +79,9 @@ class ReplayOptions:
         if self.weighting not in contract.VERTICAL_WEIGHTINGS:
             raise ValueError(f'weighting must be one of {contract.VERTICAL_WEIGHTINGS} (the '
                              f'vertical one; seat_x, seat_y use Wd), got {self.weighting!r}')
+        if not self.markers_rate_hz >= 0:
+            raise ValueError(f'markers_rate_hz must be >= 0 (0: no markers), got '
+                             f'{self.markers_rate_hz!r}')
 
 
 @dataclass
@@ -196,7 +205,7 @@ class _Cadence:
 class _Outputs:
     """The OUT file: topics, fast state rows, ratio and comfort messages in log-time order."""
 
-    def __init__(self, options: ReplayOptions, log: SeatMotionLog) -> None:
+    def __init__(self, options: ReplayOptions, log: SeatMotionLog, params: ModelParams) -> None:
         self.writer = Ros2McapWriter(options.out, chunk_size=options.chunk_size,
                                      compression=options.compression,
                                      overwrite=options.overwrite)
@@ -214,14 +223,21 @@ class _Outputs:
         self.layout = HeaderedLayout(options.frame_id, OCCUPANT_STATE_FIELDS)
         self.ratios_layout = HeaderedLayout(options.frame_id, ACCELERATION_RATIOS_FIELDS)
         self.frame_id = options.frame_id
+        self.markers = None
+        if options.markers_rate_hz > 0:
+            self.markers = MarkerStream(self.writer, params, options.frame_id,
+                                        options.markers_rate_hz, options.ratios_window_s,
+                                        options.markers_scale, options.markers_motion)
 
 
 def run_replay(path: str | Path, params: ModelParams, integration: IntegrationParams, *,
                topic: str | None = None, axis: str = contract.DEFAULT_VERTICAL_AXIS,
                remove_gravity: bool = contract.DEFAULT_REMOVE_GRAVITY,
                time_source: str = 'header', options: ReplayOptions = ReplayOptions(),
-               progress: Callable[[float], None] | None = None) -> ReplaySummary:
-    """Replay the seat motion of the log at ``path``; ``progress`` gets log seconds done.
+               progress: Callable[[float], None] | None = None,
+               taps: Sequence[Callable] = ()) -> ReplaySummary:
+    """Replay the seat motion of the log at ``path``; ``progress`` gets log seconds done,
+    each of ``taps`` every answered block (a SampleResponse), e.g. to draw the drive.
 
     ``axis`` is the vertical rule (contract.VERTICAL_AXES, 'auto' finds gravity).
     Raises SeatMotionError when the log has no usable seat motion, FileExistsError when OUT
@@ -235,7 +251,7 @@ def run_replay(path: str | Path, params: ModelParams, integration: IntegrationPa
     sim = Simulator(params, integration)             # loads the compiled kernel: ~1 s, once
     sim.set_seat_frequency(None)                     # a recorded ride: the parameter heart rate
     startup_s = time.perf_counter() - started
-    replay = _Replay(log, sim, frame, options, progress)
+    replay = _Replay(log, sim, frame, options, progress, taps)
     try:
         replay.run()
     finally:
@@ -248,9 +264,11 @@ class _Replay:
     """One pass: feeds the driver, pairs its answers with the input rows, writes and meters."""
 
     def __init__(self, log: SeatMotionLog, sim: Simulator, frame: SeatFrame,
-                 options: ReplayOptions, progress: Callable[[float], None] | None) -> None:
+                 options: ReplayOptions, progress: Callable[[float], None] | None,
+                 taps: Sequence[Callable]) -> None:
         self.log, self.sim, self.options, self.progress = log, sim, options, progress
         self.frame = frame
+        self.taps = tuple(taps)
         self.outputs: _Outputs | None = None
         self.pending: list[SeatBlock] = []
         self.whole = _WholeLogRatios()
@@ -280,7 +298,7 @@ class _Replay:
         keep = self.options.out is not None
         for block in self.log.blocks(keep_payloads=keep):
             if keep and self.outputs is None:
-                self.outputs = _Outputs(self.options, self.log)
+                self.outputs = _Outputs(self.options, self.log, self.sim.params)
             self.pending.append(block)
             yield block.t_ns, block.xyz
 
@@ -324,6 +342,8 @@ class _Replay:
         self.samples += len(r.t_ns)
         self.whole.update(r.sample_acceleration, r.acceleration)
         inserts = self._periodic(r, log_times)
+        for tap in self.taps:
+            tap(r)
         self.last_row = (int(r.state_t_ns[-1]), int(log_times[-1]))
         if self.outputs is not None:
             out = self.outputs
@@ -333,6 +353,8 @@ class _Replay:
                 seat_acceleration=r.seat_acceleration, displacement=r.displacement,
                 velocity=r.velocity, acceleration=r.acceleration,
                 relative_displacement=r.relative_displacement)
+            if out.markers is not None:
+                inserts += out.markers.inserts(r)
             out.writer.write_rows([out.input_id, out.state_id], [payloads, state], log_times,
                                   after=inserts)
         if self.progress is not None:
