@@ -7,7 +7,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from seat_occupant_sim.bag.marker_cdr import encode_marker_array
-from seat_occupant_sim.bag.replay import ReplayOptions, run_replay
+from seat_occupant_sim.offline.replay import ReplayOptions, run_replay
 from seat_occupant_sim.bag.writer import Ros2McapWriter
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, load_preset
 from seat_occupant_sim.model.topology import ELEMENT_NAMES, element_joins

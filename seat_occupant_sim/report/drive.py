@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from seat_occupant_sim.bag.replay import ReplayOptions, ReplaySummary, run_replay
+from seat_occupant_sim.offline.replay import ReplayOptions, ReplaySummary, run_replay
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams
 from seat_occupant_sim.report.envelope import Envelope
 from seat_occupant_sim.visual.peak_sampler import PeakSampler
@@ -70,12 +70,14 @@ def replay_drive(path: str | Path, params: ModelParams, integration: Integration
     tap = DriveTap(options.ratios_window_s, options.ratios_rate_hz)
     summary = run_replay(path, params, integration, options=options, taps=[tap],
                          **replay_args)
-    fs = (summary.comfort.locations['seat'].sample_rate_hz if summary.comfort is not None
-          else _rate_from(summary))
-    return Drive(summary, tap, params, fs)
+    return Drive(summary, tap, params, _rate_from(summary))
 
 
 def _rate_from(summary: ReplaySummary) -> float | None:
+    """The input's rate: the series are per input sample (comfort is rated at its own rate)."""
+    bandwidth = summary.seat_input.get('bandwidth_hz') if summary.seat_input else None
+    if bandwidth:
+        return 2.0 * bandwidth
     if summary.samples > 1 and summary.log_duration_s > 0:
         return (summary.samples - 1) / summary.log_duration_s
     return None
