@@ -12,10 +12,13 @@ STEADY_TOL of its peak, for STEADY_HOLD cycles in a row (give up after max_settl
 At 1e-7 the ARs are within 5e-5 of fully settled ones: the slowest transient is the overdamped
 visceral column (about -3 1/s), which the head feels only weakly.
 With heartbeat or diaphragm forces on the response is quasi-periodic (their period, two heart
-beats, is not a multiple of the seat's), so the head never repeats exactly: the settling time is
-then taken from the same model with those forces off, the forced model is run that long, and the
-ratios are taken over the smallest whole number of seat cycles covering one full period of the
-forces (two beats). Forces off: over the one cycle after the criterion is met.
+beats, is not a multiple of the seat's), so the head never repeats exactly; with signum friction
+it chatters at the step rate and never repeats exactly either. The settling time is then taken
+from a twin (the same model with those forces off and karnopp for signum: the law signum
+converges to), the model itself is run that long, and the ratios are taken over the smallest
+whole number of seat cycles covering one full period of the forces (two beats). Forces off:
+over the one cycle after the criterion is met. The ratios come from the bodies' velocities
+(ratios.py), which converge with dt for every friction law.
 """
 
 import importlib
@@ -36,7 +39,7 @@ from seat_occupant_sim.model.integrators import METHOD_CODES, WORK_SHAPE
 from seat_occupant_sim.model.packing import pack
 from seat_occupant_sim.model.params import IntegrationParams, ModelParams
 from seat_occupant_sim.model.ratios import (
-    RATIO_DEFINITIONS, fundamental_ratio, peak_ratio, rms_ratio)
+    RATIO_DEFINITIONS, fundamental_ratio, peak_ratio, rms_ratio, velocity_acceleration)
 
 G_STANDARD = 9.80665  # m/s^2
 STEADY_TOL = 1e-7
@@ -62,6 +65,8 @@ class SteadyResponse:
     window_cycles: int
     seat_acc: np.ndarray      # (n,) absolute seat acceleration at each step end of the window
     body_acc: np.ndarray      # (n, 6) absolute body accelerations at the same instants
+    seat_vel: np.ndarray      # (n,) absolute seat velocity at the same instants
+    body_vel: np.ndarray      # (n, 6) absolute body velocities (what the ARs are taken from)
 
     @property
     def settle_time_s(self) -> float:
@@ -103,9 +108,18 @@ def _forces_on(params: ModelParams) -> bool:
 
 
 def without_forces(params: ModelParams) -> ModelParams:
-    """The same model with heartbeat and diaphragm forces off (the settling-time twin)."""
+    """The same model with heartbeat and diaphragm forces off."""
     return replace(params, heartbeat=replace(params.heartbeat, enabled=False),
                    diaphragm=replace(params.diaphragm, enabled=False))
+
+
+def settling_twin(params: ModelParams) -> ModelParams:
+    """The model whose head does repeat cycle after cycle: forces off, and karnopp in place of
+    signum (whose chatter never repeats exactly, and whose motion converges to karnopp's)."""
+    twin = without_forces(params)
+    if twin.friction.model == 'signum':
+        twin = replace(twin, friction=replace(twin.friction, model='karnopp'))
+    return twin
 
 
 def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: float,
@@ -145,21 +159,23 @@ def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: f
             work, seat_cycle, seat_disp, heart_hz, dt, method, packed.q, packed.anchor, acc,
             disp, head_prev, tol, STEADY_HOLD, math.ceil(max_settle_s * f_hz), fixed_cycles)
 
-    if _forces_on(params):
-        cycles, converged = settle(without_forces(params), -1)
+    twin = settling_twin(params)
+    if twin != params:
+        cycles, converged = settle(twin, -1)
         settle(params, cycles)
-        window = max(1, math.ceil(PHASE_WRAP_BEATS / heart_hz * f_hz - 1e-9))
     else:
         cycles, converged = settle(params, -1)
-        window = 1
+    window = max(1, math.ceil(PHASE_WRAP_BEATS / heart_hz * f_hz - 1e-9)) \
+        if _forces_on(params) else 1
     seat = np.concatenate([np.tile(seat_cycle[:-1], window), seat_cycle[-1:]])
-    body_acc, body_disp = np.zeros((n * window, 6)), np.zeros((n * window, 6))
+    body_acc, body_state = np.zeros((n * window, 6)), np.zeros((n * window, 12))
     packed = pack(params)
     phase0 = math.fmod(heart_hz * dt * n * cycles, PHASE_WRAP_BEATS)
     kernels.advance(work, seat, phase0, heart_hz, dt, method, packed.q, packed.anchor, body_acc,
-                    body_disp)
+                    body_state)
+    seat_vel = amplitude / omega * np.cos(omega * dt * np.arange(1, n * window + 1))
     return SteadyResponse(f_hz, dt, cycles, bool(converged), window, seat[2::2].copy(),
-                          body_acc)
+                          body_acc, seat_vel, body_state[:, 6:] + seat_vel[:, None])
 
 
 def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Sequence[float],
@@ -214,8 +230,9 @@ def measure_frequency(f_hz: float, params: ModelParams, integration: Integration
     converged). Module-level so that process workers can run it."""
     response = steady_response(params, integration, f_hz, g, tol, max_settle_s,
                                importlib.import_module(kernels_name))
-    fundamental, phase = fundamental_ratio(response.body_acc, response.seat_acc,
-                                           response.window_cycles)
-    return (peak_ratio(response.body_acc, response.seat_acc), fundamental, phase,
-            rms_ratio(response.body_acc, response.seat_acc), response.settle_time_s,
-            response.converged)
+    cycles = response.window_cycles
+    body_acc = velocity_acceleration(response.body_vel, cycles, 1.0 / f_hz)
+    seat_acc = velocity_acceleration(response.seat_vel, cycles, 1.0 / f_hz)
+    fundamental, phase = fundamental_ratio(response.body_vel, response.seat_vel, cycles)
+    return (peak_ratio(body_acc, seat_acc), fundamental, phase, rms_ratio(body_acc, seat_acc),
+            response.settle_time_s, response.converged)

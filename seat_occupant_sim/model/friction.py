@@ -7,7 +7,9 @@ slope F/v_eps over the reduced mass of back and torso is an eigenvalue near -1.9
 paper's values, and an explicit RK4 step stays stable only below 2.785/|lambda| (about 1.5e-5 s).
 ``karnopp`` inside a stick band |dv| < v_eps applies the force that keeps both bodies together
 (clipped to +-F) plus a pull dv/stick_tau towards zero slip; it is not stiff, so dt = 1e-4 s is
-stable and, for the paper's experiment, agrees with tanh to better than 1 %.
+stable and, for the paper's experiment, agrees with tanh to better than 1 %. ``signum`` keeps
+chattering at any step, but the chatter's velocity jumps shrink with dt, so ARs taken from the
+velocities (ratios.py) converge to karnopp's once a flip moves the back by little enough.
 """
 
 import math
@@ -51,15 +53,24 @@ KARNOPP_VALIDATED = (1e-4, 3.048e-4)
 at twice this step the sweep is off by up to 0.8 %, from five times it chatters."""
 
 
+SIGNUM_FLIP_DV = 1e-3
+"""m/s: the largest velocity jump 2 F dt / m_back of one sign flip of the back allowed. For the
+paper's values that is dt = 1.06e-5 s, where signum's velocity-based peak ARs agree with
+karnopp's to 0.3 % at 5-15 Hz (rk4 and rkgill); at 1e-4 s they are off by up to 9 %."""
+
+
 def stable_step_limit(params: ModelParams) -> float:
     """Largest step (s) the friction law allows; inf when it imposes none.
 
     tanh: RK stability of its slope; karnopp: the validated step scaled with v_eps (and the
-    stability of the stick pull, 2.785 stick_tau, which is larger for the allowed taus).
+    stability of the stick pull, 2.785 stick_tau, which is larger for the allowed taus);
+    signum: the step whose flips move the back by SIGNUM_FLIP_DV.
     """
     friction = params.friction
-    if friction.force == 0.0 or friction.model == 'signum':
+    if friction.force == 0.0:
         return math.inf
+    if friction.model == 'signum':
+        return SIGNUM_FLIP_DV * params.masses[BACK] / (2.0 * friction.force)
     if friction.model == 'karnopp':
         dt, v_eps = KARNOPP_VALIDATED
         return min(RK_STABILITY_LIMIT * friction.stick_tau, dt * friction.v_eps / v_eps)
@@ -71,15 +82,14 @@ def stable_step_limit(params: ModelParams) -> float:
 def friction_warnings(params: ModelParams, integration: IntegrationParams) -> list[str]:
     """Plain-language reasons why this friction law at this step gives meaningless ARs."""
     friction = params.friction
-    if friction.force == 0.0:
-        return []
-    if friction.model == 'signum':
-        return ['friction_model signum (the paper\'s sign function) chatters under fixed-step '
-                'integration: the back\'s acceleration jumps by 2F/m_back at each flip, so peak '
-                'ARs of back and torso are meaningless; use karnopp or tanh']
     limit = stable_step_limit(params)
     if integration.dt <= limit * (1 + 1e-9):
         return []
+    if friction.model == 'signum':
+        return [f'friction_model signum chatters too coarsely at this step: dt = '
+                f'{integration.dt:g} s exceeds {limit:.3g} s, where each flip of the sign moves '
+                f'the back by {SIGNUM_FLIP_DV:g} m/s; the ARs of back and torso are '
+                'meaningless; use a smaller integration.dt or friction_model karnopp']
     if friction.model == 'tanh':
         return [f'friction_model tanh is stiff at this step: dt = {integration.dt:g} s exceeds '
                 f'its stable limit {limit:.3g} s, the friction will chatter; use a smaller '

@@ -18,6 +18,7 @@ from seat_occupant_sim.model.params import (
     V_EPS_RANGE, Friction, IntegrationParams, ModelParams, ParameterError, PulseForce,
     check_bool, check_choice, check_number)
 from seat_occupant_sim.model.presets import build_model, preset_names, read_preset
+from seat_occupant_sim.model.step import AUTO, resolve_step
 from seat_occupant_sim.model.topology import THORAX_ANCHORS
 
 SECTIONS = ('model', 'integration')
@@ -87,10 +88,15 @@ MODEL_OPTIONS: tuple[Option, ...] = (
     Option('integration.method', _default(IntegrationParams, 'method'), str,
            'Fixed-step scheme: rk4 (classical) or rkgill (Runge-Kutta-Gill, the paper\'s)',
            choices=METHODS),
-    Option('integration.dt', _default(IntegrationParams, 'dt'), float,
-           'Integration step, s. The default 1e-4 s moves the paper\'s ARs by < 1e-4 against '
-           'dt = 1e-5 with karnopp friction; tanh needs about 1.5e-5 s',
-           minimum=DT_RANGE[0], maximum=DT_RANGE[1], unit='s'),
+    Option('integration.dt', AUTO, float,
+           'Integration step, s; 0 = auto: 1e-4 s where the friction law allows it (karnopp; '
+           'moves the paper\'s ARs by < 1e-4 against 1e-5 s), else 0.9 of its limit (tanh '
+           '1.49e-5 s, signum 1.06e-5 s), shortened to whole steps per seat period (sweep) or '
+           'per tick (node). An explicit step above the limit is refused',
+           minimum=0.0, maximum=DT_RANGE[1], unit='s'),
+    Option('integration.allow_unstable', False, bool,
+           'Run an explicit integration.dt above the friction law\'s limit anyway (to show the '
+           'chatter); every output then says its figures are meaningless'),
 )
 OPTIONS_BY_NAME = {o.name: o for o in MODEL_OPTIONS}
 _BUILD_KEYWORDS = {
@@ -117,15 +123,18 @@ def validate_options(values: Mapping[str, Any]) -> dict[str, Any]:
     return checked
 
 
-def model_from_options(values: Mapping[str, Any]) -> tuple[ModelParams, IntegrationParams]:
+def model_from_options(values: Mapping[str, Any], tick_s: float | None = None
+                       ) -> tuple[ModelParams, IntegrationParams]:
     """Parameters from dotted option values; missing keys take their defaults.
 
-    model.preset may also be a path to a preset .yaml file.
+    model.preset may also be a path to a preset .yaml file. integration.dt is resolved by
+    step.resolve_step (auto, or checked against the friction law; tick_s: the live node's).
     """
     checked = validate_options(values)
     choices = {keyword: checked[name] for name, keyword in _BUILD_KEYWORDS.items()}
     params = build_model(read_preset(checked['model.preset']), **choices)
-    integration = IntegrationParams(checked['integration.method'], checked['integration.dt'])
+    integration = resolve_step(params, checked['integration.method'], checked['integration.dt'],
+                               checked['integration.allow_unstable'], tick_s)
     return params, integration
 
 
