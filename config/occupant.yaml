@@ -18,7 +18,8 @@ occupant_node:
       heart_rate_bpm: 75.0          # heart rate when the seat motion is not one tone
     integration:
       method: rk4                   # rk4 | rkgill
-      dt: 1.0e-4                    # fixed substep, s
+      dt: 0.0                       # fixed substep, s; 0 = auto (1e-4 s for karnopp)
+      allow_unstable: false         # true: run an explicit dt above the friction limit (marked)
 
     excitation:
       source: sinusoid              # sinusoid | sweep | random | topic

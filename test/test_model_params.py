@@ -50,13 +50,13 @@ def test_options_override_the_preset_choices():
         'model.preset': 'muksian_nash_1974_high_c', 'model.friction_model': 'tanh',
         'model.thorax_anchor': 'back', 'model.heartbeat.enabled': False,
         'model.diaphragm.shape': 'rectangle', 'model.heart_rate_bpm': 60,
-        'integration.method': 'rkgill', 'integration.dt': 5e-5})
+        'integration.method': 'rkgill', 'integration.dt': 1e-5})
     assert params.name == 'muksian_nash_1974_high_c'
     assert params.friction.model == 'tanh' and params.thorax_anchor == 'back'
     assert params.elements[3].b == BODY_NAMES.index('back')
     assert not params.heartbeat.enabled and params.diaphragm.shape == 'rectangle'
     assert params.heart_rate_bpm == 60.0
-    assert integration == IntegrationParams('rkgill', 5e-5)
+    assert integration == IntegrationParams('rkgill', 1e-5)
 
 
 @pytest.mark.parametrize('key, value, words', [
@@ -64,8 +64,8 @@ def test_options_override_the_preset_choices():
     ('model.friction_v_eps', 'fast', ['model.friction_v_eps', 'type']),
     ('model.friction_v_eps', math.nan, ['model.friction_v_eps', 'finite', '[1e-07, 0.1]']),
     ('model.friction_v_eps', -1.0, ['within [1e-07, 0.1] m/s']),
-    ('integration.dt', 1.0, ['integration.dt', 'within [1e-06, 0.01] s']),
-    ('integration.dt', 0.0, ['integration.dt', 'within']),
+    ('integration.dt', 1.0, ['integration.dt', 'within [0, 0.01] s']),
+    ('integration.dt', 5e-7, ['integration.dt', '0 (auto) or within [1e-06, 0.01] s']),
     ('integration.dt', math.inf, ['integration.dt', 'finite']),
     ('integration.method', 'euler', ['integration.method', 'rk4, rkgill']),
     ('model.heartbeat.enabled', 1, ['model.heartbeat.enabled', 'bool']),
@@ -120,11 +120,11 @@ def test_ros_params_file_model_section_is_read_and_other_sections_ignored(tmp_pa
         'publish_rate_hz': 200.0, 'excitation': {'frequency_hz': 5.0},
         'model': {'preset': 'muksian_nash_1974_high_c', 'friction_model': 'tanh',
                   'heartbeat': {'enabled': False}},
-        'integration': {'dt': 2e-5}}}}))
+        'integration': {'dt': 1.2e-5}}}}))
     params, integration = load_config_file(path)
     assert params.name == 'muksian_nash_1974_high_c' and params.friction.model == 'tanh'
     assert not params.heartbeat.enabled and params.diaphragm.enabled
-    assert integration.dt == 2e-5
+    assert integration.dt == 1.2e-5
 
 
 def test_plain_yaml_config_and_unknown_model_keys(tmp_path):

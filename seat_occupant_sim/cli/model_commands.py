@@ -18,6 +18,7 @@ from seat_occupant_sim.model.options import model_from_options, read_config_opti
 
 DEFAULT_FREQS = '1:30:1'
 MAX_FREQUENCIES = 10000
+UNSTABLE_MARK = 'UNSTABLE STEP (--allow-unstable), figures meaningless'
 
 
 def parse_freqs(text: str) -> list[float]:
@@ -58,7 +59,13 @@ def _step_args(parser: argparse.ArgumentParser) -> None:
                         help='back-torso friction law (default karnopp)')
     parser.add_argument('--no-heart', action='store_true',
                         help='switch off the heart-paced forces: heartbeat and diaphragm')
-    parser.add_argument('--dt', type=float, help='integration step, s (default 1e-4)')
+    parser.add_argument('--dt', type=float,
+                        help='integration step, s (default 0 = auto: 1e-4 where the friction '
+                             'law allows it, else 0.9 of its stable limit); a step above the '
+                             'limit is refused')
+    parser.add_argument('--allow-unstable', action='store_true',
+                        help='run a --dt above the friction law\'s limit anyway; the CSV, '
+                             'plot and messages then say the figures are meaningless')
     parser.add_argument('--method', choices=('rk4', 'rkgill'), help='integrator (default rk4)')
 
 
@@ -119,6 +126,8 @@ def _load(args) -> tuple:
     values.update({k: v for k, v in overrides.items() if v is not None})
     if getattr(args, 'no_heart', False):
         values['model.heartbeat.enabled'] = values['model.diaphragm.enabled'] = False
+    if getattr(args, 'allow_unstable', False):
+        values['integration.allow_unstable'] = True
     return model_from_options(values)
 
 
@@ -132,8 +141,10 @@ def _header(phase: bool) -> list[str]:
             + ([f'{b}_phase_deg' for b in BODY_NAMES] if phase else []))
 
 
-def _write_csv(path: str | None, freqs, ratios, phases=None) -> None:
-    lines = [','.join(_header(phases is not None))]
+def _write_csv(path: str | None, freqs, ratios, phases=None, unstable=()) -> None:
+    """The table; each reason in ``unstable`` goes first as a '# ' comment line."""
+    lines = [f'# {UNSTABLE_MARK}: {reason}' for reason in unstable]
+    lines.append(','.join(_header(phases is not None)))
     for i, f in enumerate(freqs):
         row = [f'{f:g}', *(f'{r:.6f}' for r in ratios[i])]
         if phases is not None:
@@ -181,6 +192,9 @@ def run_sweep_command(args) -> int:
     from tqdm import tqdm
 
     from seat_occupant_sim.model.experiment import run_sweep
+    from seat_occupant_sim.model.friction import (FrictionWarning, friction_warnings,
+                                                  stable_step_limit)
+    from seat_occupant_sim.model.step import DEFAULT_DT
     try:
         params, integration = _load(args)
     except (ParameterError, OSError) as error:
@@ -195,6 +209,10 @@ def run_sweep_command(args) -> int:
         if args.plot and loader.ident is None:
             loader.start()
 
+    unstable = friction_warnings(params, integration)
+    if integration.dt != DEFAULT_DT and not unstable:
+        print(f'integration step: {integration.dt:.4g} s ({params.friction.model} '
+              f'friction allows at most {stable_step_limit(params):.4g} s)', file=sys.stderr)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter('always')
         with tqdm(total=len(args.freqs), desc='sweep', unit='freq', file=sys.stderr,
@@ -205,18 +223,23 @@ def run_sweep_command(args) -> int:
             except ValueError as error:
                 return _fail('sweep', error)
     for warning in caught:
-        print(f'warning: {warning.message}', file=sys.stderr)
+        if not issubclass(warning.category, FrictionWarning):  # said below, as the outputs do
+            print(f'warning: {warning.message}', file=sys.stderr)
+    for reason in unstable:
+        print(f'warning: {UNSTABLE_MARK}: {reason}', file=sys.stderr)
     phases = result.phase_deg if args.ratio == 'fundamental' else None
-    _write_csv(args.csv, result.frequency_hz, result.ratios, phases)
+    _write_csv(args.csv, result.frequency_hz, result.ratios, phases, unstable)
     if args.plot:
         if loader.ident is None:
             loader.start()
         loader.join()
         forces = 'forces on' if params.heartbeat.enabled or params.diaphragm.enabled \
             else 'forces off'
-        _plot(args.plot, list(result.frequency_hz), result.ratios,
-              f'{params.name}: {params.friction.model} friction, {forces}, {args.g:g} g, '
-              f'{integration.method} dt={integration.dt:g} s',
+        title = (f'{params.name}: {params.friction.model} friction, {forces}, {args.g:g} g, '
+                 f'{integration.method} dt={integration.dt:.4g} s')
+        if unstable:
+            title += f'\n{UNSTABLE_MARK}'
+        _plot(args.plot, list(result.frequency_hz), result.ratios, title,
               f'{args.ratio} AR (body / seat acceleration)')
     return 0
 

@@ -41,11 +41,15 @@ def resolve_step(params: ModelParams, method: str, dt: float, allow_unstable: bo
     """
     if dt == AUTO:
         return IntegrationParams(method, auto_step(params, tick_s))
+    if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
+        raise ParameterError(f'integration.dt: 0 (auto) or within [{DT_RANGE[0]:g}, '
+                             f'{DT_RANGE[1]:g}] s, got {dt!r}')
     integration = IntegrationParams(method, dt)
     reasons = friction_warnings(params, integration)
     if reasons and not allow_unstable:
         raise ParameterError(f'integration.dt: {reasons[0]}. Leave integration.dt at 0 (auto: '
                              f'{auto_step(params, tick_s):.4g} s here), or set '
-                             'integration.allow_unstable to run it anyway')
+                             'integration.allow_unstable (CLI: --allow-unstable) to run it '
+                             'anyway')
     return integration
 

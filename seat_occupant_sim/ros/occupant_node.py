@@ -26,6 +26,7 @@ from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfor
 from seat_occupant_sim.comfort import ComfortMeterBank, TickFeed, minimum_sample_rate
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
                                      model_from_options)
+from seat_occupant_sim.model.friction import friction_warnings
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu, fill_state,
@@ -123,6 +124,9 @@ class OccupantNode(Node):
             params, integration = model_from_options({})
         self.sim = Simulator(params, integration)
         self.dt = integration.dt
+        self.unstable = friction_warnings(params, integration)
+        for reason in self.unstable:
+            self.get_logger().warning(f'integration.allow_unstable: {reason}')
         self.planner = TickPlanner(self.dt, self.settings['stepping.max_catchup_s'])
         self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
         self.ratios = RunningRatios(self.settings['ratios.window_s'])
@@ -333,11 +337,16 @@ class OccupantNode(Node):
         values = diag.key_values([('finite', self.sim.is_finite()),
                                   ('divergence_resets', self.divergences),
                                   ('tick_errors', self.tick_errors),
-                                  ('pending_until_reset', ','.join(sorted(self.pending_reset)))])
+                                  ('pending_until_reset', ','.join(sorted(self.pending_reset))),
+                                  ('unstable_step', '; '.join(self.unstable))])
         if self.divergences or self.tick_errors:
             return diag.status('occupant_node: model', diag.ERROR,
                                f'state went non-finite {self.divergences} time(s), tick failed '
                                f'{self.tick_errors} time(s); restarted each time', values)
+        if self.unstable:
+            return diag.status('occupant_node: model', diag.WARN,
+                               'unstable step (integration.allow_unstable): accelerations, '
+                               'ratios and comfort figures are meaningless', values)
         return diag.status('occupant_node: model', diag.OK, 'finite', values)
 
     def _parameter_status(self):
@@ -511,10 +520,12 @@ def model_for(values: dict):
     """(ModelParams, IntegrationParams) of the settings, or ParameterError.
 
     The comfort filters run at the substep rate 1/dt, so dt is also bounded by what the
-    comfort weighting needs.
+    comfort weighting needs. An auto step divides the tick (1 / publish_rate_hz) into whole
+    steps.
     """
     params, integration = model_from_options(
-        {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES})
+        {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES},
+        tick_s=1.0 / values['publish_rate_hz'])
     weighting = values['comfort.weighting']
     if 1.0 / integration.dt < minimum_sample_rate(weighting):
         raise ParameterError(
