@@ -71,3 +71,39 @@ def test_freqs_syntax():
     assert parse_freqs('1:30:1') == [float(f) for f in range(1, 31)]
     assert parse_freqs('0.5:2:0.5') == [0.5, 1.0, 1.5, 2.0]
     assert parse_freqs('3') == [3.0] and parse_freqs('1,5,12') == [1.0, 5.0, 12.0]
+
+
+def _table(text):
+    rows = [line.split(',') for line in text.strip().splitlines() if not line.startswith('#')]
+    assert ','.join(rows[0]) == HEADER
+    return np.array([[float(v) for v in row[1:]] for row in rows[1:]])
+
+
+def test_sweep_with_tanh_and_no_dt_takes_its_stable_step_and_gives_the_reference_rows(capsys):
+    from test_model_experiment import REFERENCE
+    assert main(['sweep', '--friction', 'tanh', '--no-heart', '--freqs', '1,5,12']) == 0
+    captured = capsys.readouterr()
+    assert np.allclose(_table(captured.out), list(REFERENCE.values()), rtol=5e-3, atol=0)
+    assert 'integration step: 1.342e-05 s' in captured.err and 'warning' not in captured.err
+
+
+def test_sweep_with_signum_agrees_with_karnopp(capsys):
+    assert main(['sweep', '--friction', 'signum', '--no-heart', '--freqs', '5,10,15']) == 0
+    signum = _table(capsys.readouterr().out)
+    assert main(['sweep', '--no-heart', '--freqs', '5,10,15']) == 0
+    karnopp = _table(capsys.readouterr().out)
+    assert np.abs(signum / karnopp - 1).max() < 0.02
+
+
+def test_an_unstable_step_is_refused_unless_asked_for_and_then_marked(tmp_path, capsys):
+    assert main(['sweep', '--friction', 'tanh', '--dt', '1e-4', '--freqs', '5']) == 2
+    err = capsys.readouterr().err
+    assert 'tanh is stiff' in err and '1.49e-05 s' in err and '--allow-unstable' in err
+    out, plot = tmp_path / 'unstable.csv', tmp_path / 'unstable.svg'
+    assert main(['sweep', '--friction', 'signum', '--dt', '1e-4', '--allow-unstable', '--no-heart',
+                 '--freqs', '5,6', '--csv', str(out), '--plot', str(plot)]) == 0
+    assert 'UNSTABLE STEP' in plot.read_text()       # the title (SVG keeps it as a comment)
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith('# UNSTABLE STEP') and 'signum' in lines[0]
+    assert lines[1] == HEADER and len(lines) == 4
+    assert 'UNSTABLE STEP' in capsys.readouterr().err

@@ -44,17 +44,47 @@ def test_reference_rows_with_the_default_friction_at_dt_1e_4(method):
 
 
 def test_tanh_at_dt_1e_4_chatters_and_says_so():
-    params, integration = setup(**{'model.friction_model': 'tanh'})
+    params, _ = setup(**{'model.friction_model': 'tanh'})
     with pytest.warns(FrictionWarning, match='stiff'), pytest.warns(SteadyStateWarning):
-        result = run_sweep(params, integration, [5.0], max_settle_s=2.0)
-    assert result.peak[0, 1] > 2.0    # the back's AR is meaningless (reference 1.088)
+        result = run_sweep(params, IntegrationParams(dt=1e-4), [5.0], max_settle_s=2.0)
+    assert not result.converged[0]
 
 
-def test_signum_chatters_at_any_step():
-    params, integration = setup(**{'model.friction_model': 'signum', 'integration.dt': 1e-5})
-    with pytest.warns(FrictionWarning, match='chatters'):
-        result = run_sweep(params, integration, [5.0])
-    assert result.peak[0, 1] > 2.0
+SIGNUM_CHECK_HZ = [5.0, 10.0, 15.0]
+
+
+@pytest.fixture(scope='module')
+def karnopp_5_10_15():
+    return run_sweep(*setup(), SIGNUM_CHECK_HZ)
+
+
+@pytest.mark.parametrize('method', ['rk4', 'rkgill'])
+def test_signum_ratios_agree_with_karnopp_at_the_auto_step(method, karnopp_5_10_15):
+    params, integration = setup(**{'model.friction_model': 'signum',
+                                   'integration.method': method})
+    assert integration.dt < 1.1e-5                   # auto: under signum's limit
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')               # nothing to warn about
+        signum = run_sweep(params, integration, SIGNUM_CHECK_HZ, workers=2)
+    karnopp = karnopp_5_10_15
+    assert np.abs(signum.peak / karnopp.peak - 1).max() < 0.02
+    assert np.abs(signum.fundamental / karnopp.fundamental - 1).max() < 0.005
+    assert np.abs(signum.phase_deg - karnopp.phase_deg).max() < 0.5
+    # what the step ends sample is not: the back's acceleration jumps at every flip
+    response = steady_response(params, integration, 10.0)
+    assert peak_ratio(response.body_acc, response.seat_acc)[1] > 3.0
+
+
+def test_signum_ratios_converge_with_dt(karnopp_5_10_15):
+    params, _ = setup(**{'model.friction_model': 'signum', 'integration.method': 'rkgill'})
+    karnopp = karnopp_5_10_15.peak[1, 1]             # back at 10 Hz
+    errors = []
+    for dt in (1e-4, 3e-5, 1e-5):
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore', FrictionWarning)  # 1e-4 and 3e-5 are beyond
+            result = run_sweep(params, IntegrationParams('rkgill', dt), [10.0])
+        errors.append(abs(result.peak[0, 1] / karnopp - 1))
+    assert errors[0] > 0.01 and errors[0] > errors[1] > errors[2] and errors[2] < 0.002
 
 
 def test_default_friction_agrees_with_tanh_within_1_percent_on_the_sweep():
