@@ -10,6 +10,7 @@ from std_srvs.srv import Trigger
 from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState
+from seat_occupant_sim.ros import diagnostics as diag
 
 
 def get(probe, name):
@@ -28,7 +29,7 @@ BAD_VALUES = [
     ('publish_rate_hz', 0.0, 'range'),
     ('model.friction_model', 'magic', 'one of'),
     ('integration.dt', 1.0, 'integration.dt'),
-    ('integration.dt', 0.01, 'comfort weighting'),
+    ('integration.dt', 0.01, 'validated at'),
     ('input.topic', 'elsewhere', 'start-up'),
     ('ratios.window_s', math.inf, 'inf'),
 ]
@@ -105,3 +106,26 @@ def test_rates_change_at_run_time(tmp_path, probe):
     ratio_hz = (len(ratios) - first_ratio) / 4.0
     assert 40.0 <= state_hz <= 52.0, state_hz
     assert 1.5 <= ratio_hz <= 2.75, ratio_hz
+
+
+def test_an_unstable_step_is_refused_with_the_reason_unless_asked_for_and_then_reported(
+        tmp_path, probe):
+    states = probe.listen(OccupantState, 'occupant/state')
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    with NodeProcess(tmp_path, model__friction_model='signum'):
+        probe.wait_for(lambda: len(states) > 10 and diagnostics, 60, 'states, diagnostics')
+        dt = float(diagnostic_values(diagnostics[-1], 'stepping')['substep_dt_s'])
+        assert dt < 1.1e-5 and abs(0.005 / dt - round(0.005 / dt)) < 0.01  # auto, tick whole
+        result = probe.set_parameters('occupant_node', integration__dt=1e-4)[0]
+        assert not result.successful and 'signum chatters' in result.reason
+        assert 'allow_unstable' in result.reason and get(probe, 'integration.dt') == 0.0
+        for change in ({'integration__allow_unstable': True}, {'integration__dt': 1e-4}):
+            result = probe.set_parameters('occupant_node', **change)[0]
+            assert result.successful, result.reason
+        assert probe.call(Trigger, '/occupant_node/reset', Trigger.Request()).success
+        reports = len(diagnostics)
+        probe.wait_for(lambda: len(diagnostics) > reports + 1, 20, 'diagnostics after reset')
+    model = diagnostic_values(diagnostics[-1], 'model')
+    assert model['_level'] == diag.WARN and 'unstable step' in model['_message']
+    assert 'signum chatters' in model['unstable_step']
+    assert float(diagnostic_values(diagnostics[-1], 'stepping')['substep_dt_s']) == 1e-4
