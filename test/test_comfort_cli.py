@@ -74,3 +74,37 @@ def test_bad_csv_values(tmp_path, capsys):
     code, _, err = run_comfort(['--csv', str(path), '--column', 'az', '--rate', '500', '--seat-only'],
                        capsys)
     assert code == 2 and 'NaN' in err
+
+
+@pytest.mark.parametrize('seat_only', [['--seat-only'], []])
+def test_absurd_finite_values_are_rejected_with_count_and_limit_and_nothing_rated(
+        tmp_path, capsys, seat_only):
+    path = tmp_path / 'absurd.csv'
+    np.savetxt(path, np.full(1000, 1e300), header='a', comments='')
+    code, out, err = run_comfort(['--csv', str(path), '--column', 'a', '--rate', '1000',
+                                  *seat_only], capsys)
+    assert code == 2 and out == ''
+    assert 'rejected 1000 of 1000 samples' in err and '|a| > 196.133 m/s^2' in err
+    assert 'nothing left to rate' in err and 'inf' not in err
+
+
+def test_figures_come_only_from_the_accepted_samples(tmp_path, capsys):
+    fs = 1000.0
+    seat = np.sin(2 * math.pi * 4.0 * np.arange(4000) / fs)
+    spoiled = seat.copy()
+    spoiled[1000:1010] = 1e300
+    path = tmp_path / 'spoiled.csv'
+    np.savetxt(path, spoiled, header='a', comments='')
+    code, out, _ = run_comfort(['--csv', str(path), '--column', 'a', '--rate', str(fs),
+                                '--seat-only', '--json'], capsys)
+    assert code == 0
+    data = json.loads(out)
+    assert any('rejected 10 of 4000 samples' in note for note in data['notes'])
+    a_w = data['locations']['seat']['Wk']['a_w']
+    assert a_w == pytest.approx(evaluate(seat, fs, 'Wk').a_w, rel=1e-3)   # bridged, not 1e300
+
+
+def test_a_figure_that_overflows_is_refused_not_printed_as_inf():
+    from seat_occupant_sim.comfort.report import comfort_report
+    with pytest.raises(ValueError, match='overflows'), np.errstate(over='ignore', invalid='ignore'):
+        comfort_report({'seat': (np.full(2000, 1e300), 1000.0)})

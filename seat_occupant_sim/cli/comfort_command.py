@@ -62,6 +62,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         weightings = _weightings(args.weighting)
         chunks, fs, source, notes = _load_seat(args)
+        chunks, notes = _screen(chunks, notes)
         seat = to_uniform(*(np.concatenate(parts) for parts in zip(*chunks)), fs)
         for weighting in weightings:
             if seat.fs < minimum_sample_rate(weighting):
@@ -118,6 +119,25 @@ def _load_seat(args: argparse.Namespace) -> tuple[Chunks, float | None, str, tup
     gravity = ', gravity removed' if args.axis.lstrip('+-') == 'z' else ''
     return (chunks, None, f'{args.log} topic {log.topic} ({args.axis} axis{gravity})',
             tuple(log.problems))
+
+
+def _screen(chunks: Chunks, notes: tuple[str, ...]) -> tuple[Chunks, tuple[str, ...]]:
+    """The samples the seat-input gate accepts by value, and a note of what it rejected;
+    InputError when nothing is left, so that no figure is built on rejected samples."""
+    from seat_occupant_sim.seat_motion.sample_gate import describe_rejections, screen_values
+    kept, counts, total = [], {}, 0
+    for stamps, values in chunks:
+        accepted, rejected = screen_values(values)
+        kept.append((stamps[accepted], values[accepted]))
+        total += values.size
+        for reason, n in rejected.items():
+            counts[reason] = counts.get(reason, 0) + n
+    if not counts:
+        return chunks, notes
+    summary = describe_rejections(counts, total)
+    if sum(counts.values()) == total:
+        raise InputError(f'{summary}; nothing left to rate')
+    return kept, notes + (f'{summary}; the figures are of the rest',)
 
 
 def read_csv_column(path: Path, column: str) -> np.ndarray:

@@ -134,7 +134,17 @@ def accuracy_notes(accuracy: Iterable[FilterAccuracy]) -> tuple[str, ...]:
 
 def build_report(locations: Mapping[str, LocationFigures], source: str = '',
                  notes: Iterable[str] = ()) -> ComfortReport:
-    """A report from figures already computed (e.g. by streaming meters), with accuracy notes."""
+    """A report from figures already computed (e.g. by streaming meters), with accuracy notes.
+
+    ValueError when a figure overflowed to infinity: finite input too large for the sums
+    (a_w needs the squares, VDV the fourth powers), never printed as inf.
+    """
+    for name, loc in locations.items():
+        for weighting, fig in loc.figures.items():
+            for key in _JSON_KEYS:
+                if math.isinf(getattr(fig, key)):
+                    raise ValueError(f'{name} {weighting}: {key} overflows to infinity (input '
+                                     'too large for its sums of powers); refused')
     weightings = tuple(dict.fromkeys(w for loc in locations.values() for w in loc.figures))
     accuracy = filter_accuracy(weightings, (loc.sample_rate_hz for loc in locations.values()))
     return ComfortReport(source, dict(locations), tuple(notes) + accuracy_notes(accuracy),

@@ -6,12 +6,15 @@ same stamp as the last accepted sample, older stamp than it, arrival rate above 
 The rate limit is a token bucket on the receive clock (capacity max_rate_hz * burst_s
 samples), so drivers that deliver samples in batches pass while a flood does not; only
 otherwise valid samples take a token. Plain Python on ints and floats: ~1 us per sample.
+Offline tools screen whole arrays by value with screen_values (the same first two checks).
 """
 
 from __future__ import annotations
 
 import enum
 import math
+
+import numpy as np
 
 DEFAULT_MAX_ABS_ACCEL_M_S2 = 196.133   # 20 g: beyond any seat, within common IMU ranges
 DEFAULT_MAX_FUTURE_S = 0.2
@@ -133,3 +136,23 @@ class SampleGate:
                  if n != self._reported[reason]}
         self._reported = dict(self._counts)
         return fresh
+
+
+def screen_values(accel: np.ndarray, max_abs_accel_m_s2: float = DEFAULT_MAX_ABS_ACCEL_M_S2
+                  ) -> tuple[np.ndarray, dict[Rejection, int]]:
+    """(mask of the values accepted, count of each rejection) by value alone: the gate's
+    NON_FINITE and ABSURD checks on a whole array, for records read offline."""
+    accel = np.asarray(accel, dtype=float)
+    finite = np.isfinite(accel)
+    absurd = finite & (np.abs(accel) > max_abs_accel_m_s2)
+    counts = {Rejection.NON_FINITE: int(np.count_nonzero(~finite)),
+              Rejection.ABSURD: int(np.count_nonzero(absurd))}
+    return finite & ~absurd, {reason: n for reason, n in counts.items() if n}
+
+
+def describe_rejections(counts: dict[Rejection, int], total: int,
+                        max_abs_accel_m_s2: float = DEFAULT_MAX_ABS_ACCEL_M_S2) -> str:
+    """One line: how many of ``total`` samples were rejected, by which limit."""
+    limits = {Rejection.ABSURD: f', |a| > {max_abs_accel_m_s2:g} m/s^2'}
+    parts = [f'{n}: {reason.value}{limits.get(reason, "")}' for reason, n in counts.items()]
+    return f'rejected {sum(counts.values())} of {total} samples ({"; ".join(parts)})'
