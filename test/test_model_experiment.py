@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from seat_occupant_sim.model import IntegrationParams, Simulator, model_from_options, run_sweep
-from seat_occupant_sim.model.experiment import SteadyStateWarning, steady_response
+from seat_occupant_sim.model.aot import sweep_kernels
+from seat_occupant_sim.model.experiment import (SteadyStateWarning, measure_frequency,
+                                                steady_response)
 from seat_occupant_sim.model.forcing import heart_rate_hz
 from seat_occupant_sim.model.friction import FrictionWarning
 from seat_occupant_sim.model.ratios import fundamental_ratio, peak_ratio, rms_ratio
@@ -110,6 +112,20 @@ def test_sweep_is_the_simulator_driven_from_rest_by_the_same_sinusoid():
         sim.advance(cycle)
     window = np.concatenate([sim.advance(cycle).copy() for _ in range(response.window_cycles)])
     assert np.allclose(window, response.body_acc, rtol=0, atol=1e-9)
+
+
+def test_ratios_from_velocities_match_the_step_end_samples_of_a_smooth_law():
+    params, integration = model_from_options({})  # forces on: the window is not periodic
+    kernels = sweep_kernels().__name__
+    for f in (5.0, 13.0, 20.0):
+        response = steady_response(params, integration, f)
+        peak, fundamental, _, rms = measure_frequency(f, params, integration, 1.0, 1e-7, 60.0,
+                                                      kernels)[:4]
+        step_end_fundamental, _ = fundamental_ratio(response.body_acc, response.seat_acc,
+                                                    response.window_cycles)
+        assert np.allclose(peak, peak_ratio(response.body_acc, response.seat_acc), rtol=2e-3)
+        assert np.allclose(rms, rms_ratio(response.body_acc, response.seat_acc), rtol=1e-3)
+        assert np.allclose(fundamental, step_end_fundamental, rtol=1e-3)
 
 
 def test_steady_state_means_the_head_repeats_cycle_after_cycle():

@@ -65,8 +65,8 @@ class SteadyResponse:
     window_cycles: int
     seat_acc: np.ndarray      # (n,) absolute seat acceleration at each step end of the window
     body_acc: np.ndarray      # (n, 6) absolute body accelerations at the same instants
-    seat_vel: np.ndarray      # (n,) absolute seat velocity at the same instants
-    body_vel: np.ndarray      # (n, 6) absolute body velocities (what the ARs are taken from)
+    seat_vel: np.ndarray      # (n + 1,) absolute seat velocity at the window start and those
+    body_vel: np.ndarray      # (n + 1, 6) absolute body velocities, ditto: the ARs' source
 
     @property
     def settle_time_s(self) -> float:
@@ -171,11 +171,13 @@ def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: f
     body_acc, body_state = np.zeros((n * window, 6)), np.zeros((n * window, 12))
     packed = pack(params)
     phase0 = math.fmod(heart_hz * dt * n * cycles, PHASE_WRAP_BEATS)
+    start_vel = work[5, 6:].copy()
     kernels.advance(work, seat, phase0, heart_hz, dt, method, packed.q, packed.anchor, body_acc,
                     body_state)
-    seat_vel = amplitude / omega * np.cos(omega * dt * np.arange(1, n * window + 1))
+    seat_vel = amplitude / omega * np.cos(omega * dt * np.arange(n * window + 1))
+    body_vel = np.vstack([start_vel, body_state[:, 6:]]) + seat_vel[:, None]
     return SteadyResponse(f_hz, dt, cycles, bool(converged), window, seat[2::2].copy(),
-                          body_acc, seat_vel, body_state[:, 6:] + seat_vel[:, None])
+                          body_acc, seat_vel, body_vel)
 
 
 def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Sequence[float],
@@ -233,6 +235,6 @@ def measure_frequency(f_hz: float, params: ModelParams, integration: Integration
     cycles = response.window_cycles
     body_acc = velocity_acceleration(response.body_vel, cycles, 1.0 / f_hz)
     seat_acc = velocity_acceleration(response.seat_vel, cycles, 1.0 / f_hz)
-    fundamental, phase = fundamental_ratio(response.body_vel, response.seat_vel, cycles)
+    fundamental, phase = fundamental_ratio(body_acc, seat_acc, cycles)
     return (peak_ratio(body_acc, seat_acc), fundamental, phase, rms_ratio(body_acc, seat_acc),
             response.settle_time_s, response.converged)

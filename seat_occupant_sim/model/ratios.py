@@ -11,8 +11,8 @@ karnopp's to 0.3 % at dt 1e-5 s); for karnopp and tanh they differ from the step
 by less than 0.1 %.
 
 - peak: max |a_body| / max |a_seat| over the window (the paper's AR);
-- fundamental: amplitude of the seat-frequency Fourier component of a_body over that of a_seat
-  (i omega times the velocity's), with the phase of body relative to seat;
+- fundamental: amplitude of the seat-frequency Fourier component of a_body over that of a_seat,
+  with the phase of body relative to seat;
 - rms: rms(a_body) / rms(a_seat) (for random input).
 Absolute accelerations throughout; each result says which definition it is.
 """
@@ -27,24 +27,32 @@ RATIO_DEFINITIONS = {
     'peak': f'peak |a_body| / peak |a_seat| over whole steady seat cycles, a = d/dt of the '
             f'velocity up to its {HARMONICS}th seat harmonic',
     'fundamental': 'amplitude of the seat-frequency Fourier component of a_body over that of '
-                   'a_seat (i omega times the velocity\'s), over whole steady seat cycles; '
-                   'phase of body relative to seat',
+                   'a_seat, over whole steady seat cycles, a as for peak; phase of body '
+                   'relative to seat',
     'rms': f'rms(a_body) / rms(a_seat) over whole steady seat cycles, a = d/dt of the velocity '
            f'up to its {HARMONICS}th seat harmonic',
 }
 
 
 def velocity_acceleration(velocity: np.ndarray, cycles: int, period_s: float) -> np.ndarray:
-    """Acceleration (n, ...) from velocities (n, ...) sampled uniformly over exactly ``cycles``
-    seat periods of period_s (periodic): d/dt of their Fourier series up to HARMONICS."""
-    n = velocity.shape[0]
-    spectrum = np.fft.rfft(velocity, axis=0)
+    """Acceleration at the first n of n + 1 uniform velocity samples (n + 1, ...) spanning
+    exactly ``cycles`` seat periods of period_s: d/dt of their Fourier series up to HARMONICS.
+
+    With heart forces the window is not exactly periodic (velocity[n] != velocity[0]); the
+    straight line between the two is taken out before the series and its slope added after,
+    else the jump at the wrap rings through the derivative (up to 0.4 extra AR at the ends).
+    """
+    n = velocity.shape[0] - 1
+    dt = cycles * period_s / n
+    jump = velocity[n] - velocity[0]
+    ramp = np.multiply.outer(np.arange(n) / n, jump)
+    spectrum = np.fft.rfft(velocity[:n] - ramp, axis=0)
     keep = min(HARMONICS * cycles, spectrum.shape[0] - 1)
     omega = 2.0 * np.pi / (cycles * period_s) * np.arange(1, keep + 1)
     shape = (keep,) + (1,) * (velocity.ndim - 1)
     derivative = np.zeros_like(spectrum)
     derivative[1:keep + 1] = spectrum[1:keep + 1] * (1j * omega).reshape(shape)
-    return np.fft.irfft(derivative, n=n, axis=0)
+    return np.fft.irfft(derivative, n=n, axis=0) + jump / (n * dt)
 
 
 def peak_ratio(body_acc: np.ndarray, seat_acc: np.ndarray) -> np.ndarray:
@@ -57,19 +65,18 @@ def rms_ratio(body_acc: np.ndarray, seat_acc: np.ndarray) -> np.ndarray:
     return np.sqrt(np.mean(body_acc ** 2, axis=0) / np.mean(seat_acc ** 2))
 
 
-def fundamental_ratio(body: np.ndarray, seat: np.ndarray,
+def fundamental_ratio(body_acc: np.ndarray, seat_acc: np.ndarray,
                       cycles: int) -> tuple[np.ndarray, np.ndarray]:
     """(amplitude ratio (6,), phase of body relative to seat in degrees (6,)).
 
-    body (n, 6) and seat (n,) are the same quantity (accelerations, or velocities: the ratio
-    of their components is the same), uniformly spaced over exactly ``cycles`` whole seat
-    periods, so the seat frequency falls on DFT bin ``cycles`` and the component is exact (no
-    leakage). Only that bin is computed (a dot product with its cosine and sine: half the cost
-    of the two FFTs it replaces, which were 13 % of a sweep).
+    The samples must be uniformly spaced and span exactly ``cycles`` whole seat periods, so the
+    seat frequency falls on DFT bin ``cycles`` and the component is exact (no leakage). Only
+    that bin is computed (a dot product with its cosine and sine: half the cost of the
+    two FFTs it replaces, which were 13 % of a sweep).
     """
-    angle = (2.0 * np.pi * cycles / seat.shape[0]) * np.arange(seat.shape[0])
+    angle = (2.0 * np.pi * cycles / seat_acc.shape[0]) * np.arange(seat_acc.shape[0])
     basis = np.stack([np.cos(angle), -np.sin(angle)])      # real and imaginary parts
-    body_bin = basis @ body
-    seat_bin = basis @ seat
-    ratio = (body_bin[0] + 1j * body_bin[1]) / (seat_bin[0] + 1j * seat_bin[1])
+    body = basis @ body_acc
+    seat = basis @ seat_acc
+    ratio = (body[0] + 1j * body[1]) / (seat[0] + 1j * seat[1])
     return np.abs(ratio), np.degrees(np.angle(ratio))
