@@ -112,13 +112,16 @@ def test_an_unstable_step_is_refused_with_the_reason_unless_asked_for_and_then_r
         tmp_path, probe):
     states = probe.listen(OccupantState, 'occupant/state')
     diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
-    with NodeProcess(tmp_path, model__friction_model='signum'):
+    with NodeProcess(tmp_path, model__friction_model='tanh'):
         probe.wait_for(lambda: len(states) > 10 and diagnostics, 60, 'states, diagnostics')
         dt = float(diagnostic_values(diagnostics[-1], 'stepping')['substep_dt_s'])
-        assert dt < 1.1e-5 and abs(0.005 / dt - round(0.005 / dt)) < 0.01  # auto, tick whole
-        result = probe.set_parameters('occupant_node', integration__dt=1e-4)[0]
-        assert not result.successful and 'signum chatters' in result.reason
-        assert 'allow_unstable' in result.reason and get(probe, 'integration.dt') == 0.0
+        assert 1.3e-5 < dt < 1.35e-5       # auto (test_model_step checks it divides the tick)
+        for change, words in (({'integration__dt': 1e-4}, 'tanh is stiff'),
+                              ({'model__friction_model': 'signum'}, 'signum in the live node')):
+            result = probe.set_parameters('occupant_node', **change)[0]
+            assert not result.successful and words in result.reason
+            assert 'allow_unstable' in result.reason
+        assert get(probe, 'integration.dt') == 0.0
         for change in ({'integration__allow_unstable': True}, {'integration__dt': 1e-4}):
             result = probe.set_parameters('occupant_node', **change)[0]
             assert result.successful, result.reason
@@ -127,5 +130,5 @@ def test_an_unstable_step_is_refused_with_the_reason_unless_asked_for_and_then_r
         probe.wait_for(lambda: len(diagnostics) > reports + 1, 20, 'diagnostics after reset')
     model = diagnostic_values(diagnostics[-1], 'model')
     assert model['_level'] == diag.WARN and 'unstable step' in model['_message']
-    assert 'signum chatters' in model['unstable_step']
+    assert 'tanh is stiff' in model['unstable_step']
     assert float(diagnostic_values(diagnostics[-1], 'stepping')['substep_dt_s']) == 1e-4

@@ -7,8 +7,8 @@ step ends instead is meaningless for the paper's signum friction: the back's acc
 jumps by 2F/m_back at every flip, so such peaks read 6.7 (rk4) or 7.5 (rkgill) at every
 frequency and fundamentals differ threefold between the two methods. The velocities are
 continuous, so these ARs converge with dt for every friction law (signum's agree with
-karnopp's to 0.3 % at 5-15 Hz at dt 1e-5 s); for karnopp and tanh they differ from the step-end samples
-by less than 0.1 %.
+karnopp's to 0.3 % at 5-15 Hz at dt 1e-5 s); for karnopp and tanh they differ from the
+step-end samples by less than 0.2 %.
 
 - peak: max |a_body| / max |a_seat| over the window (the paper's AR);
 - fundamental: amplitude of the seat-frequency Fourier component of a_body over that of a_seat,
