@@ -96,7 +96,8 @@ MODEL_OPTIONS: tuple[Option, ...] = (
            minimum=0.0, maximum=DT_RANGE[1], unit='s'),
     Option('integration.allow_unstable', False, bool,
            'Run an explicit integration.dt above the friction law\'s limit anyway (to show the '
-           'chatter); every output then says its figures are meaningless'),
+           'chatter), and signum in the live node; every output then says its figures are '
+           'meaningless'),
 )
 OPTIONS_BY_NAME = {o.name: o for o in MODEL_OPTIONS}
 _BUILD_KEYWORDS = {
