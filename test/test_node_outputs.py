@@ -127,10 +127,11 @@ def test_live_seat_comfort_equals_batch_evaluation_of_the_same_signal(tmp_path, 
 
 
 def test_a_diverging_model_is_reported_reset_and_the_node_goes_on(tmp_path, probe):
-    """dt = 4 ms is past RK4's stability limit for the back (3 dampers: c/m ~ 1600 1/s)."""
+    """dt = 4 ms is past RK4's stability limit for the back (3 dampers: c/m ~ 1600 1/s), and
+    past karnopp's: it takes allow_unstable."""
     states = probe.listen(OccupantState, 'occupant/state')
     diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
-    with NodeProcess(tmp_path, integration__dt=0.004) as node:
+    with NodeProcess(tmp_path, integration__dt=0.004, integration__allow_unstable=True) as node:
         probe.wait_for(lambda: any(diagnostic_values(d, 'model')['divergence_resets'] != '0'
                                    for d in diagnostics), 60, 'a divergence reset')
         count = len(states)
