@@ -172,3 +172,20 @@ def test_samples_the_driver_rejects_are_reported_and_left_out_consistently(tmp_p
     with AnyReader([out]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert counts['/seat/imu'] == counts['/occupant/state'] == 1499
+
+
+def test_a_model_whose_step_end_accelerations_are_meaningless_is_marked(log):
+    import warnings
+    from seat_occupant_sim.model import model_from_options
+    assert run_replay(log, PARAMS, INTEGRATION).to_dict()['unstable_step'] == []
+    params, integration = model_from_options({'model.friction_model': 'signum'})
+    summary = run_replay(log, params, integration)
+    assert 'signum' in summary.to_dict()['unstable_step'][0]
+    assert 'UNSTABLE STEP, figures meaningless: signum' in summary.format_text()
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore')                       # the Simulator's FrictionWarning
+        params, integration = model_from_options({'model.friction_model': 'tanh',
+                                                  'integration.dt': 1e-4,
+                                                  'integration.allow_unstable': True})
+        summary = run_replay(log, params, integration)
+    assert 'tanh is stiff' in summary.unstable_step[0]

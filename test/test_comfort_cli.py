@@ -108,3 +108,14 @@ def test_a_figure_that_overflows_is_refused_not_printed_as_inf():
     from seat_occupant_sim.comfort.report import comfort_report
     with pytest.raises(ValueError, match='overflows'), np.errstate(over='ignore', invalid='ignore'):
         comfort_report({'seat': (np.full(2000, 1e300), 1000.0)})
+
+
+def test_an_occupant_model_with_meaningless_accelerations_is_marked(csv_file, tmp_path, capsys):
+    path, _, fs = csv_file
+    config = tmp_path / 'signum.yaml'
+    config.write_text('model:\n  friction_model: signum\n')
+    code, out, _ = run_comfort(['--csv', str(path), '--column', 'az', '--rate', str(fs),
+                                '--config', str(config), '--json'], capsys)
+    assert code == 0
+    assert any(note.startswith('UNSTABLE STEP, head and torso figures meaningless: signum')
+               for note in json.loads(out)['notes'])

@@ -117,7 +117,7 @@ def test_an_unstable_step_is_refused_with_the_reason_unless_asked_for_and_then_r
         dt = float(diagnostic_values(diagnostics[-1], 'stepping')['substep_dt_s'])
         assert 1.3e-5 < dt < 1.35e-5       # auto (test_model_step checks it divides the tick)
         for change, words in (({'integration__dt': 1e-4}, 'tanh is stiff'),
-                              ({'model__friction_model': 'signum'}, 'signum in the live node')):
+                              ({'model__friction_model': 'signum'}, 'signum with accelerations taken at step ends')):
             result = probe.set_parameters('occupant_node', **change)[0]
             assert not result.successful and words in result.reason
             assert 'allow_unstable' in result.reason

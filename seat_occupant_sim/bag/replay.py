@@ -36,6 +36,7 @@ from seat_occupant_sim.comfort.metrics import ComfortMeterBank
 from seat_occupant_sim.comfort.report import ComfortReport, LocationFigures, build_report
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams, Simulator
 from seat_occupant_sim.model.running_ratios import RunningRatios
+from seat_occupant_sim.model.step import step_end_problems
 from seat_occupant_sim.seat_motion import simulate_samples
 
 STATE_TOPIC = '/occupant/state'
@@ -86,6 +87,7 @@ class ReplaySummary:
     comfort: ComfortReport | None
     problems: list[str] = field(default_factory=list)
     out: str | None = None
+    unstable_step: list[str] = field(default_factory=list)   # why the figures are meaningless
     messages_written: int = 0
 
     @property
@@ -113,7 +115,7 @@ class ReplaySummary:
             'peak_ratio': {k: clean(v) for k, v in self.peak_ratio.items()},
             'rms_ratio': {k: clean(v) for k, v in self.rms_ratio.items()},
             'comfort': self.comfort.to_dict() if self.comfort else None,
-            'problems': self.problems, 'out': self.out,
+            'problems': self.problems, 'out': self.out, 'unstable_step': self.unstable_step,
             'messages_written': self.messages_written,
         }
 
@@ -133,6 +135,7 @@ class ReplaySummary:
         if self.out:
             lines.append(f'wrote {self.messages_written} messages to {self.out}')
         lines.extend(f'problem: {p}' for p in self.problems)
+        lines.extend(f'UNSTABLE STEP, figures meaningless: {p}' for p in self.unstable_step)
         return '\n'.join(lines)
 
 
@@ -418,7 +421,8 @@ class _Replay:
             rms_ratio=dict(zip(BODY_NAMES, rms.tolist())), seat_peak=seat_peak,
             seat_rms=seat_rms, comfort=comfort, problems=problems,
             out=str(writer.path) if writer else None,
-            messages_written=writer.message_count if writer else 0)
+            messages_written=writer.message_count if writer else 0,
+            unstable_step=step_end_problems(self.sim.params, self.sim.integration))
 
 
 def _finite(value):

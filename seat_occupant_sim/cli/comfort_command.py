@@ -59,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
     from seat_occupant_sim.comfort.occupant import run_occupant
     from seat_occupant_sim.comfort.report import comfort_report
     from seat_occupant_sim.comfort.series import to_uniform
+    from seat_occupant_sim.model.step import step_end_problems
     try:
         weightings = _weightings(args.weighting)
         chunks, fs, source, notes = _load_seat(args)
@@ -71,8 +72,11 @@ def run(args: argparse.Namespace) -> int:
         if args.seat_only:
             series, notes = {'seat': seat}, notes + seat.notes
         else:
-            occupant = run_occupant(chunks, *_model(args), fs=fs)
-            series, notes = occupant.locations, notes + occupant.problems
+            params, integration = _model(args)
+            occupant = run_occupant(chunks, params, integration, fs=fs)
+            unstable = tuple(f'UNSTABLE STEP, head and torso figures meaningless: {reason}'
+                             for reason in step_end_problems(params, integration))
+            series, notes = occupant.locations, notes + occupant.problems + unstable
         report = comfort_report({name: (s.samples, s.fs) for name, s in series.items()},
                                 weightings, f'{source} at {seat.fs:.6g} Hz', args.settle,
                                 notes)

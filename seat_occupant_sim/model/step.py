@@ -53,3 +53,22 @@ def resolve_step(params: ModelParams, method: str, dt: float, allow_unstable: bo
                              'anyway')
     return integration
 
+
+
+SIGNUM_STEP_ENDS = 'signum with accelerations taken at step ends'
+
+
+def step_end_problems(params: ModelParams, integration: IntegrationParams) -> list[str]:
+    """Why accelerations sampled at step ends (the node, replay, comfort) are meaningless for
+    this model and step; empty when they are not.
+
+    friction_warnings, plus signum at any step: its step-end accelerations sample the jumps of
+    2F/m_back at every flip (the back's peak AR reads about 7); only the sweep's
+    velocity-based ARs converge for it.
+    """
+    problems = friction_warnings(params, integration)
+    if params.friction.model == 'signum' and params.friction.force > 0.0:
+        problems.append(f'{SIGNUM_STEP_ENDS}: they sample the friction\'s jumps, so '
+                        'accelerations, ratios and comfort figures are meaningless; use '
+                        'karnopp (or tanh) here, signum in seat-occupant sweep')
+    return problems

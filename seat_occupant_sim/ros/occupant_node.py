@@ -26,7 +26,7 @@ from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfor
 from seat_occupant_sim.comfort import ComfortMeterBank, TickFeed, minimum_sample_rate
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
                                      model_from_options)
-from seat_occupant_sim.model.friction import friction_warnings
+from seat_occupant_sim.model.step import SIGNUM_STEP_ENDS, step_end_problems
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu, fill_state,
@@ -124,7 +124,7 @@ class OccupantNode(Node):
             params, integration = model_from_options({})
         self.sim = Simulator(params, integration)
         self.dt = integration.dt
-        self.unstable = live_problems(params, integration)
+        self.unstable = step_end_problems(params, integration)
         for reason in self.unstable:
             self.get_logger().warning(f'integration.allow_unstable: {reason}')
         self.planner = TickPlanner(self.dt, self.settings['stepping.max_catchup_s'])
@@ -526,7 +526,8 @@ def model_for(values: dict):
     params, integration = model_from_options(
         {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES},
         tick_s=1.0 / values['publish_rate_hz'])
-    signum = [p for p in live_problems(params, integration) if p.startswith(SIGNUM_LIVE)]
+    signum = [p for p in step_end_problems(params, integration)
+              if p.startswith(SIGNUM_STEP_ENDS)]
     if signum and not values['integration.allow_unstable']:
         raise ParameterError(f'model.friction_model: {signum[0]}; set '
                              'integration.allow_unstable to run it anyway')
@@ -536,24 +537,6 @@ def model_for(values: dict):
             f'integration.dt = {integration.dt:g} s is too long for the {weighting} comfort '
             f'weighting, which needs dt <= {1.0 / minimum_sample_rate(weighting):g} s')
     return params, integration
-
-
-SIGNUM_LIVE = 'signum in the live node'
-
-
-def live_problems(params, integration) -> list[str]:
-    """Why this model's live outputs would be meaningless (empty when they are not).
-
-    The node publishes accelerations at step ends (state, running ratios, comfort). With
-    signum those sample the friction's jumps of 2F/m_back at every flip, at any step (the
-    back's peak AR reads about 7); only the sweep's velocity-based ARs converge for it.
-    """
-    problems = friction_warnings(params, integration)
-    if params.friction.model == 'signum' and params.friction.force > 0.0:
-        problems.append(f'{SIGNUM_LIVE}: its accelerations at step ends sample the friction\'s '
-                        'jumps, so published accelerations, ratios and comfort figures are '
-                        'meaningless; use karnopp (or tanh) live, signum in seat-occupant sweep')
-    return problems
 
 
 def cross_check(values: dict) -> str | None:
