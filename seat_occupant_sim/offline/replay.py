@@ -42,6 +42,7 @@ from seat_occupant_sim.comfort.report import ComfortReport, LocationFigures, bui
 from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams, Simulator
 from seat_occupant_sim.model.running_ratios import RunningRatios
+from seat_occupant_sim.model.step import step_end_problems
 from seat_occupant_sim.seat_motion import SeatFrame, simulate_samples
 from seat_occupant_sim.visual.markers import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
@@ -103,6 +104,7 @@ class ReplaySummary:
     problems: list[str] = field(default_factory=list)
     seat_input: dict = field(default_factory=dict)
     out: str | None = None
+    unstable_step: list[str] = field(default_factory=list)   # why the figures are meaningless
     messages_written: int = 0
 
     @property
@@ -131,7 +133,7 @@ class ReplaySummary:
             'rms_ratio': {k: clean(v) for k, v in self.rms_ratio.items()},
             'seat_input': self.seat_input,
             'comfort': self.comfort.to_dict() if self.comfort else None,
-            'problems': self.problems, 'out': self.out,
+            'problems': self.problems, 'out': self.out, 'unstable_step': self.unstable_step,
             'messages_written': self.messages_written,
         }
 
@@ -155,6 +157,7 @@ class ReplaySummary:
         if self.out:
             lines.append(f'wrote {self.messages_written} messages to {self.out}')
         lines.extend(f'problem: {p}' for p in self.problems)
+        lines.extend(f'UNSTABLE STEP, figures meaningless: {p}' for p in self.unstable_step)
         return '\n'.join(lines)
 
 
@@ -451,7 +454,8 @@ class _Replay:
             seat_rms=seat_rms, comfort=comfort, problems=problems,
             seat_input=seat_input_dict(self.frame, bandwidth),
             out=str(writer.path) if writer else None,
-            messages_written=writer.message_count if writer else 0)
+            messages_written=writer.message_count if writer else 0,
+            unstable_step=step_end_problems(self.sim.params, self.sim.integration))
 
 
 def _finite(value):

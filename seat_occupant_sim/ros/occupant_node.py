@@ -27,6 +27,7 @@ from seat_occupant_sim import contract
 from seat_occupant_sim.comfort import SubstepComfort, TickFeed, minimum_sample_rate
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
                                      aot, model_from_options)
+from seat_occupant_sim.model.step import SIGNUM_STEP_ENDS, step_end_problems
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.markers import MarkerOutput
@@ -126,6 +127,9 @@ class OccupantNode(Node):
             params, integration = model_from_options({})
         self.sim = Simulator(params, integration)
         self.dt = integration.dt
+        self.unstable = step_end_problems(params, integration)
+        for reason in self.unstable:
+            self.get_logger().warning(f'integration.allow_unstable: {reason}')
         self.planner = TickPlanner(self.dt, self.settings['stepping.max_catchup_s'])
         self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
         self.ratios = RunningRatios(self.settings['ratios.window_s'])
@@ -350,11 +354,16 @@ class OccupantNode(Node):
                                   ('divergence_resets', self.divergences),
                                   ('tick_errors', self.tick_errors),
                                   ('pending_until_reset', ','.join(sorted(self.pending_reset))),
-                                  ('kernels', kernels)])
+                                  ('kernels', kernels),
+                                  ('unstable_step', '; '.join(self.unstable))])
         if self.divergences or self.tick_errors:
             return diag.status('occupant_node: model', diag.ERROR,
                                f'state went non-finite {self.divergences} time(s), tick failed '
                                f'{self.tick_errors} time(s); restarted each time', values)
+        if self.unstable:
+            return diag.status('occupant_node: model', diag.WARN,
+                               'unstable step (integration.allow_unstable): accelerations, '
+                               'ratios and comfort figures are meaningless', values)
         if kernels != 'aot':  # works, but numba's JIT holds ~150 MB more
             return diag.status('occupant_node: model', diag.WARN,
                                f'finite; kernels: {kernels}', values)
@@ -539,10 +548,17 @@ def model_for(values: dict):
     """(ModelParams, IntegrationParams) of the settings, or ParameterError.
 
     Comfort is rated from the substeps (decimated to 1 kHz when 1/dt allows), so dt is
-    also bounded by what the comfort weighting needs.
+    also bounded by what the comfort weighting needs. An auto step divides the tick
+    (1 / publish_rate_hz) into whole steps.
     """
     params, integration = model_from_options(
-        {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES})
+        {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES},
+        tick_s=1.0 / values['publish_rate_hz'])
+    signum = [p for p in step_end_problems(params, integration)
+              if p.startswith(SIGNUM_STEP_ENDS)]
+    if signum and not values['integration.allow_unstable']:
+        raise ParameterError(f'model.friction_model: {signum[0]}; set '
+                             'integration.allow_unstable to run it anyway')
     weighting = values['comfort.weighting']
     if 1.0 / integration.dt < minimum_sample_rate(weighting):
         raise ParameterError(
