@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from helpers.cli import run_comfort
+from seat_occupant_sim import contract
 from seat_occupant_sim.comfort import evaluate
 
 
@@ -84,7 +85,7 @@ def test_absurd_finite_values_are_rejected_with_count_and_limit_and_nothing_rate
     code, out, err = run_comfort(['--csv', str(path), '--column', 'a', '--rate', '1000',
                                   *seat_only], capsys)
     assert code == 2 and out == ''
-    assert 'rejected 1000 of 1000 samples' in err and '|a| > 196.133 m/s^2' in err
+    assert 'rejected 1000 of 1000 samples' in err and f'|a| > {contract.MAX_ABS_ACCEL_M_S2:g} m/s^2' in err
     assert 'nothing left to rate' in err and 'inf' not in err
 
 
