@@ -9,7 +9,7 @@ RUN := tools/ros_env.sh
 PYTEST_ARGS ?=
 
 MSG_SOURCES := seat_occupant_msgs/CMakeLists.txt seat_occupant_msgs/package.xml \
-	$(wildcard seat_occupant_msgs/msg/*.msg)
+	$(wildcard seat_occupant_msgs/msg/*.msg seat_occupant_msgs/srv/*.srv)
 PKG_SOURCES := package.xml setup.py setup.cfg $(wildcard config/*.yaml config/presets/*.yaml) \
 	$(wildcard launch/*.py)
 

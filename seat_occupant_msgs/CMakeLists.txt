@@ -9,6 +9,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/OccupantState.msg"
   "msg/AccelerationRatios.msg"
   "msg/RideComfort.msg"
+  "msg/CandidateComfort.msg"
+  "srv/PredictComfort.srv"
   DEPENDENCIES std_msgs
 )
 

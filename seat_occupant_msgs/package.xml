@@ -3,7 +3,7 @@
 <package format="3">
   <name>seat_occupant_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of the seated-occupant vibration model: occupant state, acceleration ratios, ride comfort.</description>
+  <description>Messages of the seated-occupant vibration model: occupant state, acceleration ratios, ride comfort; the comfort prediction service.</description>
   <maintainer email="maintainers@seat-occupant-sim.org">seat_occupant_sim maintainers</maintainer>
   <license>Apache-2.0</license>
 

@@ -35,8 +35,11 @@ def test_msgs_package_xml_is_an_interface_package():
     assert package.get_build_type() == 'ament_cmake'
     assert 'rosidl_interface_packages' in {g.name for g in package.member_of_groups}
     cmake = (REPO / 'seat_occupant_msgs' / 'CMakeLists.txt').read_text()
-    for msg in sorted((REPO / 'seat_occupant_msgs' / 'msg').glob('*.msg')):
-        assert f'"msg/{msg.name}"' in cmake, f'{msg.name} is not generated'
+    interfaces = [*(REPO / 'seat_occupant_msgs' / 'msg').glob('*.msg'),
+                  *(REPO / 'seat_occupant_msgs' / 'srv').glob('*.srv')]
+    assert any(path.suffix == '.srv' for path in interfaces)
+    for path in sorted(interfaces):
+        assert f'"{path.parent.name}/{path.name}"' in cmake, f'{path.name} is not generated'
 
 
 def test_setup_py_matches_package_xml():

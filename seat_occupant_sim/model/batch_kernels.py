@@ -1,0 +1,66 @@
+"""Several candidate seat motions through copies of one model state at once (numba).
+
+For comfort prediction: each candidate is a seat acceleration series at its own (the
+planner's) rate; the model steps at its dt with the seat interpolated linearly between
+samples, as the node does with topic input. The candidates run in parallel (``prange``) and
+the kernel releases the GIL, so a live node's stepping thread is not held up by it. Each
+candidate reuses kernels.advance block by block: the same equations and results as one long
+call, with small buffers instead of every substep's output.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS
+from seat_occupant_sim.model.kernels import advance
+
+
+@njit(cache=True, nogil=True, parallel=True, error_model='numpy')
+def advance_candidates(work, seat, samples_per_step, n_steps, every, phase0, heart_hz, dt,
+                       method, q, anchor, seat_out, body_out, seat_stats, body_stats, finite):
+    """Run each candidate c from the state in work[c, 5] for n_steps steps of dt.
+
+    seat: (C, N) samples, sample k at time k / rate, so samples_per_step = rate * dt; the
+    seat acceleration at a substep point is interpolated between the samples around it.
+    Fills, per candidate: seat_out (C, M) and body_out (C, M, 6), the seat and absolute body
+    accelerations at the end of every ``every``-th step (M = n_steps // every); seat_stats
+    (C, 2) and body_stats (C, 2, 6), max |a| and the sum of a² over every step's end (for
+    peak and RMS ratios at the substep rate); finite (C,), whether the state stayed finite.
+    work[c] is left at the end state.
+    """
+    candidates = seat.shape[0]
+    last = seat.shape[1] - 2
+    half = 0.5 * samples_per_step
+    for c in prange(candidates):
+        w = work[c]
+        points = np.empty(2 * every + 1)
+        acc = np.empty((every, 6))
+        disp = np.empty((every, 0))
+        seat_stats[c, :] = 0.0
+        body_stats[c, :, :] = 0.0
+        ok = True
+        done = 0
+        block = 0
+        while done < n_steps and ok:
+            steps = min(every, n_steps - done)
+            for h in range(2 * steps + 1):
+                x = (2 * done + h) * half
+                k = min(int(x), last)
+                points[h] = seat[c, k] + (x - k) * (seat[c, k + 1] - seat[c, k])
+            phase = (phase0 + heart_hz * dt * done) % PHASE_WRAP_BEATS
+            ok = advance(w, points[:2 * steps + 1], phase, heart_hz, dt, method, q, anchor,
+                         acc, disp)
+            for s in range(steps):
+                a_seat = points[2 * s + 2]
+                seat_stats[c, 0] = max(seat_stats[c, 0], abs(a_seat))
+                seat_stats[c, 1] += a_seat * a_seat
+                for i in range(6):
+                    body_stats[c, 0, i] = max(body_stats[c, 0, i], abs(acc[s, i]))
+                    body_stats[c, 1, i] += acc[s, i] * acc[s, i]
+            if steps == every:
+                seat_out[c, block] = points[2 * steps]
+                for i in range(6):
+                    body_out[c, block, i] = acc[steps - 1, i]
+                block += 1
+            done += steps
+        finite[c] = ok
