@@ -34,6 +34,7 @@ from seat_occupant_sim.ros.node_options import NODE_OPTIONS
 from seat_occupant_sim.ros.output_schedule import OutputSchedule
 from seat_occupant_sim.ros.pacing import start_pacer
 from seat_occupant_sim.ros.parameter_binding import check_value, current_values, declare_options
+from seat_occupant_sim.ros.prediction_service import PredictionService
 from seat_occupant_sim.ros.recording import SEAT_INPUT_TOPIC, RecorderProcess
 from seat_occupant_sim.ros.seat_input import TopicSeatSubscriber, topic_input_from
 from seat_occupant_sim.ros.seat_sources import build_source
@@ -101,6 +102,7 @@ class OccupantNode(Node):
         self.comfort_msg = RideComfort()
         self.comfort_msg.header.frame_id = self.settings['frame_id']
         self.create_service(Trigger, '~/reset', self._locked(self._on_reset))
+        self.prediction = PredictionService(self, self._locked(self._prediction_start))
 
         self.diag_window_start = time.monotonic()
         self.add_post_set_parameters_callback(self._locked(self._apply))
@@ -482,6 +484,11 @@ class OccupantNode(Node):
         response.success = True
         return response
 
+    def _prediction_start(self, from_live: bool):
+        """What ~/predict_comfort starts from: a cheap snapshot, taken under the lock."""
+        return (self.sim.params, self.sim.integration, self.sim.state if from_live else None,
+                self.comfort.bank.weighting)
+
     def _log_startup(self) -> None:
         s = self.settings
         p = self.sim.params
@@ -500,6 +507,7 @@ class OccupantNode(Node):
         """Stop stepping, then the recorder child (it finalises its file), before the node
         goes."""
         self.pacer.stop()
+        self.prediction.shutdown()
         if self.recorder is not None:
             self.recorder.stop()
 

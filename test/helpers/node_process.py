@@ -12,16 +12,23 @@ DEFAULT_PARAMS = REPO / 'config' / 'occupant.yaml'
 
 
 class NodeProcess:
-    """occupant_node with a params file and ``-p name:=value`` overrides; output to a log."""
+    """occupant_node with a params file and ``-p name:=value`` overrides; output to a log.
+
+    ``remap``: ROS remapping rules such as ``__ns:=/driver`` (one ``-r`` each); ``log_name``
+    tells the logs of several nodes in one directory apart.
+    """
 
     def __init__(self, log_dir: Path, params_file: Path | None = DEFAULT_PARAMS,
+                 remap: tuple[str, ...] = (), log_name: str = 'occupant_node',
                  **overrides) -> None:
         args = [str(EXECUTABLE), '--ros-args']
+        for rule in remap:
+            args += ['-r', rule]
         if params_file is not None:
             args += ['--params-file', str(params_file)]
         for name, value in overrides.items():
             args += ['-p', f'{name.replace("__", ".")}:={format_value(value)}']
-        self.log_path = log_dir / 'occupant_node.log'
+        self.log_path = log_dir / f'{log_name}.log'
         self.log = open(self.log_path, 'w')
         self.process = subprocess.Popen(args, cwd=REPO, env=ros_env(), stdout=self.log,
                                         stderr=subprocess.STDOUT)

@@ -1,0 +1,122 @@
+"""``~/predict_comfort``: the node's comfort prediction, answered without holding up the live run.
+
+The callback is a coroutine: it takes a snapshot of the live model under the node's lock (a
+few tuples), hands the work to a thread of its own and awaits it, so rclpy's executor goes
+on serving the input subscription, parameters and ``~/reset`` meanwhile, and the stepping
+thread never waits for the lock. The compiled kernel releases the GIL. Requests queue on
+that one thread; beyond MAX_QUEUED waiting they are refused.
+"""
+
+from concurrent.futures import ThreadPoolExecutor
+import time
+
+import numpy as np
+from rclpy.task import Future
+
+from seat_occupant_msgs.msg import CandidateComfort
+from seat_occupant_msgs.srv import PredictComfort
+from seat_occupant_sim.prediction import COMFORT_LOCATIONS, predict_comfort, PredictionError
+from seat_occupant_sim.ros.messages import fill_comfort
+
+MAX_QUEUED = 8
+
+
+class PredictionService:
+    """Serves PredictComfort for ``node``; ``snapshot(from_live)`` is called under the lock and
+    returns (ModelParams, IntegrationParams, SimState or None, live weighting)."""
+
+    def __init__(self, node, snapshot) -> None:
+        self._node = node
+        self._snapshot = snapshot
+        self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction')
+        self._queued = 0
+        self.answered = 0
+        self.refused = 0
+        node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
+        params, integration, _, weighting = snapshot(False)
+        # load the compiled kernel now, on the worker, rather than in the first request
+        self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params, integration,
+                            weighting)
+
+    async def _on_request(self, request, response):
+        received = time.perf_counter()
+        stamp_ns = self._node.get_clock().now().nanoseconds
+        try:
+            seat = _candidates(request)
+            if self._queued >= MAX_QUEUED:
+                raise PredictionError(f'{self._queued} predictions are waiting; try again')
+            params, integration, start, live_weighting = self._snapshot(request.from_live_state)
+            weighting = request.weighting or live_weighting
+            self._queued += 1
+            try:
+                prediction = await self._run(seat, request.sample_rate_hz, params, integration,
+                                             weighting, start)
+            finally:
+                self._queued -= 1
+            self._fill(response, prediction, stamp_ns)
+            self.answered += 1
+        except PredictionError as error:
+            self._refuse(response, str(error))
+        except Exception as error:  # noqa: BLE001 - a request never takes the node down
+            self._node.get_logger().error(f'~/predict_comfort failed: {error!r}')
+            self._refuse(response, f'prediction failed: {error}')
+        response.compute_time_s = time.perf_counter() - received
+        return response
+
+    def _run(self, *args) -> Future:
+        """predict_comfort on the worker; a Future the executor wakes up for when it is done."""
+        future = Future(executor=self._node.executor)
+        future.add_done_callback(lambda _: None)  # its scheduling wakes the executor
+
+        def work():
+            try:
+                future.set_result(predict_comfort(*args))
+            except Exception as error:  # noqa: BLE001 - handed to the awaiting callback
+                future.set_exception(error)
+        self._worker.submit(work)
+        return future
+
+    def _refuse(self, response, reason: str) -> None:
+        self.refused += 1
+        response.success = False
+        response.message = reason
+        self._node.get_logger().warning(f'~/predict_comfort refused: {reason}',
+                                        throttle_duration_sec=5.0)
+
+    def _fill(self, response, prediction, stamp_ns: int) -> None:
+        frame = self._node.settings['frame_id']
+        response.success = True
+        response.start_time_s = prediction.start_time_s
+        response.duration_s = prediction.duration_s
+        response.analysis_rate_hz = prediction.analysis_rate_hz
+        for candidate in prediction.candidates:
+            msg = CandidateComfort()
+            msg.peak_ratio = candidate.peak_ratio
+            msg.rms_ratio = candidate.rms_ratio
+            msg.seat_peak = candidate.seat_peak_m_s2
+            msg.seat_rms = candidate.seat_rms_m_s2
+            for location in COMFORT_LOCATIONS:
+                comfort = getattr(msg, location)
+                comfort.header.frame_id = frame
+                fill_comfort(comfort, stamp_ns, location, candidate.comfort[location])
+            response.candidates.append(msg)
+        response.message = (f'{len(prediction.candidates)} candidate(s) of '
+                            f'{prediction.duration_s:g} s, {prediction.weighting} at '
+                            f'{prediction.analysis_rate_hz:.6g} Hz')
+
+    def shutdown(self) -> None:
+        """Let a running prediction finish; drop the queued ones."""
+        self._worker.shutdown(wait=True, cancel_futures=True)
+
+
+def _candidates(request) -> np.ndarray:
+    """(C, N) from the flat request, or PredictionError (none given, ragged)."""
+    values = np.array(request.seat_acceleration, dtype=np.float64)
+    count = int(request.candidate_count)
+    if count == 0 or values.size == 0:
+        raise PredictionError('no candidate seat motion given (candidate_count and '
+                              'seat_acceleration must be non-empty)')
+    if values.size % count:
+        raise PredictionError(f'{values.size} samples do not split into {count} candidates '
+                              'of equal length')
+    return values.reshape(count, -1)

@@ -1,0 +1,112 @@
+"""~/predict_comfort of a real occupant_node process over DDS: answers, live starts, refusals."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from helpers.node_process import NodeProcess
+from seat_occupant_msgs.msg import OccupantState
+from seat_occupant_msgs.srv import PredictComfort
+from seat_occupant_sim.model import load_config_file
+from seat_occupant_sim.prediction import predict_comfort
+
+RATE = 100.0
+SERVICE = '/occupant_node/predict_comfort'
+
+
+def request(seat, rate=RATE, from_live=False, weighting='', count=None):
+    seat = np.asarray(seat, dtype=float)
+    req = PredictComfort.Request()
+    req.sample_rate_hz = float(rate)
+    req.candidate_count = count if count is not None else (seat.shape[0] if seat.ndim == 2
+                                                           else 1)
+    req.seat_acceleration = seat.ravel().tolist()
+    req.weighting = weighting
+    req.from_live_state = from_live
+    return req
+
+
+def sine(f_hz, amplitude, seconds):
+    t = np.arange(round(seconds * RATE) + 1) / RATE
+    return -amplitude * np.sin(2 * math.pi * f_hz * t)
+
+
+@pytest.fixture(scope='module')
+def node(tmp_path_factory):
+    with NodeProcess(tmp_path_factory.mktemp('prediction')) as process:
+        yield process
+
+
+def test_candidates_are_answered_as_the_core_predicts_them(node, probe):
+    seats = np.stack([sine(5.0, 9.80665, 10.0), sine(2.0, 0.5, 10.0)])
+    response = probe.call(PredictComfort, SERVICE, request(seats), timeout=60)
+    assert response.success, response.message
+    expected = predict_comfort(seats, RATE, *load_config_file('config/occupant.yaml'))
+    assert len(response.candidates) == 2
+    assert response.duration_s == pytest.approx(10.0)
+    assert response.analysis_rate_hz == pytest.approx(expected.analysis_rate_hz)
+    assert response.start_time_s == 0.0 and 0.0 < response.compute_time_s < 30.0
+    for msg, core in zip(response.candidates, expected.candidates):
+        np.testing.assert_allclose(msg.peak_ratio, core.peak_ratio, rtol=1e-9)
+        np.testing.assert_allclose(msg.rms_ratio, core.rms_ratio, rtol=1e-9)
+        for location in ('seat', 'head', 'torso'):
+            comfort = getattr(msg, location)
+            assert comfort.location == location and comfort.weighting == 'Wk'
+            assert comfort.a_w == pytest.approx(core.comfort[location].a_w, rel=1e-9)
+            assert comfort.comfort == core.comfort[location].comfort_text
+    assert node.alive()
+
+
+def test_live_state_is_the_running_occupants(node, probe):
+    still = np.zeros(201)                        # 2 s of a still seat
+    rest = probe.call(PredictComfort, SERVICE, request(still), timeout=60)
+    live = probe.call(PredictComfort, SERVICE, request(still, from_live=True), timeout=60)
+    assert rest.success and live.success, (rest.message, live.message)
+    assert live.start_time_s > 0.0
+    # the live occupant rides the node's 5 Hz, 1 g sinusoid: it is still moving as the seat stops
+    assert live.candidates[0].head.a_w > 20 * rest.candidates[0].head.a_w
+
+
+@pytest.mark.parametrize('req, reason', [
+    (request(np.zeros(0), count=0), 'no candidate'),
+    (request(np.zeros(1001), count=3), 'equal length'),
+    (request(np.r_[np.zeros(10), math.nan, np.zeros(90)]), 'not finite'),
+    (request(np.zeros(101), rate=1e7), 'sample rate'),
+    (request(np.zeros(101), rate=0.0), 'sample rate'),
+    (request(np.zeros(100_000)), 'must cover'),
+    (request(np.zeros((100, 1001))), 'budget'),
+    (request(np.zeros(101), weighting='Wx'), 'weighting'),
+])
+def test_bad_requests_are_refused_and_the_node_goes_on(node, probe, req, reason):
+    states = probe.listen(OccupantState, '/occupant/state')
+    response = probe.call(PredictComfort, SERVICE, req, timeout=60)
+    assert not response.success and reason in response.message, response.message
+    assert not response.candidates
+    probe.wait_for(lambda: len(states) > 5, 30, 'states after the refusal')
+    assert node.alive()
+
+
+def test_stepping_goes_on_during_a_burst_of_requests(node, probe):
+    """States keep coming while 16-candidate predictions run: no gap between two comes near
+    the time of one prediction, as it would if a prediction held the model's lock. (The
+    node's overruns and period error during a burst are measured in
+    benchmarks/bench_predict.py: on a shared VM they are not a pass/fail matter.)"""
+    states = probe.listen(OccupantState, '/occupant/state')
+    probe.wait_for(lambda: len(states) > 20, 30, 'states')
+    burst = request(np.tile(sine(4.0, 2.0, 10.0), (16, 1)))
+    client = probe.node.create_client(PredictComfort, SERVICE)
+    probe.wait_for(client.service_is_ready, 30, 'service')
+    start = time.monotonic()
+    futures = [client.call_async(burst) for _ in range(2)]
+    probe.wait_for(lambda: all(f.done() for f in futures), 180, 'the burst')
+    end = time.monotonic()
+    responses = [f.result() for f in futures]
+    assert all(r.success for r in responses), [r.message for r in responses]
+    arrivals = [t for t in probe.arrivals['/occupant/state'] if start <= t <= end]
+    one_prediction = (end - start) / len(futures)
+    assert len(arrivals) > 10
+    gaps = np.diff([start, *arrivals, end])
+    assert gaps.max() < 0.5 * one_prediction, (gaps.max(), one_prediction)
+    assert node.alive()
