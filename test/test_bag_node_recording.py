@@ -61,7 +61,7 @@ def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped
                              ['serialized_metadata'])
     assert len(decoded) == sum(counts.values())
     recorder = [s for _, c, _, m in decoded if c.topic == '/diagnostics' for s in m.status
-                if s.name == 'occupant_recorder']
+                if s.name == '/occupant_node_recorder']
     assert recorder, 'the recorder\'s own status is in the file'
     custom = bag['custom_data']
     assert custom['recorder.dropped_queue_full'] == custom['recorder.dropped_write_error'] == '0'

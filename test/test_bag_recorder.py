@@ -45,7 +45,7 @@ class Graph(SpunNode):
                                       QoSProfile(depth=100))
 
     def _diagnostics(self, array) -> None:
-        self.statuses += [s for s in array.status if s.name == 'occupant_recorder']
+        self.statuses += [s for s in array.status if s.name == '/occupant_recorder']
 
     def wait_recording(self, process=None, timeout_s: float = 30.0) -> None:
         """Until the recorder's own status says it subscribed to every topic (a subscription

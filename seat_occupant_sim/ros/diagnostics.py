@@ -6,6 +6,7 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
+HARDWARE_ID = 'seat_occupant_model'
 
 
 class TickStats:
@@ -61,7 +62,23 @@ def key_values(pairs) -> list[KeyValue]:
 
 
 def status(name: str, level: int, message: str, values: list[KeyValue],
-           hardware_id: str = 'seat_occupant_model') -> DiagnosticStatus:
+           hardware_id: str = HARDWARE_ID) -> DiagnosticStatus:
     """One DiagnosticStatus."""
     return DiagnosticStatus(level=level, name=name, message=message,
                             hardware_id=hardware_id, values=values)
+
+
+class NodeStatus:
+    """Statuses of one node, named ``<fully qualified node name>: <part>``.
+
+    With one occupant_node per seat (each in its own namespace) a monitor tells the seats
+    apart by name, and by hardware_id, which names the node's seat as well.
+    """
+
+    def __init__(self, node) -> None:
+        self.node_name = node.get_fully_qualified_name()
+        self.hardware_id = f'{HARDWARE_ID}:{self.node_name}'
+
+    def __call__(self, part: str, level: int, message: str,
+                 values: list[KeyValue]) -> DiagnosticStatus:
+        return status(f'{self.node_name}: {part}', level, message, values, self.hardware_id)

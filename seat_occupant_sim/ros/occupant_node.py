@@ -81,6 +81,7 @@ class OccupantNode(Node):
 
         self.epoch_ns = self.get_clock().now().nanoseconds
         self.tick_stats = diag.TickStats()
+        self.diag_status = diag.NodeStatus(self)
         self.subscriber: TopicSeatSubscriber | None = None
         self._build_simulation()
 
@@ -307,13 +308,13 @@ class OccupantNode(Node):
                                    ('capped_ticks', self.planner.capped_ticks),
                                    ('substep_dt_s', self.dt)])
         late = self.planner.capped_ticks > 0
-        return diag.status('occupant_node: stepping', diag.WARN if late else diag.OK,
+        return self.diag_status('stepping', diag.WARN if late else diag.OK,
                            'fell behind: backlog dropped' if late else 'keeping up', values)
 
     def _input_status(self):
-        name = 'occupant_node: seat input'
+        name = 'seat input'
         if not self.topic_mode:
-            return diag.status(name, diag.OK, self.source.describe(),
+            return self.diag_status(name, diag.OK, self.source.describe(),
                                diag.key_values([('source', self.settings['excitation.source'])]))
         now_ns = self.get_clock().now().nanoseconds
         values = self.topic_input.diagnostics(now_ns)
@@ -325,11 +326,11 @@ class OccupantNode(Node):
         if state is not InputState.OK:
             seat = ('at rest' if self.settings['input.stale_policy'] == 'zero'
                     else 'holding the last sample')
-            return diag.status(name, diag.WARN, f'{state.name.lower()}: {state.value}; seat '
-                               f'taken as {seat}', key_values)
-        return diag.status(name, diag.WARN if rejected else diag.OK,
-                           f'receiving; {rejected} samples rejected' if rejected else 'receiving',
-                           key_values)
+            return self.diag_status(name, diag.WARN, f'{state.name.lower()}: {state.value}; '
+                                    f'seat taken as {seat}', key_values)
+        return self.diag_status(name, diag.WARN if rejected else diag.OK,
+                                f'receiving; {rejected} samples rejected' if rejected
+                                else 'receiving', key_values)
 
     def _model_status(self):
         values = diag.key_values([('finite', self.sim.is_finite()),
@@ -337,18 +338,19 @@ class OccupantNode(Node):
                                   ('tick_errors', self.tick_errors),
                                   ('pending_until_reset', ','.join(sorted(self.pending_reset)))])
         if self.divergences or self.tick_errors:
-            return diag.status('occupant_node: model', diag.ERROR,
-                               f'state went non-finite {self.divergences} time(s), tick failed '
-                               f'{self.tick_errors} time(s); restarted each time', values)
-        return diag.status('occupant_node: model', diag.OK, 'finite', values)
+            return self.diag_status('model', diag.ERROR,
+                                    f'state went non-finite {self.divergences} time(s), tick '
+                                    f'failed {self.tick_errors} time(s); restarted each time',
+                                    values)
+        return self.diag_status('model', diag.OK, 'finite', values)
 
     def _parameter_status(self):
         values = diag.key_values([(f'refused_{i}', p)
                                   for i, p in enumerate(self.parameter_problems[-5:])])
         if self.parameter_problems:
-            return diag.status('occupant_node: parameters', diag.WARN,
-                               self.parameter_problems[-1], values)
-        return diag.status('occupant_node: parameters', diag.OK, 'all accepted', values)
+            return self.diag_status('parameters', diag.WARN, self.parameter_problems[-1],
+                                    values)
+        return self.diag_status('parameters', diag.OK, 'all accepted', values)
 
     # --- parameters, timers, reset ------------------------------------------------------
 

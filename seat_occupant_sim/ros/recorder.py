@@ -190,7 +190,8 @@ class Recorder(Node):
         array = DiagnosticArray()
         array.header.stamp = self.get_clock().now().to_msg()
         array.status.append(DiagnosticStatus(
-            level=level, name=self.get_name(), message=message, hardware_id=status.path,
+            level=level, name=self.get_fully_qualified_name(), message=message,
+            hardware_id=status.path,
             values=[KeyValue(key=k, value=str(v)) for k, v in values.items()]))
         return array
 

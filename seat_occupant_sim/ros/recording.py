@@ -17,7 +17,6 @@ from seat_occupant_sim.ros import diagnostics as diag
 
 STOP_TIMEOUT_S = 20.0
 READY_TIMEOUT_S = 10.0
-RECORDER_NODE = 'occupant_recorder'
 SEAT_INPUT_TOPIC = 'occupant/seat_input'
 
 
@@ -30,8 +29,13 @@ class RecorderProcess:
         self.path = path
         self.topics = topics
         from seat_occupant_sim.ros.recorder import recorder_command  # only when recording
+        # In the node's namespace, named after it: several seats record side by side, each
+        # recorder with a name of its own (parameter services, introspection).
+        self.node_name = f'{node.get_name()}_recorder'
+        self.namespace = node.get_namespace()
         command = recorder_command(
-            path, topics, chunk_size, compression, node_name=RECORDER_NODE,
+            path, topics, chunk_size, compression, node_name=self.node_name,
+            namespace=self.namespace,
             use_sim_time=bool(node.get_parameter('use_sim_time').value))
         self.process = subprocess.Popen(command)
         self.started = time.monotonic()
@@ -72,7 +76,8 @@ class RecorderProcess:
         subscribers = self.node.get_subscriptions_info_by_topic(
             self.node.resolve_topic_name('occupant/state'))
         waited = time.monotonic() - self.started
-        if any(info.node_name == RECORDER_NODE for info in subscribers):
+        if any(info.node_name == self.node_name and info.node_namespace == self.namespace
+               for info in subscribers):
             self.node.get_logger().info(f'recorder subscribed after {waited:.2f} s')
             self.is_ready = True
         elif self.process.poll() is not None or waited > READY_TIMEOUT_S:
@@ -91,9 +96,9 @@ class RecorderProcess:
         values = diag.key_values([('path', str(self.path)), ('pid', self.process.pid),
                                   ('topics', ','.join(t for t, _ in self.topics))])
         if code is None:
-            return diag.status('occupant_node: recorder process', diag.OK, 'running', values)
-        return diag.status('occupant_node: recorder process', diag.ERROR,
-                           f'recorder exited with status {code}; not recording', values)
+            return self.node.diag_status('recorder process', diag.OK, 'running', values)
+        return self.node.diag_status('recorder process', diag.ERROR,
+                                     f'recorder exited with status {code}; not recording', values)
 
     def stop(self) -> None:
         """SIGINT the child so it finalises the file (summary, index); wait for it."""
