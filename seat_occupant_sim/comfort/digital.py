@@ -8,6 +8,7 @@ cascade of second-order sections run causally with ``scipy.signal.sosfilt``: the
 is applied once, with the analogue phase (no zero-phase filtering, which would square |W|).
 """
 
+import functools
 import math
 
 import numpy as np
@@ -52,7 +53,16 @@ def _bilinear_prewarped(b: tuple[float, ...], a: tuple[float, ...], f_ref: float
 
 
 def design_sos(name: str, fs: float) -> np.ndarray:
-    """Second-order sections (scipy ``sos`` layout) realising weighting ``name`` at ``fs``."""
+    """Second-order sections (scipy ``sos`` layout) realising weighting ``name`` at ``fs``.
+
+    Designed once per weighting and rate (in a comfort prediction of 10 s the design cost
+    more than the filtering); each caller gets its own copy.
+    """
+    return _designed_sos(name, float(fs)).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _designed_sos(name: str, fs: float) -> np.ndarray:
     check_sample_rate(name, fs)
     return np.vstack([_bilinear_prewarped(s.b, s.a, s.f_ref, fs)
                       for s in analogue_sections(name)])

@@ -1,0 +1,168 @@
+"""Comfort prediction: core compute time, answers over DDS from a live node, and that node's
+ticks while requests run.
+
+1. predict_comfort in this process: 1 and 32 candidates of 10 s at 100 Hz (best, median).
+2. The installed occupant_node (shipped YAML, --rate Hz) answering ~/predict_comfort over
+   DDS from this process: round-trip latency p50/p99/max of --calls one-candidate requests
+   and of --batch-calls 32-candidate requests, with the node's own compute_time_s.
+3. The node's stepping during a burst (32-candidate requests back to back for --seconds) against
+   a quiet window of the same length before it: overruns and p99/max period error as the node
+   counts them (/diagnostics, one report a second), and states received here.
+
+    tools/ros_env.sh python benchmarks/bench_predict.py [--calls 50] [--batch-calls 10]
+        [--rate 500] [--seconds 10]
+"""
+
+import argparse
+import math
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from seat_occupant_msgs.msg import OccupantState
+from seat_occupant_msgs.srv import PredictComfort
+from seat_occupant_sim.model import load_config_file
+from seat_occupant_sim.prediction import predict_comfort
+
+ROOT = Path(__file__).resolve().parents[1]
+NODE = ROOT / 'install' / 'seat_occupant_sim' / 'lib' / 'seat_occupant_sim' / 'occupant_node'
+RATE_HZ = 100.0
+SECONDS = 10.0
+
+
+def candidates(count: int) -> np.ndarray:
+    """count different 10 s ride-like candidates at 100 Hz (two tones each), m/s^2."""
+    t = np.arange(round(SECONDS * RATE_HZ) + 1) / RATE_HZ
+    return np.stack([1.5 * np.sin(2 * math.pi * (2.0 + 0.2 * c) * t)
+                     + 0.5 * np.sin(2 * math.pi * (9.0 + 0.3 * c) * t) for c in range(count)])
+
+
+def percentiles(values) -> str:
+    v = np.asarray(values) * 1e3
+    return (f'p50 {np.percentile(v, 50):7.1f}  p99 {np.percentile(v, 99):7.1f}  '
+            f'max {v.max():7.1f} ms')
+
+
+def core_figures() -> None:
+    model = load_config_file(ROOT / 'config' / 'occupant.yaml')
+    predict_comfort(candidates(2), RATE_HZ, *model)            # load the kernel
+    for count, repeats in ((1, 20), (32, 5)):
+        seats = candidates(count)
+        times = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            predict_comfort(seats, RATE_HZ, *model)
+            times.append(time.perf_counter() - start)
+        print(f'core, {count:2d} x 10 s at 100 Hz: best {min(times) * 1e3:7.1f} ms, '
+              f'median {np.median(times) * 1e3:7.1f} ms')
+
+
+class Client:
+    """This process's side: the service client and listeners, spun by hand."""
+
+    def __init__(self) -> None:
+        self.node = rclpy.create_node('bench_predict_client')
+        self.client = self.node.create_client(PredictComfort, '/occupant_node/predict_comfort')
+        self.arrivals: list[float] = []
+        self.reports: list[tuple[float, dict]] = []
+        self.node.create_subscription(
+            OccupantState, '/occupant/state', lambda m: self.arrivals.append(time.monotonic()),
+            QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._diagnostics, 10)
+
+    def _diagnostics(self, array) -> None:
+        for status in array.status:
+            if status.name.endswith(': stepping'):
+                self.reports.append((time.monotonic(),
+                                     {kv.key: float(kv.value) for kv in status.values}))
+
+    def spin_until(self, done, timeout: float) -> None:
+        end = time.monotonic() + timeout
+        while not done():
+            if time.monotonic() > end:
+                raise TimeoutError('timed out')
+            rclpy.spin_once(self.node, timeout_sec=0.01)
+
+    def call(self, seats: np.ndarray):
+        """(round-trip s, response) of one request."""
+        request = PredictComfort.Request(sample_rate_hz=RATE_HZ,
+                                         candidate_count=seats.shape[0],
+                                         seat_acceleration=seats.ravel().tolist())
+        start = time.perf_counter()
+        future = self.client.call_async(request)
+        self.spin_until(future.done, 120)
+        elapsed = time.perf_counter() - start
+        if not future.result().success:
+            raise RuntimeError(future.result().message)
+        return elapsed, future.result()
+
+
+def window(client: Client, seconds: float, work=None) -> dict:
+    """The node's stepping figures over ``seconds`` (running ``work()`` meanwhile, if given)."""
+    start = time.monotonic()
+    first_state = len(client.arrivals)
+    requests = 0
+    while time.monotonic() - start < seconds:
+        if work is not None:
+            work()
+            requests += 1
+        else:
+            rclpy.spin_once(client.node, timeout_sec=0.01)
+    end = time.monotonic()
+    client.spin_until(lambda: client.reports and client.reports[-1][0] > end + 1.0, 10)
+    reports = [r for t, r in client.reports if start + 1.0 < t <= end + 1.0]
+    return {'reports': len(reports), 'requests': requests,
+            'overruns': sum(r['overruns_in_window'] for r in reports),
+            'p99': max(r['period_error_p99_ms'] for r in reports),
+            'max': max(r['period_error_max_ms'] for r in reports),
+            'rate': np.mean([r['achieved_rate_hz'] for r in reports]),
+            'states': (len(client.arrivals) - first_state) / (end - start)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--calls', type=int, default=50)
+    parser.add_argument('--batch-calls', type=int, default=10)
+    parser.add_argument('--rate', type=float, default=500.0, help='node publish_rate_hz')
+    parser.add_argument('--seconds', type=float, default=10.0, help='quiet and burst windows')
+    args = parser.parse_args()
+    core_figures()
+    rclpy.init()
+    client = Client()
+    node = subprocess.Popen([str(NODE), '--ros-args', '--params-file',
+                             str(ROOT / 'config' / 'occupant.yaml'), '-p',
+                             f'publish_rate_hz:={args.rate}', '-p', 'log.ratios_period_s:=0.0'],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    try:
+        client.spin_until(client.client.service_is_ready, 60)
+        client.spin_until(lambda: len(client.reports) >= 3, 60)    # running for 3 s
+        one, batch = candidates(1), candidates(32)
+        client.call(one)
+        for label, seats, calls in (('1 candidate ', one, args.calls),
+                                    ('32 candidates', batch, args.batch_calls)):
+            results = [client.call(seats) for _ in range(calls)]
+            print(f'over DDS, {label} x 10 s at 100 Hz, {calls} calls: round trip '
+                  f'{percentiles([r[0] for r in results])}; in the node '
+                  f'{percentiles([r[1].compute_time_s for r in results])}')
+        quiet = window(client, args.seconds)
+        busy = window(client, args.seconds, lambda: client.call(batch))
+        print(f'node at {args.rate:g} Hz, windows of {args.seconds:g} s '
+              '(node\'s own counts; states = received here per s):')
+        for label, w in (('quiet', quiet), ('burst', busy)):
+            print(f'  {label}: {w["requests"]:3d} requests of 32, achieved {w["rate"]:7.1f} Hz, '
+                  f'overruns {w["overruns"]:4.0f}, period error p99 (worst 1 s) '
+                  f'{w["p99"]:6.2f} ms, max {w["max"]:6.2f} ms, states {w["states"]:7.1f}/s')
+    finally:
+        node.terminate()
+        node.wait(20)
+        client.node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
