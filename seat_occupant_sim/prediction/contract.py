@@ -45,8 +45,12 @@ def check_request(seat: np.ndarray, rate_hz: float, weighting: str, dt: float) -
     if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz)
             and MIN_RATE_HZ <= rate_hz <= max_rate_hz(dt)):
         raise PredictionError(f'sample rate must be {MIN_RATE_HZ:g} to {max_rate_hz(dt):g} Hz '
-                              f'(half the model step integration.dt = {dt:g} s), got {rate_hz!r}')
-    if seat.ndim != 2 or seat.shape[0] == 0 or seat.shape[1] == 0:
+                              f'(two samples per model step integration.dt = {dt:g} s at '
+                              f'most), got {rate_hz!r}')
+    if seat.ndim != 2:
+        raise PredictionError(f'seat motion must be (candidates, samples), got shape '
+                              f'{seat.shape}')
+    if seat.size == 0:
         raise PredictionError(f'no candidate seat motion given (shape {seat.shape})')
     candidates, samples = seat.shape
     if candidates > MAX_CANDIDATES:

@@ -36,7 +36,12 @@ class PredictionService:
         params, integration, _, weighting = snapshot(False)
         # load the compiled kernel now, on the worker, rather than in the first request
         self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params, integration,
-                            weighting)
+                            weighting).add_done_callback(self._warmed_up)
+
+    def _warmed_up(self, future) -> None:
+        if future.exception() is not None:
+            self._node.get_logger().error(f'~/predict_comfort: loading the prediction kernel '
+                                          f'failed ({future.exception()!r})')
 
     async def _on_request(self, request, response):
         received = time.perf_counter()
