@@ -30,18 +30,12 @@ class PredictionService:
         self._snapshot = snapshot
         self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction')
         self._queued = 0
-        self.answered = 0
-        self.refused = 0
         node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
+        # Load the compiled kernel now, before the node steps, rather than in the first
+        # request: loading it (Python, with the GIL) beside the stepping thread competes with
+        # the ticks.
         params, integration, _, weighting = snapshot(False)
-        # load the compiled kernel now, on the worker, rather than in the first request
-        self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params, integration,
-                            weighting).add_done_callback(self._warmed_up)
-
-    def _warmed_up(self, future) -> None:
-        if future.exception() is not None:
-            self._node.get_logger().error(f'~/predict_comfort: loading the prediction kernel '
-                                          f'failed ({future.exception()!r})')
+        predict_comfort(np.zeros((2, 11)), 100.0, params, integration, weighting)
 
     async def _on_request(self, request, response):
         received = time.perf_counter()
@@ -59,7 +53,6 @@ class PredictionService:
             finally:
                 self._queued -= 1
             self._fill(response, prediction, stamp_ns)
-            self.answered += 1
         except PredictionError as error:
             self._refuse(response, str(error))
         except Exception as error:  # noqa: BLE001 - a request never takes the node down
@@ -82,7 +75,6 @@ class PredictionService:
         return future
 
     def _refuse(self, response, reason: str) -> None:
-        self.refused += 1
         response.success = False
         response.message = reason
         self._node.get_logger().warning(f'~/predict_comfort refused: {reason}',
