@@ -3,11 +3,14 @@
 The callback is a coroutine: it takes a snapshot of the live model under the node's lock (a
 few tuples), hands the work to a thread of its own and awaits it, so rclpy's executor goes
 on serving the input subscription, parameters and ``~/reset`` meanwhile, and the stepping
-thread never waits for the lock. The compiled kernel releases the GIL. Requests queue on
-that one thread; beyond MAX_QUEUED waiting they are refused.
+thread never waits for the lock. The compiled kernel releases the GIL, and its threads run at
+a lower priority than the node's, so on a busy machine the ticks come first. Requests queue
+on that one thread; beyond MAX_QUEUED waiting they are refused.
 """
 
 from concurrent.futures import ThreadPoolExecutor
+import os
+import threading
 import time
 
 import numpy as np
@@ -19,6 +22,8 @@ from seat_occupant_sim.prediction import COMFORT_LOCATIONS, predict_comfort, Pre
 from seat_occupant_sim.ros.messages import fill_comfort
 
 MAX_QUEUED = 8
+#: How much lower the prediction threads' priority is than the node's (Linux nice per thread).
+PREDICTION_NICE = 10
 
 
 class PredictionService:
@@ -28,14 +33,17 @@ class PredictionService:
     def __init__(self, node, snapshot) -> None:
         self._node = node
         self._snapshot = snapshot
-        self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction')
+        self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction',
+                                          initializer=_lower_priority)
         self._queued = 0
         node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
         # Load the compiled kernel now, before the node steps, rather than in the first
         # request: loading it (Python, with the GIL) beside the stepping thread competes with
-        # the ticks.
+        # the ticks. On the worker, so that the kernel's threads are created from it and
+        # inherit its priority.
         params, integration, _, weighting = snapshot(False)
-        predict_comfort(np.zeros((2, 11)), 100.0, params, integration, weighting)
+        self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params, integration,
+                            weighting).result()
 
     async def _on_request(self, request, response):
         received = time.perf_counter()
@@ -104,6 +112,17 @@ class PredictionService:
     def shutdown(self) -> None:
         """Let a running prediction finish; drop the queued ones."""
         self._worker.shutdown(wait=True, cancel_futures=True)
+
+
+def _lower_priority() -> None:
+    """Give the calling thread (and the threads it starts) a nice value PREDICTION_NICE higher:
+    on a loaded machine the scheduler then lets the stepping thread run before it."""
+    thread = threading.get_native_id()
+    try:
+        os.setpriority(os.PRIO_PROCESS, thread,
+                       min(19, os.getpriority(os.PRIO_PROCESS, thread) + PREDICTION_NICE))
+    except OSError:
+        pass  # not permitted here: the prediction runs at the node's priority
 
 
 def _candidates(request) -> np.ndarray:
