@@ -36,7 +36,6 @@ class PredictionService:
         self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction',
                                           initializer=_lower_priority)
         self._queued = 0
-        node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
         # Load the compiled kernel now, before the node steps, rather than in the first
         # request: loading it (Python, with the GIL) beside the stepping thread competes with
         # the ticks. On the worker, so that the kernel's threads are created from it and
@@ -44,6 +43,7 @@ class PredictionService:
         params, integration, _, weighting = snapshot(False)
         self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params, integration,
                             weighting).result()
+        node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
 
     async def _on_request(self, request, response):
         received = time.perf_counter()
