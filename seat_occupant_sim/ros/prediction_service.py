@@ -41,8 +41,12 @@ class PredictionService:
         # the ticks. On the worker, so that the kernel's threads are created from it and
         # inherit its priority.
         params, integration, _, weighting = snapshot(False)
-        self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params, integration,
-                            weighting).result()
+        try:
+            self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params,
+                                integration, weighting).result()
+        except Exception as error:  # noqa: BLE001 - e.g. a model unstable at its dt
+            node.get_logger().warning(f'~/predict_comfort: the warm-up prediction failed '
+                                      f'({error}); requests will say why')
         node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
 
     async def _on_request(self, request, response):
