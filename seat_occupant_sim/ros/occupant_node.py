@@ -37,6 +37,7 @@ from seat_occupant_sim.ros.node_options import NODE_OPTIONS
 from seat_occupant_sim.ros.output_schedule import OutputSchedule
 from seat_occupant_sim.ros.pacing import start_pacer
 from seat_occupant_sim.ros.parameter_binding import check_value, current_values, declare_options
+from seat_occupant_sim.ros.prediction_service import PredictionService
 from seat_occupant_sim.ros.recording import SEAT_INPUT_TOPIC, RecorderProcess
 from seat_occupant_sim.ros.seat_input import TopicSeatSubscriber, topic_input_from
 from seat_occupant_sim.ros.seat_sources import build_source
@@ -82,6 +83,7 @@ class OccupantNode(Node):
 
         self.epoch_ns = self.get_clock().now().nanoseconds
         self.tick_stats = diag.TickStats()
+        self.diag_status = diag.NodeStatus(self)
         self.subscriber: TopicSeatSubscriber | None = None
         self._build_simulation()
 
@@ -105,6 +107,7 @@ class OccupantNode(Node):
         self.comfort_msg = RideComfort()
         self.comfort_msg.header.frame_id = self.settings['frame_id']
         self.create_service(Trigger, '~/reset', self._locked(self._on_reset))
+        self.prediction = PredictionService(self, self._locked(self._prediction_start))
 
         self.diag_window_start = time.monotonic()
         self.add_post_set_parameters_callback(self._locked(self._apply))
@@ -322,13 +325,13 @@ class OccupantNode(Node):
                                    ('capped_ticks', self.planner.capped_ticks),
                                    ('substep_dt_s', self.dt)])
         late = self.planner.capped_ticks > 0
-        return diag.status('occupant_node: stepping', diag.WARN if late else diag.OK,
+        return self.diag_status('stepping', diag.WARN if late else diag.OK,
                            'fell behind: backlog dropped' if late else 'keeping up', values)
 
     def _input_status(self):
-        name = 'occupant_node: seat input'
+        name = 'seat input'
         if not self.topic_mode:
-            return diag.status(name, diag.OK, self.source.describe(),
+            return self.diag_status(name, diag.OK, self.source.describe(),
                                diag.key_values([('source', self.settings['excitation.source'])]))
         now_ns = self.get_clock().now().nanoseconds
         values = self.topic_input.diagnostics(now_ns)
@@ -342,11 +345,11 @@ class OccupantNode(Node):
         if state is not InputState.OK:
             seat = ('at rest' if self.settings['input.stale_policy'] == 'zero'
                     else 'holding the last sample')
-            return diag.status(name, diag.WARN, f'{state.name.lower()}: {state.value}; seat '
-                               f'taken as {seat}', key_values)
-        return diag.status(name, diag.WARN if rejected else diag.OK,
-                           f'receiving; {rejected} samples rejected' if rejected else 'receiving',
-                           key_values)
+            return self.diag_status(name, diag.WARN, f'{state.name.lower()}: {state.value}; '
+                                    f'seat taken as {seat}', key_values)
+        return self.diag_status(name, diag.WARN if rejected else diag.OK,
+                                f'receiving; {rejected} samples rejected' if rejected
+                                else 'receiving', key_values)
 
     def _model_status(self):
         kernels = aot.status()
@@ -357,25 +360,25 @@ class OccupantNode(Node):
                                   ('kernels', kernels),
                                   ('unstable_step', '; '.join(self.unstable))])
         if self.divergences or self.tick_errors:
-            return diag.status('occupant_node: model', diag.ERROR,
+            return self.diag_status('model', diag.ERROR,
                                f'state went non-finite {self.divergences} time(s), tick failed '
                                f'{self.tick_errors} time(s); restarted each time', values)
         if self.unstable:
-            return diag.status('occupant_node: model', diag.WARN,
+            return self.diag_status('model', diag.WARN,
                                'unstable step (integration.allow_unstable): accelerations, '
                                'ratios and comfort figures are meaningless', values)
         if kernels != 'aot':  # works, but numba's JIT holds ~150 MB more
-            return diag.status('occupant_node: model', diag.WARN,
+            return self.diag_status('model', diag.WARN,
                                f'finite; kernels: {kernels}', values)
-        return diag.status('occupant_node: model', diag.OK, 'finite', values)
+        return self.diag_status('model', diag.OK, 'finite', values)
 
     def _parameter_status(self):
         values = diag.key_values([(f'refused_{i}', p)
                                   for i, p in enumerate(self.parameter_problems[-5:])])
         if self.parameter_problems:
-            return diag.status('occupant_node: parameters', diag.WARN,
-                               self.parameter_problems[-1], values)
-        return diag.status('occupant_node: parameters', diag.OK, 'all accepted', values)
+            return self.diag_status('parameters', diag.WARN, self.parameter_problems[-1],
+                                    values)
+        return self.diag_status('parameters', diag.OK, 'all accepted', values)
 
     # --- parameters, timers, reset ------------------------------------------------------
 
@@ -516,6 +519,11 @@ class OccupantNode(Node):
         response.success = True
         return response
 
+    def _prediction_start(self, from_live: bool):
+        """What ~/predict_comfort starts from: a cheap snapshot, taken under the lock."""
+        return (self.sim.params, self.sim.integration, self.sim.state if from_live else None,
+                self.comfort.bank.weighting)
+
     def _log_startup(self) -> None:
         s = self.settings
         p = self.sim.params
@@ -537,6 +545,7 @@ class OccupantNode(Node):
         """Stop stepping, then the recorder child (it finalises its file), before the node
         goes."""
         self.pacer.stop()
+        self.prediction.shutdown()
         if self.recorder is not None:
             self.recorder.stop()
 
