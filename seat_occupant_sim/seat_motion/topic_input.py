@@ -63,14 +63,16 @@ class TopicInput:
         self.gate = gate if gate is not None else SampleGate()
         self.frame = frame if frame is not None else SeatFrame()
         self.delay_s = float(delay_s)
-        self.stream = SampleStream(capacity, stale_timeout_s, stale_policy, origin_ns)
+        self._vertical = SampleStream(capacity, stale_timeout_s, stale_policy, origin_ns)
         self.horizontal = tuple(SampleStream(capacity, stale_timeout_s, stale_policy, origin_ns)
                                 for _ in range(2))
         self.late = 0
         self._stepped_to_s = -math.inf
+        self._pending: list[tuple[int, float, float, float]] = []   # accepted, not yet streamed
 
     def reset(self, origin_ns: int) -> None:
         """Start over (clock jumped back, or the model was reset): new origin, no samples."""
+        self._pending = []
         for stream in self._streams:
             stream.clear()
             stream.origin_ns = int(origin_ns)
@@ -78,8 +80,14 @@ class TopicInput:
         self._stepped_to_s = -math.inf
 
     @property
+    def stream(self) -> SampleStream:
+        """The vertical seat acceleration's stream, every accepted sample in it."""
+        self._flush()
+        return self._vertical
+
+    @property
     def _streams(self) -> tuple[SampleStream, ...]:
-        return (self.stream,) + self.horizontal
+        return (self._vertical,) + self.horizontal
 
     def offer(self, stamp_ns: int, xyz: tuple[float, float, float], frame_id: str,
               now_ns: int) -> Rejection | None:
@@ -93,13 +101,21 @@ class TopicInput:
         if seat is None:
             self.gate.refuse(Rejection.NO_VERTICAL)
             return Rejection.NO_VERTICAL
-        if self.stream.seconds(stamp_ns) < self._stepped_to_s:
+        if self._vertical.seconds(stamp_ns) < self._stepped_to_s:
             self.late += 1
-        fore, lateral, vertical = seat
-        self.stream.append(stamp_ns, vertical)
-        self.horizontal[0].append(stamp_ns, fore)
-        self.horizontal[1].append(stamp_ns, lateral)
+        self._pending.append((int(stamp_ns), *seat))
         return None
+
+    def _flush(self) -> None:
+        """Accepted samples into the streams, one numpy call per stream (per tick, not per
+        message: the subscriber's cost per message stays a few microseconds)."""
+        if not self._pending:
+            return
+        stamps, fore, lateral, vertical = zip(*self._pending)
+        self._pending = []
+        stamps = np.array(stamps, dtype=np.int64)
+        for stream, values in zip(self._streams, (vertical, fore, lateral)):
+            stream.extend(stamps, np.array(values))
 
     def input_time_s(self, now_ns: int) -> float:
         """The time (s since origin) the model should be stepped to at clock reading now_ns."""
@@ -108,10 +124,12 @@ class TopicInput:
     def seat_horizontal(self, times_s: np.ndarray) -> np.ndarray:
         """(n, 2) levelled fore-aft and lateral seat acceleration at times_s, by the same
         stamp rule as the vertical; call before seat_acceleration for the same grid."""
+        self._flush()
         return np.column_stack([stream.values_at(times_s) for stream in self.horizontal])
 
     def seat_acceleration(self, times_s: np.ndarray) -> np.ndarray:
         """Seat acceleration on the grid times_s (input times); forgets samples behind it."""
+        self._flush()
         values = self.stream.values_at(times_s)
         end = float(np.max(times_s))
         self._stepped_to_s = max(self._stepped_to_s, end)
@@ -121,6 +139,7 @@ class TopicInput:
 
     def state(self, now_ns: int) -> InputState:
         """NO_DATA, STALE or OK at clock reading now_ns."""
+        self._flush()
         if self.stream.newest_stamp_ns is None:
             return InputState.NO_DATA
         if self.stream.is_stale(self.input_time_s(now_ns)):
@@ -129,6 +148,7 @@ class TopicInput:
 
     def age_s(self, now_ns: int) -> float:
         """Clock time since the newest accepted sample's stamp (inf if none)."""
+        self._flush()
         newest = self.stream.newest_stamp_ns
         return math.inf if newest is None else (int(now_ns) - newest) * 1e-9
 
