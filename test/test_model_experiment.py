@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from seat_occupant_sim.model import IntegrationParams, Simulator, model_from_options, run_sweep
-from seat_occupant_sim.model.experiment import SteadyStateWarning, steady_response
+from seat_occupant_sim.model.aot import sweep_kernels
+from seat_occupant_sim.model.experiment import (SteadyStateWarning, measure_frequency,
+                                                steady_response)
 from seat_occupant_sim.model.forcing import heart_rate_hz
 from seat_occupant_sim.model.friction import FrictionWarning
 from seat_occupant_sim.model.ratios import fundamental_ratio, peak_ratio, rms_ratio
@@ -44,17 +46,47 @@ def test_reference_rows_with_the_default_friction_at_dt_1e_4(method):
 
 
 def test_tanh_at_dt_1e_4_chatters_and_says_so():
-    params, integration = setup(**{'model.friction_model': 'tanh'})
+    params, _ = setup(**{'model.friction_model': 'tanh'})
     with pytest.warns(FrictionWarning, match='stiff'), pytest.warns(SteadyStateWarning):
-        result = run_sweep(params, integration, [5.0], max_settle_s=2.0)
-    assert result.peak[0, 1] > 2.0    # the back's AR is meaningless (reference 1.088)
+        result = run_sweep(params, IntegrationParams(dt=1e-4), [5.0], max_settle_s=2.0)
+    assert not result.converged[0]
 
 
-def test_signum_chatters_at_any_step():
-    params, integration = setup(**{'model.friction_model': 'signum', 'integration.dt': 1e-5})
-    with pytest.warns(FrictionWarning, match='chatters'):
-        result = run_sweep(params, integration, [5.0])
-    assert result.peak[0, 1] > 2.0
+SIGNUM_CHECK_HZ = [5.0, 10.0, 15.0]
+
+
+@pytest.fixture(scope='module')
+def karnopp_5_10_15():
+    return run_sweep(*setup(), SIGNUM_CHECK_HZ)
+
+
+@pytest.mark.parametrize('method', ['rk4', 'rkgill'])
+def test_signum_ratios_agree_with_karnopp_at_the_auto_step(method, karnopp_5_10_15):
+    params, integration = setup(**{'model.friction_model': 'signum',
+                                   'integration.method': method})
+    assert integration.dt < 1.1e-5                   # auto: under signum's limit
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')               # nothing to warn about
+        signum = run_sweep(params, integration, SIGNUM_CHECK_HZ, workers=2)
+    karnopp = karnopp_5_10_15
+    assert np.abs(signum.peak / karnopp.peak - 1).max() < 0.02
+    assert np.abs(signum.fundamental / karnopp.fundamental - 1).max() < 0.005
+    assert np.abs(signum.phase_deg - karnopp.phase_deg).max() < 0.5
+    # what the step ends sample is not: the back's acceleration jumps at every flip
+    response = steady_response(params, integration, 10.0)
+    assert peak_ratio(response.body_acc, response.seat_acc)[1] > 3.0
+
+
+def test_signum_ratios_converge_with_dt(karnopp_5_10_15):
+    params, _ = setup(**{'model.friction_model': 'signum', 'integration.method': 'rkgill'})
+    karnopp = karnopp_5_10_15.peak[1, 1]             # back at 10 Hz
+    errors = []
+    for dt in (1e-4, 3e-5, 1e-5):
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore', FrictionWarning)  # 1e-4 and 3e-5 are beyond
+            result = run_sweep(params, IntegrationParams('rkgill', dt), [10.0])
+        errors.append(abs(result.peak[0, 1] / karnopp - 1))
+    assert errors[0] > 0.01 and errors[0] > errors[1] > errors[2] and errors[2] < 0.002
 
 
 def test_default_friction_agrees_with_tanh_within_1_percent_on_the_sweep():
@@ -80,6 +112,20 @@ def test_sweep_is_the_simulator_driven_from_rest_by_the_same_sinusoid():
         sim.advance(cycle)
     window = np.concatenate([sim.advance(cycle).copy() for _ in range(response.window_cycles)])
     assert np.allclose(window, response.body_acc, rtol=0, atol=1e-9)
+
+
+def test_ratios_from_velocities_match_the_step_end_samples_of_a_smooth_law():
+    params, integration = model_from_options({})  # forces on: the window is not periodic
+    kernels = sweep_kernels().__name__
+    for f in (5.0, 13.0, 20.0):
+        response = steady_response(params, integration, f)
+        peak, fundamental, _, rms = measure_frequency(f, params, integration, 1.0, 1e-7, 60.0,
+                                                      kernels)[:4]
+        step_end_fundamental, _ = fundamental_ratio(response.body_acc, response.seat_acc,
+                                                    response.window_cycles)
+        assert np.allclose(peak, peak_ratio(response.body_acc, response.seat_acc), rtol=2e-3)
+        assert np.allclose(rms, rms_ratio(response.body_acc, response.seat_acc), rtol=1e-3)
+        assert np.allclose(fundamental, step_end_fundamental, rtol=1e-3)
 
 
 def test_steady_state_means_the_head_repeats_cycle_after_cycle():
