@@ -84,7 +84,7 @@ def test_absurd_finite_values_are_rejected_with_count_and_limit_and_nothing_rate
     code, out, err = run_comfort(['--csv', str(path), '--column', 'a', '--rate', '1000',
                                   *seat_only], capsys)
     assert code == 2 and out == ''
-    assert 'rejected 1000 of 1000 samples' in err and '|a| > 196.133 m/s^2' in err
+    assert 'rejected 1000 of 1000 samples' in err and '|a| > 200 m/s^2' in err
     assert 'nothing left to rate' in err and 'inf' not in err
 
 
