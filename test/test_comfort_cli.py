@@ -85,7 +85,8 @@ def test_absurd_finite_values_are_rejected_with_count_and_limit_and_nothing_rate
     code, out, err = run_comfort(['--csv', str(path), '--column', 'a', '--rate', '1000',
                                   *seat_only], capsys)
     assert code == 2 and out == ''
-    assert 'rejected 1000 of 1000 samples' in err and f'|a| > {contract.MAX_ABS_ACCEL_M_S2:g} m/s^2' in err
+    assert 'rejected 1000 of 1000 samples' in err
+    assert f'|a| > {contract.MAX_ABS_ACCEL_M_S2:g} m/s^2' in err
     assert 'nothing left to rate' in err and 'inf' not in err
 
 
