@@ -181,7 +181,7 @@ def test_filter_error_report():
     top = np.array([80.0])
     at_top = abs(abs(digital_response('Wk', 1000.0, top)[0]) / weighting_magnitude('Wk', top)[0]
                  - 1.0)
-    assert at_top > 0.005 and error_1k >= at_top
+    assert at_top > 0.005 and error_1k >= at_top * (1.0 - 1e-12)   # vector vs scalar rounding
     assert filter_error('Wf', 2.0)[1] == (0.1, 0.5)
 
 

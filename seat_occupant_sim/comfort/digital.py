@@ -6,9 +6,9 @@ f2 for the low pass, f4 for the transition, √(f5·f6) for the step) keeps ever
 the standard puts it, so the error left is the small warp between corners. The result is a
 cascade of second-order sections (scipy's ``sos`` layout) run causally by a compiled
 sosfilt (filter_kernels.py, scipy's recursion): the weighting is applied once, with the
-analogue phase (no zero-phase filtering, which would square |W|). Neither the design nor
-the filtering imports scipy.signal (~70 MB and seconds of a node's start-up); only
-digital_response does, for the offline checks.
+analogue phase (no zero-phase filtering, which would square |W|). Neither the design, the
+filtering nor digital_response imports scipy.signal (~70 MB and seconds of a node's
+start-up).
 """
 
 import functools
@@ -74,10 +74,12 @@ def _designed_sos(name: str, fs: float) -> np.ndarray:
 
 
 def digital_response(name: str, fs: float, f_hz: np.ndarray) -> np.ndarray:
-    """Complex response of the digital weighting at the frequencies f_hz (Hz)."""
-    from scipy import signal
-    _, h = signal.sosfreqz(design_sos(name, fs), worN=np.asarray(f_hz, dtype=float), fs=fs)
-    return h
+    """Complex response of the digital weighting at the frequencies f_hz (Hz): the product
+    of each section's b(z⁻¹)/a(z⁻¹) (what scipy's sosfreqz gives, without scipy.signal:
+    the node's comfort prediction checks its filter with it)."""
+    z = np.exp(-2j * np.pi * np.asarray(f_hz, dtype=float) / fs)[..., None]   # z⁻¹
+    b0, b1, b2, a0, a1, a2 = design_sos(name, fs).T
+    return np.prod((b0 + z * (b1 + z * b2)) / (a0 + z * (a1 + z * a2)), axis=-1)
 
 
 def filter_error(name: str, fs: float) -> tuple[float, tuple[float, float]]:

@@ -6,8 +6,9 @@ so every location is rated from the substeps: the seat as the model sees it (the
 interpolated input), head and torso as the model computes them. The substep rows are
 decimated to the analysis rate (contract.COMFORT_ANALYSIS_RATE_HZ, 1 kHz: Wk within 0.35 %
 of the analogue definition) through an anti-alias low pass (scipy's decimate filter: order-8
-Chebyshev I, 0.05 dB ripple, corner 0.8 x the new Nyquist) that keeps its state between
-blocks, so blocks of any size give the same figures. What the input cannot show (above half
+Chebyshev I, 0.05 dB ripple, corner 0.8 x the new Nyquist, designed in closed form by
+comfort.chebyshev and run by the compiled sosfilt, so the node never imports scipy.signal)
+that keeps its state between blocks, so blocks of any size give the same figures. What the input cannot show (above half
 its rate) the interpolated seat does not hold either: the caller reports that bandwidth.
 
 Locations: seat, head, torso (vertical weighting), and with horizontal input seat_x,
@@ -20,14 +21,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.annex_c import comfort_reactions
 from seat_occupant_sim.comfort.axes import AXIS_FACTORS
+from seat_occupant_sim.comfort.chebyshev import cheby1_lowpass_sos
 from seat_occupant_sim.comfort.metrics import ComfortFigures, ComfortMeterBank
+from seat_occupant_sim.model import aot
 
 METER_BATCH_S = 0.25      # decimated rows are metered in batches this long (fixed call cost)
+ANTI_ALIAS = (8, 0.05, 0.8)   # order, ripple (dB), corner / new Nyquist: scipy.signal.decimate's
 
 
 def decimation_factor(substep_rate_hz: float,
@@ -43,8 +46,10 @@ class Decimator:
         self.factor = int(factor)
         self.channels = int(channels)
         if self.factor > 1:
-            self.sos = signal.cheby1(8, 0.05, 0.8 / self.factor, output='sos')
+            order, ripple_db, corner = ANTI_ALIAS
+            self.sos = cheby1_lowpass_sos(order, ripple_db, corner / self.factor)
             self._zi = np.zeros((self.sos.shape[0], 2, self.channels))
+            self._sosfilt = aot.kernel('sosfilt')
         self.reset()
 
     def reset(self) -> None:
@@ -56,7 +61,8 @@ class Decimator:
         """Every factor-th low-passed row (the last row of each group of factor rows)."""
         if self.factor == 1:
             return block
-        filtered, self._zi = signal.sosfilt(self.sos, block, axis=0, zi=self._zi)
+        filtered = np.empty((block.shape[0], self.channels))
+        self._sosfilt(self.sos, block, self._zi, filtered)
         first = (self.factor - 1 - self._phase) % self.factor
         self._phase = (self._phase + block.shape[0]) % self.factor
         return filtered[first::self.factor]
