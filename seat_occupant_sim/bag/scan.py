@@ -41,6 +41,8 @@ _U32 = struct.Struct('<I')
 _U64 = struct.Struct('<Q')
 _FOOTER = struct.Struct('<BQQQI')              # opcode, length, summary start, its offsets, crc
 PAYLOAD_START = 31                             # opcode 1, length 8, channel 2, seq 4, times 16
+_MIN_RUN = 8              # message records of one length worth stepping over with numpy
+_SCALAR_AFTER_MISS = 4096  # bytes walked record by record after a failed run (mixed records)
 MAX_CHUNK_BYTES = 1 << 30      # a decompressed chunk stated larger is damage (rosbag2: 768 KiB)
 MAX_SUMMARY_BYTES = 64 << 20   # a summary section larger than this is not read (scan instead)
 _COMPRESSIONS = (b'', b'zstd', b'lz4')
@@ -183,10 +185,23 @@ class McapScan:
                                  f'near byte {offset} ({err}); skipped')
 
     def _walk(self, data: bytes, offset: int, wanted: Container[int]) -> MessageBatch:
-        """Offsets of wanted message records; schema and channel records parsed on the way."""
+        """Offsets of wanted message records; schema and channel records parsed on the way.
+
+        A run of message records of one length (a fixed-size type, as a sensor logs it) is
+        stepped over with numpy (_message_run): record by record in Python it cost more
+        than the model's stepping of the samples.
+        """
         pos, end, found = 0, len(data), []
         unpack, keep = _RECORD_CHANNEL.unpack_from, found.append
+        buf, runs, scalar_until = np.frombuffer(data, np.uint8), [], 0
         while pos < end:
+            if pos >= scalar_until and end - pos >= _RECORD_CHANNEL.size:
+                stop, offsets = _message_run(buf, pos, wanted)
+                if stop > pos:
+                    runs.append(offsets)
+                    pos = stop
+                    continue
+                scalar_until = pos + _SCALAR_AFTER_MISS
             if end - pos >= _RECORD_CHANNEL.size:
                 opcode, length, channel = unpack(data, pos)
             elif end - pos >= _RECORD.size:
@@ -206,7 +221,44 @@ class McapScan:
             self.bad_chunks += 1
             self.problems.append(f'{self.path.name}: the chunk at byte {offset} has a malformed '
                                  'record; kept the messages before it')
+        if runs:
+            found = np.sort(np.concatenate(runs + [np.array(found, dtype=np.int64)]))
         return MessageBatch(data, np.array(found, dtype=np.int64), offset)
+
+
+def _message_run(buf: np.ndarray, pos: int, wanted: Container[int]) -> tuple[int, np.ndarray]:
+    """(end of the run, offsets of its wanted records) of the message records of one length
+    from ``pos``; (pos, none) when fewer than _MIN_RUN records share the length.
+
+    Record k + 1 starts where record k ends, so each record checked (opcode MESSAGE, the
+    same length) proves the next position a record start: the run is the prefix that passes.
+    """
+    none = np.empty(0, dtype=np.int64)
+    end = buf.size
+    if buf[pos] != Opcode.MESSAGE:
+        return pos, none
+    length = int(gather(buf, np.array([pos + 1]), '<u8')[0])
+    stride = _RECORD.size + length
+    if length < PAYLOAD_START - _RECORD.size or stride > end - pos:
+        return pos, none
+    count, window = 0, 64
+    available = (end - pos) // stride
+    while count < available:
+        positions = pos + stride * np.arange(count, min(count + window, available))
+        ok = (buf[positions] == Opcode.MESSAGE) & (gather(buf, positions + 1, '<u8') == length)
+        bad = np.flatnonzero(~ok)
+        count += int(bad[0]) if bad.size else positions.size
+        if bad.size:
+            break
+        window *= 4
+    if count < _MIN_RUN:
+        return pos, none
+    offsets = pos + stride * np.arange(count, dtype=np.int64)
+    channels = gather(buf, offsets + 9, '<u2')
+    ids = np.unique(channels)
+    if not all(int(c) in wanted for c in ids):
+        offsets = offsets[np.isin(channels, [c for c in ids.tolist() if c in wanted])]
+    return pos + count * stride, offsets
 
 
 def message_table(batch: MessageBatch) -> MessageTable:
