@@ -8,7 +8,6 @@ encapsulation header. The tests compare the bytes with mcap_ros2's encoder.
 
 from __future__ import annotations
 
-import functools
 import struct
 from collections.abc import Sequence
 
@@ -36,9 +35,7 @@ _EMPTY_TEXTURE = _aligned(_UINT.pack(0), _EMPTY, _STAMP.pack(0, 0), _EMPTY, _EMP
 _EMPTY_MESH = _aligned(_EMPTY, _EMPTY, _UINT.pack(0)) + b'\0'
 
 
-@functools.lru_cache(maxsize=1024)
 def _string(text: str) -> bytes:
-    """A CDR string (namespaces and labels repeat from one array to the next: cached)."""
     data = text.encode()
     return _UINT.pack(len(data) + 1) + data + b'\0'
 
@@ -46,56 +43,35 @@ def _string(text: str) -> bytes:
 def encode_marker_array(specs: Sequence[MarkerSpec], stamp_ns: int, frame_id: str,
                         lifetime: float) -> bytes:
     """The serialized MarkerArray (every marker ADD, identity orientation, no per-point
-    colours, textures or meshes).
-
-    The parts are joined once at the end and the position (for alignment) is kept in a
-    local count: appending to a bytearray field by field made the markers of a replay's
-    OUT file cost more than everything else in it.
-    """
-    header = _STAMP.pack(*divmod(int(stamp_ns), 1_000_000_000)) + _string(frame_id)
+    colours, textures or meshes)."""
+    stamp = _STAMP.pack(*divmod(int(stamp_ns), 1_000_000_000))
     life = divmod(round(lifetime * 1e9), 1_000_000_000)
-    parts = [CDR_LE, _UINT.pack(len(specs))]
-    n = 4                                   # bytes after the encapsulation header
+    frame = _string(frame_id)
+    out = bytearray(CDR_LE)
+    out += _UINT.pack(len(specs))
+
+    def align(size: int) -> None:
+        out.extend(bytes(-(len(out) - 4) % size))
+
     for spec in specs:
-        ns = _string(spec.ns)
-        parts.append(_PAD[-n % 4])
-        n += -n % 4
-        parts += (header, _PAD[-len(header) % 4], ns, _PAD[-len(ns) % 4])
-        n += len(header) + (-len(header) % 4) + len(ns) + (-len(ns) % 4)
-        ids = _IDS.pack(spec.id, spec.type, 0)
-        parts.append(ids)
-        n += len(ids)
-        parts.append(_PAD[-n % 8])
-        n += -n % 8
-        parts.append(_POSE.pack(*spec.position, 0.0, 0.0, 0.0, 1.0, *spec.scale, *spec.rgba,
-                                *life, False))
-        n += _POSE.size
-        parts.append(_PAD[-n % 4])
-        n += -n % 4
-        parts.append(_UINT.pack(len(spec.points)))
-        n += 4
+        align(4)
+        out += stamp
+        out += frame
+        align(4)
+        out += _string(spec.ns)
+        align(4)
+        out += _IDS.pack(spec.id, spec.type, 0)
+        align(8)
+        out += _POSE.pack(*spec.position, 0.0, 0.0, 0.0, 1.0, *spec.scale, *spec.rgba, *life,
+                          False)
+        align(4)
+        out += _UINT.pack(len(spec.points))
         if spec.points:
-            parts.append(_PAD[-n % 8])
-            n += -n % 8
-            parts.append(_POINTS[len(spec.points)].pack(*(c for p in spec.points for c in p)))
-            n += _POINT.size * len(spec.points)
-        text = _string(spec.text)
-        parts += (_EMPTY_TEXTURE, text)
-        n += len(_EMPTY_TEXTURE) + len(text)
-        parts += (_PAD[-n % 4], _EMPTY_MESH)
-        n += -n % 4 + len(_EMPTY_MESH)
-    return b''.join(parts)
-
-
-_PAD = tuple(bytes(k) for k in range(8))
-
-
-class _PointStructs(dict):
-    """struct.Struct of k points (3 doubles each), made on first use."""
-
-    def __missing__(self, count: int) -> struct.Struct:
-        self[count] = struct.Struct(f'<{3 * count}d')
-        return self[count]
-
-
-_POINTS = _PointStructs()
+            align(8)
+            for point in spec.points:
+                out += _POINT.pack(*point)
+        out += _EMPTY_TEXTURE
+        out += _string(spec.text)
+        align(4)
+        out += _EMPTY_MESH
+    return bytes(out)
