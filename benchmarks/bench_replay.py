@@ -4,11 +4,14 @@
    tenth as long to show whether memory grows with length): wall time, times faster than real
    time with and without the model's one-off start-up, peak resident memory of the replay
    process, and where the time goes (reading, driver + model, OUT writing).
-2. Recording at 1 kHz: this process publishes an Imu and an OccupantState-sized topic at 1 kHz
+2. Summary (comfort included) of a drive log with a 100 Hz IMU (default one hour, and a tenth
+   of it for the memory comparison): times real time and peak RSS.
+3. Recording at 1 kHz: this process publishes an Imu and an OccupantState-sized topic at 1 kHz
    to a recorder process for --record-seconds; messages published / recorded / dropped and
    the recorder's CPU share.
 
-    python benchmarks/bench_replay.py [--minutes 10] [--record-seconds 60] [--skip-record]
+    python benchmarks/bench_replay.py [--minutes 10] [--drive-minutes 60] [--record-seconds 60]
+        [--skip-replay] [--skip-drive] [--skip-record]
 
 Each replay runs in a fresh process (peak RSS from wait4); the machine may be shared, so
 figures vary from run to run.
@@ -140,6 +143,18 @@ def bench_replay(minutes: float, directory: Path) -> None:
     print(f'  peak RSS long/short (10x the log): {ratio:.2f} (1.0 = flat in log length)')
 
 
+def bench_drive(minutes: float, directory: Path) -> None:
+    print(f'summary of a {minutes:g}-minute drive log with a 100 Hz Imu (comfort included)')
+    runs = {}
+    for name, seconds in (('short', minutes * 6.0), ('long', minutes * 60.0)):
+        path = directory / f'drive_{name}.mcap'
+        make_log(path, seconds, rate_hz=100.0)
+        runs[name] = replay(path, None)
+        report_replay(f'{name} drive log', runs[name])
+    ratio = runs['long']['peak_rss_mib'] / runs['short']['peak_rss_mib']
+    print(f'  peak RSS long/short (10x the log): {ratio:.2f} (1.0 = flat in log length)')
+
+
 def bench_recording(seconds: float, directory: Path) -> None:
     import rclpy
     from sensor_msgs.msg import Imu
@@ -201,13 +216,18 @@ def _cpu_seconds(pid: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--minutes', type=float, default=10.0, help='long log length')
+    parser.add_argument('--drive-minutes', type=float, default=60.0,
+                        help='100 Hz drive log length')
     parser.add_argument('--record-seconds', type=float, default=60.0)
     parser.add_argument('--skip-record', action='store_true')
     parser.add_argument('--skip-replay', action='store_true')
+    parser.add_argument('--skip-drive', action='store_true')
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix='bench_replay_') as directory:
         if not args.skip_replay:
             bench_replay(args.minutes, Path(directory))
+        if not args.skip_drive:
+            bench_drive(args.drive_minutes, Path(directory))
         if not args.skip_record:
             bench_recording(args.record_seconds, Path(directory))
 
