@@ -4,7 +4,8 @@ import argparse
 import gc
 import sys
 
-from seat_occupant_sim.cli import comfort_command, model_commands, replay_command
+from seat_occupant_sim.cli import (comfort_command, fleet_command, model_commands,
+                                   replay_command)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -12,9 +13,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='seat-occupant',
         description='Seated-occupant vibration model (Muksian & Nash 1974): '
-                    'sweeps, linear analysis, ride comfort and MCAP replay.')
+                    'sweeps, linear analysis, ride comfort, MCAP replay and fleet rating.')
     subparsers = parser.add_subparsers(dest='command', required=True)
-    for module in (model_commands, comfort_command, replay_command):
+    for module in (model_commands, comfort_command, replay_command, fleet_command):
         module.register(subparsers)
     return parser
 

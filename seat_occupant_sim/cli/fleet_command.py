@@ -1,0 +1,142 @@
+"""``seat-occupant fleet``: every log of a fleet replayed on Dask, one table row per log.
+
+Each row is the log's ``seat-occupant replay --json`` summary, flattened (columns in
+docs/fleet.md). Logs already in --out with the same size, modification time and settings are
+not rated again unless --force; rows of logs not named this time stay in the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+PROG = 'seat-occupant fleet'
+
+
+def register(subparsers) -> None:
+    """Add the ``fleet`` sub-command."""
+    parser = subparsers.add_parser(
+        'fleet', help='replay every log of a fleet on Dask and tabulate the ratings',
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('paths', nargs='+', type=Path, metavar='PATH',
+                        help='a log (.mcap, .db3), a bag folder (with metadata.yaml) or a '
+                             'folder searched for them')
+    parser.add_argument('--out', type=Path, required=True, metavar='RESULTS.parquet',
+                        help='the table (Parquet); read first, to skip logs already rated')
+    parser.add_argument('--csv', type=Path, metavar='RESULTS.csv', help='the table as CSV too')
+    parser.add_argument('--plot', type=Path, metavar='FLEET.png',
+                        help='head a_w against seat a_w per log, and head peak AR histogram')
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument('--scheduler', metavar='ADDRESS',
+                       help='an existing Dask scheduler, e.g. tcp://host:8786 (its workers '
+                            'need this package and the logs at the same paths)')
+    where.add_argument('--workers', type=int, metavar='N',
+                       help='worker processes of the local cluster (default: one per CPU)')
+    parser.add_argument('--topic', help='seat-motion topic (default as replay: /seat/imu, '
+                        '/occupant/seat_input or the only such topic)')
+    model = parser.add_mutually_exclusive_group()
+    model.add_argument('--config', type=Path, help='node YAML or model YAML with model: and '
+                       'integration: sections')
+    model.add_argument('--preset', help='model preset name (config/presets)')
+    parser.add_argument('--force', action='store_true', help='rate every log again')
+    parser.add_argument('--json', action='store_true', help='print the table as JSON')
+    parser.add_argument('--no-progress', action='store_true', help='no progress bar')
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler: 0 when the table is written (failed logs are rows, not an exit status)."""
+    from seat_occupant_sim.fleet.logs import find_logs
+    from seat_occupant_sim.model import ParameterError
+
+    if args.workers is not None and args.workers < 1:
+        return _fail('--workers must be at least 1', 2)
+    try:
+        settings = _settings(args)
+        logs = find_logs(args.paths)
+    except (ParameterError, OSError) as error:
+        return _fail(error, 2)
+    if not logs:
+        return _fail(f'no logs (.mcap, .db3, bag folders) under {", ".join(map(str, args.paths))}',
+                     2)
+    try:
+        return _rate(args, settings, logs)
+    except KeyboardInterrupt:
+        print(f'{PROG}: interrupted; the logs rated so far are in {args.out}', file=sys.stderr)
+        return 130
+
+
+def _settings(args: argparse.Namespace):
+    from seat_occupant_sim.fleet.rating import FleetSettings
+    from seat_occupant_sim.model import load_config_file, model_from_options
+
+    if args.config is not None:
+        params, integration = load_config_file(args.config)
+    else:
+        params, integration = model_from_options(
+            {'model.preset': args.preset} if args.preset else {})
+    return FleetSettings(params, integration, args.topic)
+
+
+def _rate(args: argparse.Namespace, settings, logs) -> int:
+    from seat_occupant_sim.fleet.table import read_rows, write_rows
+
+    earlier, note = read_rows(args.out)
+    if note:
+        print(f'{PROG}: {note}', file=sys.stderr)
+    table = {row['path']: row for row in earlier}
+    todo = [log for log in logs if args.force or not _still_rated(table.get(log.path), log,
+                                                                  settings)]
+    rows: list[dict] = []
+    try:
+        if todo:
+            _run_cluster(args, settings, todo, rows)
+    finally:
+        table.update((row['path'], row) for row in rows)
+        written = write_rows(list(table.values()), args.out, args.csv)
+    failed = sum(row['status'] != 'ok' for row in rows)
+    print(f'{PROG}: rated {len(rows)} logs ({failed} without figures), skipped '
+          f'{len(logs) - len(todo)} already rated; {written.num_rows} rows in {args.out}'
+          + (f' and {args.csv}' if args.csv else ''), file=sys.stderr)
+    if args.plot:
+        from seat_occupant_sim.fleet.plot import plot_fleet
+        shown = plot_fleet(written.to_pylist(), args.plot)
+        print(f'{PROG}: plotted {shown} logs to {args.plot}', file=sys.stderr)
+    if args.json:
+        print(json.dumps([_json_ready(row) for row in written.to_pylist()], indent=2,
+                         allow_nan=False))
+    return 0
+
+
+def _still_rated(row: dict | None, log, settings) -> bool:
+    """Whether the table's row is for this very file and settings, and final."""
+    return (row is not None and row['status'] in ('ok', 'failed')
+            and (row['size_bytes'], row['mtime_ns'], row['settings'])
+            == (log.size_bytes, log.mtime_ns, settings.key))
+
+
+def _run_cluster(args: argparse.Namespace, settings, todo, rows: list[dict]) -> None:
+    from tqdm import tqdm
+
+    from seat_occupant_sim.fleet.cluster import fleet_client, rate_on
+
+    show = not args.no_progress and sys.stderr.isatty()
+    with tqdm(total=len(todo), unit='log', desc='fleet', file=sys.stderr,
+              disable=not show) as bar, fleet_client(args.scheduler, args.workers) as client:
+        def on_row(row: dict) -> None:
+            rows.append(row)
+            bar.update(1)
+        rate_on(client, todo, settings, on_row)
+
+
+def _json_ready(row: dict) -> dict:
+    return {k: None if isinstance(v, float) and not math.isfinite(v) else v
+            for k, v in row.items()}
+
+
+def _fail(error, status: int) -> int:
+    print(f'{PROG}: {error}', file=sys.stderr)
+    return status

@@ -1,0 +1,65 @@
+"""Which logs a fleet run rates: the paths given, bags found by walking folders.
+
+A folder holding ``metadata.yaml`` is one rosbag2 bag (its split files are not logs of their
+own); an ``.mcap`` or ``.db3`` file outside such a folder is a log; other folders are
+searched. A file named on the command line is a log whatever its name, so a mistyped one
+gets a row with its error rather than vanishing.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+BAG_METADATA = 'metadata.yaml'
+LOG_SUFFIXES = ('.mcap', '.db3')
+
+
+@dataclass(frozen=True)
+class LogFile:
+    """A log and what tells whether it changed since it was rated."""
+
+    path: str             # absolute
+    size_bytes: int       # a bag folder: its files added up
+    mtime_ns: int         # a bag folder: its newest file
+
+    @property
+    def key(self) -> tuple[str, int, int]:
+        return self.path, self.size_bytes, self.mtime_ns
+
+
+def find_logs(paths: Iterable[str | Path]) -> list[LogFile]:
+    """The logs named by or under ``paths``, each once, sorted by path.
+
+    Raises FileNotFoundError for a path that does not exist (a typo is not an empty fleet).
+    """
+    found: set[Path] = set()
+    for given in paths:
+        path = Path(given).absolute()
+        if not path.exists():
+            raise FileNotFoundError(f'{given}: no such file or directory')
+        if path.is_file() or _is_bag(path):
+            found.add(path)
+            continue
+        for folder, subfolders, files in os.walk(path):
+            here = Path(folder)
+            bags = [name for name in subfolders if _is_bag(here / name)]
+            found.update(here / name for name in bags)
+            subfolders[:] = sorted(set(subfolders) - set(bags))
+            found.update(here / name for name in files if name.endswith(LOG_SUFFIXES))
+    return [_describe(path) for path in sorted(found)]
+
+
+def _is_bag(path: Path) -> bool:
+    return path.is_dir() and (path / BAG_METADATA).is_file()
+
+
+def _describe(path: Path) -> LogFile:
+    if path.is_file():
+        stat = path.stat()
+        return LogFile(str(path), stat.st_size, stat.st_mtime_ns)
+    stats = [entry.stat() for entry in path.rglob('*') if entry.is_file()]
+    return LogFile(str(path), sum(s.st_size for s in stats),
+                   max((s.st_mtime_ns for s in stats), default=path.stat().st_mtime_ns))

@@ -1,0 +1,89 @@
+"""One log, one row: the adapter to the per-log replay, and the flattening of its summary.
+
+``replay_summary`` is the only call into the offline engine: it returns exactly what
+``seat-occupant replay LOG --json`` prints, so a fleet row and a single replay never disagree.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+
+from seat_occupant_sim.fleet.logs import BAG_METADATA, LogFile
+from seat_occupant_sim.fleet.table import COMFORT_WEIGHTING, NAMES, comfort_column
+from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams
+
+
+@dataclass(frozen=True)
+class FleetSettings:
+    """What every log is rated with (the replay's own defaults otherwise)."""
+
+    params: ModelParams
+    integration: IntegrationParams
+    topic: str | None = None
+
+    @property
+    def key(self) -> str:
+        """Changes when anything that changes a rating changes (a re-run then re-rates)."""
+        text = repr((self.params, self.integration, self.topic))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def replay_summary(path: str, settings: FleetSettings) -> dict:
+    """The replay's summary of one log, as ``replay --json`` prints it."""
+    from seat_occupant_sim.bag.replay import run_replay
+    return run_replay(_replayable(path), settings.params, settings.integration,
+                      topic=settings.topic).to_dict()
+
+
+def _replayable(path: str) -> Path:
+    """A bag folder's one MCAP file, until bag/ opens bag folders itself."""
+    folder = Path(path)
+    if (folder / BAG_METADATA).is_file():
+        files = sorted(folder.glob('*.mcap'))
+        if len(files) == 1:
+            return files[0]
+    return folder
+
+
+def rate_log(log: LogFile, settings: FleetSettings) -> dict:
+    """The row of one log; a log that cannot be replayed gives a row with its error."""
+    try:
+        summary = replay_summary(log.path, settings)
+    except Exception as error:  # any log may be broken in any way: the fleet goes on
+        return empty_row(log, settings, 'failed', f'{type(error).__name__}: {error}')
+    return summary_row(log, settings, summary)
+
+
+def empty_row(log: LogFile, settings: FleetSettings, status: str, error: str) -> dict:
+    """A row without figures: every column present, null."""
+    row = dict.fromkeys(NAMES)
+    row.update(path=log.path, size_bytes=log.size_bytes, mtime_ns=log.mtime_ns,
+               settings=settings.key, status=status, error=error)
+    return row
+
+
+def summary_row(log: LogFile, settings: FleetSettings, summary: dict) -> dict:
+    """Flatten a replay summary (``replay --json``) into the table's columns."""
+    row = empty_row(log, settings, 'ok', None)
+    samples, duration = summary['samples'], summary['log_duration_s']
+    comfort = summary['comfort']
+    rate = comfort['sample_rates_hz'].get('seat') if comfort else None
+    if rate is None and samples > 1 and duration > 0:
+        rate = (samples - 1) / duration
+    row.update(topic=summary['topic'], type=summary['type'], duration_s=duration,
+               samples=samples, input_rate_hz=rate, wall_s=summary['wall_s'],
+               seat_peak_m_s2=summary['seat_peak_m_s2'], seat_rms_m_s2=summary['seat_rms_m_s2'],
+               problem_count=len(summary['problems']), problems='\n'.join(summary['problems']))
+    for body in BODY_NAMES:
+        row[f'{body}_peak_ar'] = summary['peak_ratio'][body]
+        row[f'{body}_rms_ar'] = summary['rms_ratio'][body]
+    for location, weightings in (comfort['locations'] if comfort else {}).items():
+        figures = weightings.get(COMFORT_WEIGHTING)
+        if figures is None or comfort_column(location, 'a_w') not in row:
+            continue
+        for figure in ('a_w', 'vdv', 'mtvv', 'crest_factor'):
+            row[comfort_column(location, figure)] = figures[figure]
+        row[comfort_column(location, 'class')] = ' / '.join(figures['comfort']) or None
+    return row

@@ -1,0 +1,113 @@
+"""The fleet table: one row per log, flat columns whose set never depends on the results.
+
+The columns are declared here once (name, Arrow type, meaning); the Parquet file, the CSV, the
+JSON and docs/fleet.md all come from this list, and a failed log's row has every column, its
+figures null.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.csv as pa_csv
+import pyarrow.parquet as pq
+
+from seat_occupant_sim.model.topology import BODY_NAMES
+
+STATUSES = ('ok', 'failed', 'not_rated')
+# What the replay rates comfort at (bag.replay COMFORT_LOCATIONS and ReplayOptions.weighting;
+# test_fleet checks they agree): named here so that reading a table imports no model code.
+COMFORT_LOCATIONS = ('seat', 'head', 'torso')
+COMFORT_WEIGHTING = 'Wk'
+COMFORT_FIGURES = (('a_w', 'frequency-weighted RMS acceleration a_w, m/s^2'),
+                   ('vdv', 'vibration dose value, m/s^1.75'),
+                   ('mtvv', 'maximum transient vibration value (1 s running RMS), m/s^2'),
+                   ('crest_factor', 'crest factor max|a_w(t)| / a_w'),
+                   ('class', 'ISO 2631-1 Annex C comfort reaction(s) to a_w'))
+
+
+@dataclass(frozen=True)
+class Column:
+    name: str
+    type: pa.DataType
+    doc: str
+
+
+def _columns() -> tuple[Column, ...]:
+    columns = [
+        Column('path', pa.string(), 'the log: a file or a bag folder, absolute'),
+        Column('size_bytes', pa.int64(), 'its size when rated (a bag folder: all its files)'),
+        Column('mtime_ns', pa.int64(), 'its modification time when rated (newest file), ns'),
+        Column('settings', pa.string(), 'hash of the model, integration and topic settings'),
+        Column('status', pa.string(), "'ok'; 'failed': the replay refused or broke on the "
+               "log (error says why); 'not_rated': the task never returned (worker lost)"),
+        Column('error', pa.string(), 'why the log has no figures; null when status is ok'),
+        Column('topic', pa.string(), 'seat-motion topic replayed'),
+        Column('type', pa.string(), 'its message type'),
+        Column('duration_s', pa.float64(), 'log time from first to last seat sample, s'),
+        Column('samples', pa.int64(), 'seat samples the model answered'),
+        Column('input_rate_hz', pa.float64(), 'seat sample rate: the nominal rate comfort '
+               'was rated at, else (samples - 1) / duration, Hz'),
+        Column('wall_s', pa.float64(), 'wall-clock time of the replay on its worker, s'),
+        Column('seat_peak_m_s2', pa.float64(), 'peak |seat acceleration| (gravity removed), '
+               'm/s^2'),
+        Column('seat_rms_m_s2', pa.float64(), 'RMS seat acceleration, m/s^2'),
+    ]
+    for body in BODY_NAMES:
+        columns += [Column(f'{body}_peak_ar', pa.float64(), f'peak |{body} acceleration| / '
+                           'peak |seat acceleration|, whole log'),
+                    Column(f'{body}_rms_ar', pa.float64(), f'RMS {body} acceleration / RMS '
+                           'seat acceleration, whole log')]
+    for location in COMFORT_LOCATIONS:
+        for figure, doc in COMFORT_FIGURES:
+            columns.append(Column(comfort_column(location, figure),
+                                  pa.string() if figure == 'class' else pa.float64(),
+                                  f'{location}, {COMFORT_WEIGHTING}-weighted: {doc}'))
+    columns += [Column('problem_count', pa.int64(), 'problems the replay reported'),
+                Column('problems', pa.string(), 'those problems, one per line')]
+    return tuple(columns)
+
+
+def comfort_column(location: str, figure: str) -> str:
+    """E.g. ``comfort_head_Wk_a_w``."""
+    return f'comfort_{location}_{COMFORT_WEIGHTING}_{figure}'
+
+
+COLUMNS = _columns()
+SCHEMA = pa.schema([(c.name, c.type) for c in COLUMNS])
+NAMES = tuple(SCHEMA.names)
+
+
+def read_rows(path: Path) -> tuple[list[dict], str | None]:
+    """Rows of an earlier run's table, and a note when it cannot be reused (other columns)."""
+    if not path.exists():
+        return [], None
+    try:
+        table = pq.read_table(path)
+    except (OSError, pa.ArrowException) as error:
+        return [], f'{path} is not a readable Parquet table ({error}): it will be replaced'
+    if tuple(table.schema.names) != NAMES:
+        return [], f'{path} has other columns (an older version?): it will be replaced'
+    return table.to_pylist(), None
+
+
+def write_rows(rows: list[dict], out: Path, csv: Path | None = None) -> pa.Table:
+    """Write the rows (sorted by path) to Parquet, and CSV if asked; each file replaced whole
+    through a temporary file, so an interrupted write leaves the old one."""
+    table = pa.Table.from_pylist(sorted(rows, key=lambda r: r['path']), schema=SCHEMA)
+    _replace(out, lambda tmp: pq.write_table(table, tmp))
+    if csv is not None:
+        _replace(csv, lambda tmp: pa_csv.write_csv(table, tmp))
+    return table
+
+
+def _replace(path: Path, write) -> None:
+    tmp = path.with_name(f'.{path.name}.{os.getpid()}.tmp')
+    try:
+        write(str(tmp))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -1,0 +1,144 @@
+"""Fleet rating on a real two-process Dask LocalCluster over foreign bags (rosbags' writer):
+the table against ``replay --json`` of each log, failed logs as rows, re-runs that skip."""
+
+import json
+import math
+import os
+
+import numpy as np
+import pyarrow.csv as pa_csv
+import pyarrow.parquet as pq
+import pytest
+
+from seat_occupant_sim.bag import replay
+from seat_occupant_sim.cli import main as cli
+from seat_occupant_sim.fleet import table
+from seat_occupant_sim.fleet.cluster import fleet_client
+from seat_occupant_sim.fleet.logs import find_logs
+from test_bag_fixtures import GRAVITY, T0_NS, TYPESTORE, imu, imu_log, write_foreign
+
+BODIES = replay.BODY_NAMES
+FIGURES = ('a_w', 'vdv', 'mtvv', 'crest_factor')
+
+
+def _imu_bag(directory, count, amplitude, hz):
+    k = np.arange(count)
+    values = amplitude * np.sin(2 * np.pi * hz * k * 1e-3) + GRAVITY
+    return write_foreign(directory, {'/seat/imu': [(T0_NS + int(i) * 10**6,
+                                                    imu(T0_NS + int(i) * 10**6, float(v)))
+                                                   for i, v in zip(k, values)]})
+
+
+@pytest.fixture(scope='module')
+def fleet(tmp_path_factory):
+    """Three good bags (one nested), a corrupt .mcap, a bag without seat topic, a text file."""
+    root = tmp_path_factory.mktemp('fleet')
+    good = [imu_log(root / 'drive_a', count=3000).parent,
+            _imu_bag(root / 'campaign' / 'drive_b', 2500, 1.0, 8.0).parent,
+            _imu_bag(root / 'campaign' / 'drive_c', 4000, 3.0, 4.0).parent]
+    corrupt = root / 'campaign' / 'corrupt.mcap'
+    corrupt.write_bytes(good[0].joinpath('drive_a.mcap').read_bytes()[:3000][::-1])
+    string = TYPESTORE.types['std_msgs/msg/String']
+    no_seat = write_foreign(root / 'chatter', {'/chatter': [(T0_NS + i * 10**6, string(f'{i}'))
+                                                            for i in range(50)]}).parent
+    (root / 'campaign' / 'notes.txt').write_text('not a log')
+    return root, good, corrupt, no_seat
+
+
+@pytest.fixture(scope='module')
+def client():
+    """One cluster for the module: two worker processes, loopback, as the command makes it."""
+    with fleet_client(workers=2) as client:
+        yield client
+
+
+def test_folders_are_searched_for_bags_and_logs(fleet):
+    root, good, corrupt, no_seat = fleet
+    assert [log.path for log in find_logs([root])] == sorted(map(str, [*good, corrupt, no_seat]))
+    assert [log.path for log in find_logs([good[0], good[0] / 'metadata.yaml'])] == [
+        str(good[0]), str(good[0] / 'metadata.yaml')]         # named files are logs as given
+    with pytest.raises(FileNotFoundError):
+        find_logs([root / 'nothing'])
+
+
+def test_table_columns_are_the_replays_locations():
+    assert table.COMFORT_LOCATIONS == tuple(name for name, _ in replay.COMFORT_LOCATIONS)
+    assert table.COMFORT_WEIGHTING == replay.ReplayOptions().weighting
+
+
+def _replay_json(path, capsys):
+    """``seat-occupant replay --json`` of one log (a bag folder: its MCAP file, until bag/
+    opens folders)."""
+    target = next(path.glob('*.mcap')) if path.is_dir() else path
+    assert cli(['replay', str(target), '--json', '--no-progress']) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_table_is_the_replay_of_each_log_and_a_rerun_skips(fleet, client, tmp_path, capsys):
+    root, good, corrupt, no_seat = fleet
+    out, csv, plot = tmp_path / 'r.parquet', tmp_path / 'r.csv', tmp_path / 'f.png'
+    args = ['fleet', str(root), '--out', str(out), '--scheduler', client.scheduler.address,
+            '--no-progress']
+    assert cli([*args, '--csv', str(csv), '--plot', str(plot), '--json']) == 0
+    printed, err = capsys.readouterr()
+    assert 'rated 5 logs (2 without figures), skipped 0' in err
+    rows = {row['path']: row for row in pq.read_table(out).to_pylist()}
+    assert list(pq.read_table(out).schema.names) == list(table.NAMES)
+    assert pa_csv.read_csv(csv).schema.names == list(table.NAMES)
+    assert json.loads(printed) == [_nulls(row) for row in pq.read_table(out).to_pylist()]
+    assert plot.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    for path in good:
+        row, summary = rows[str(path)], _replay_json(path, capsys)
+        assert row['status'] == 'ok' and row['error'] is None
+        assert (row['topic'], row['type'], row['samples'], row['duration_s']) == (
+            summary['topic'], summary['type'], summary['samples'], summary['log_duration_s'])
+        assert row['input_rate_hz'] == summary['comfort']['sample_rates_hz']['seat'] == 1000.0
+        assert (row['seat_peak_m_s2'], row['seat_rms_m_s2']) == (summary['seat_peak_m_s2'],
+                                                                 summary['seat_rms_m_s2'])
+        for body in BODIES:
+            assert row[f'{body}_peak_ar'] == summary['peak_ratio'][body]
+            assert row[f'{body}_rms_ar'] == summary['rms_ratio'][body]
+        for location, weightings in summary['comfort']['locations'].items():
+            for figure in FIGURES:
+                assert row[f'comfort_{location}_Wk_{figure}'] == weightings['Wk'][figure]
+            assert row[f'comfort_{location}_Wk_class'] == ' / '.join(weightings['Wk']['comfort'])
+        assert row['problems'] == '\n'.join(summary['problems'])
+        assert row['problem_count'] == len(summary['problems'])
+    assert len({rows[str(p)]['comfort_head_Wk_a_w'] for p in good}) == 3   # three drives
+    for path, reason in ((corrupt, 'SeatMotionError'), (no_seat, 'topics in the log: /chatter')):
+        row = rows[str(path)]
+        assert row['status'] == 'failed' and reason in row['error'], row['error']
+        assert all(row[name] is None for name in table.NAMES
+                   if name.endswith(('_ar', '_a_w', '_class')) or name == 'samples')
+    before = pq.read_table(out).to_pylist()
+
+    assert cli(args) == 0                                       # nothing changed: skip all
+    assert 'rated 0 logs (0 without figures), skipped 5' in capsys.readouterr().err
+    assert pq.read_table(out).to_pylist() == before
+
+    stamp = good[1] / 'metadata.yaml'
+    os.utime(stamp, ns=(stamp.stat().st_atime_ns, stamp.stat().st_mtime_ns + 10**9))
+    assert cli(args) == 0                                       # one bag touched: that one
+    assert 'rated 1 logs (0 without figures), skipped 4' in capsys.readouterr().err
+    after = {row['path']: row for row in pq.read_table(out).to_pylist()}
+    assert after[str(good[1])]['mtime_ns'] == stamp.stat().st_mtime_ns
+    assert after[str(good[0])] == rows[str(good[0])]
+
+
+def test_workers_were_warmed_once_and_compiled_nothing_per_log(fleet, client, tmp_path, capsys):
+    root, good, _, _ = fleet
+    assert cli(['fleet', str(good[0]), str(good[2]), '--out', str(tmp_path / 'r.parquet'),
+                '--scheduler', client.scheduler.address, '--no-progress', '--force']) == 0
+    capsys.readouterr()
+
+    def compiled(dask_worker):
+        from seat_occupant_sim.model import kernels, running_ratios
+        return ('seat-occupant-warm-up' in dask_worker.plugins,
+                [len(f.signatures) for f in (kernels.advance, running_ratios._push_tick)])
+
+    assert list(client.run(compiled).values()) == [(True, [1, 1])] * 2
+
+
+def _nulls(row):
+    return {k: None if isinstance(v, float) and not math.isfinite(v) else v
+            for k, v in row.items()}
