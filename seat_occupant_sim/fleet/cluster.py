@@ -23,27 +23,26 @@ LOOPBACK = '127.0.0.1'
 
 
 class WarmUp(WorkerPlugin):
-    """Load what every replay runs compiled, once per worker process."""
+    """Load what every replay runs compiled, once per worker process (workers that join
+    later get it too)."""
 
     name = 'seat-occupant-warm-up'
 
-    def __init__(self, settings: FleetSettings) -> None:
-        self.settings = settings
-
     def setup(self, worker) -> None:
-        warm_up(self.settings)
+        warm_up()
 
 
-def warm_up(settings: FleetSettings) -> None:
-    """Build a Simulator (loads advance) and run the ratio and comfort kernels on a few rows."""
+def warm_up() -> None:
+    """Build a Simulator (loads advance: its one signature serves every parameter set) and
+    run the ratio and comfort kernels on a few rows."""
     import numpy as np
 
     from seat_occupant_sim.bag import replay  # noqa: F401  (the reader's imports, too)
     from seat_occupant_sim.comfort.metrics import ComfortMeterBank
-    from seat_occupant_sim.model import Simulator
+    from seat_occupant_sim.model import Simulator, model_from_options
     from seat_occupant_sim.model.running_ratios import RunningRatios
 
-    Simulator(settings.params, settings.integration)
+    Simulator(*model_from_options({}))
     ratios = RunningRatios(1.0)
     ratios.update(0.01, np.ones(10), np.ones((10, 6)))
     ratios.peak(), ratios.rms()
@@ -60,15 +59,18 @@ def default_workers() -> int:
 @contextmanager
 def fleet_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[Client]:
     """A client of ``scheduler``, or of a LocalCluster of ``workers`` single-threaded worker
-    processes on loopback, without dashboards, on free ports (closed on exit)."""
+    processes on loopback, without dashboards, on free ports (closed on exit); its workers
+    warmed up."""
     if scheduler is not None:
         with Client(scheduler) as client:
+            client.register_plugin(WarmUp())
             yield client
         return
     with LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1,
                       processes=True, host=LOOPBACK, scheduler_port=0, dashboard_address=None,
                       worker_dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
+        client.register_plugin(WarmUp())
         yield client
 
 
@@ -79,7 +81,6 @@ def rate_on(client: Client, logs: Sequence[LogFile], settings: FleetSettings,
     A task that does not come back (its worker died, the worker cannot import this package)
     gives a 'not_rated' row with the reason; the other logs go on.
     """
-    client.register_plugin(WarmUp(settings))
     futures = client.map(rate_log, logs, settings=settings, pure=False,
                          key=[f'rate-{i}-{os.path.basename(log.path)}'
                               for i, log in enumerate(logs)])

@@ -1,0 +1,136 @@
+"""Benchmark of fleet rating on Dask: prints figures, asserts nothing.
+
+100 generated logs (1 kHz sensor_msgs/Imu, 1 minute each, a random ride of its own each) are
+rated on a LocalCluster of 1 and then 2 worker processes, as ``seat-occupant fleet`` does.
+Figures per cluster: start-up (cluster and warm-up), logs per second over the 100 logs,
+speed-up of 2 workers over 1, and per worker the resident memory after a first batch of 10
+logs, after the 100 more, and its peak (ru_maxrss), to show memory stays flat.
+
+    python benchmarks/bench_fleet.py [--logs 100] [--minutes 1] [--dir DIR]
+
+The logs are written once into DIR (default: a folder in the temp directory, kept for the
+next run). The machine may be shared: figures vary from run to run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from seat_occupant_sim.bag.fixed_cdr import HeaderedLayout
+from seat_occupant_sim.bag.writer import Ros2McapWriter
+from seat_occupant_sim.fleet.cluster import fleet_client, rate_on
+from seat_occupant_sim.fleet.logs import find_logs
+from seat_occupant_sim.fleet.rating import FleetSettings
+from seat_occupant_sim.model import model_from_options
+
+T0_NS = 1_700_000_000_000_000_000
+GRAVITY = 9.80665
+IMU_FIELDS = (('orientation', '<f8', 4), ('orientation_covariance', '<f8', 9),
+              ('angular_velocity', '<f8', 3), ('angular_velocity_covariance', '<f8', 9),
+              ('linear_acceleration', '<f8', 3), ('linear_acceleration_covariance', '<f8', 9))
+FIRST_BATCH = 10
+
+
+def make_log(path: Path, seconds: float, seed: int, rate_hz: float = 1000.0) -> None:
+    """A 1 kHz Imu log of a random ride (band-limited noise, rms of its own) plus gravity."""
+    layout = HeaderedLayout('imu_link', IMU_FIELDS)
+    rng = np.random.default_rng(seed)
+    scale = rng.uniform(0.3, 2.0)
+    count = int(seconds * rate_hz)
+    with Ros2McapWriter(path, overwrite=True) as writer:
+        channel = writer.add_topic('/seat/imu', 'sensor_msgs/msg/Imu')
+        for start in range(0, count, 10_000):
+            n = min(10_000, count - start)
+            k = np.arange(start, start + n)
+            stamps = T0_NS + (k * 1e9 / rate_hz).astype(np.int64)
+            z = GRAVITY + scale * np.convolve(rng.normal(size=n + 20), np.ones(21) / np.sqrt(21),
+                                              'valid')
+            zeros9 = np.zeros((n, 9))
+            rows = layout.encode(stamps, orientation=np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)),
+                                 orientation_covariance=zeros9,
+                                 angular_velocity=np.zeros((n, 3)),
+                                 angular_velocity_covariance=zeros9,
+                                 linear_acceleration=np.column_stack((np.zeros(n),
+                                                                      np.zeros(n), z)),
+                                 linear_acceleration_covariance=zeros9)
+            writer.write_rows([channel], [rows], stamps + 250_000)
+
+
+def make_fleet(folder: Path, count: int, minutes: float) -> list[Path]:
+    """The logs, written only where missing (a kept folder is reused)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = [folder / f'drive_{i:04d}_{minutes:g}min.mcap' for i in range(count)]
+    missing = [p for p in paths if not p.exists()]
+    if missing:
+        started = time.perf_counter()
+        for path in missing:
+            make_log(path, minutes * 60.0, seed=paths.index(path))
+        print(f'wrote {len(missing)} logs to {folder} in {time.perf_counter() - started:.1f} s')
+    return paths
+
+
+def _memory(dask_worker) -> tuple[float, float]:
+    """(resident now, peak resident) of the worker process, MiB."""
+    import resource
+
+    import psutil
+    return (psutil.Process().memory_info().rss / 2**20,
+            resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+
+
+def bench(workers: int, first, rest, settings) -> float:
+    """Rate a first batch, then the fleet; print the figures; return logs per second."""
+    started = time.perf_counter()
+    with fleet_client(workers=workers) as client:
+        client.wait_for_workers(workers)
+        startup_s = time.perf_counter() - started
+        rate_on(client, first, settings)
+        after_first = client.run(_memory)
+        started = time.perf_counter()
+        rows = rate_on(client, rest, settings)
+        elapsed = time.perf_counter() - started
+        after_all = client.run(_memory)
+    bad = [r for r in rows if r['status'] != 'ok']
+    speed = len(rest) / elapsed
+    log_s = sum(r['duration_s'] or 0.0 for r in rows)
+    replay_s = sum(r['wall_s'] or 0.0 for r in rows)
+    print(f'{workers} worker(s): cluster start-up {startup_s:.1f} s; {len(rest)} logs in '
+          f'{elapsed:.1f} s = {speed:.2f} logs/s ({log_s / elapsed:.0f}x real time); '
+          f'replay time per log {replay_s / len(rows):.3f} s, busy share of the workers '
+          f'{replay_s / (elapsed * workers):.0%}'
+          + (f'; {len(bad)} logs without figures: {bad[0]["error"]}' if bad else ''))
+    for address in sorted(after_all):
+        now_first, _ = after_first[address]
+        now_all, peak = after_all[address]
+        print(f'  worker {address}: resident {now_first:.0f} MiB after the first '
+              f'{len(first)} logs, {now_all:.0f} MiB after {len(rest)} more; peak {peak:.0f} MiB')
+    return speed
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--logs', type=int, default=100)
+    parser.add_argument('--minutes', type=float, default=1.0)
+    parser.add_argument('--dir', type=Path,
+                        default=Path(tempfile.gettempdir()) / 'seat_occupant_bench_fleet')
+    args = parser.parse_args()
+    make_fleet(args.dir, args.logs + FIRST_BATCH, args.minutes)
+    logs = [log for log in find_logs([args.dir])
+            if log.path.endswith(f'_{args.minutes:g}min.mcap')][:args.logs + FIRST_BATCH]
+    first, rest = logs[-FIRST_BATCH:], logs[:-FIRST_BATCH]
+    params, integration = model_from_options({})
+    settings = FleetSettings(params, integration)
+    one = bench(1, first, rest, settings)
+    two = bench(2, first, rest, settings)
+    print(f'2 workers / 1 worker: {two / one:.2f}x (target 1.7x; the machine has '
+          f'{len(os.sched_getaffinity(0))} CPUs, shared)')
+
+
+if __name__ == '__main__':
+    main()
