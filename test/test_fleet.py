@@ -4,6 +4,8 @@ the table against ``replay --json`` of each log, failed logs as rows, re-runs th
 import json
 import math
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pyarrow.csv as pa_csv
@@ -15,6 +17,7 @@ from seat_occupant_sim.cli import main as cli
 from seat_occupant_sim.fleet import table
 from seat_occupant_sim.fleet.cluster import fleet_client
 from seat_occupant_sim.fleet.logs import find_logs
+from helpers.processes import REPO
 from test_bag_fixtures import GRAVITY, T0_NS, TYPESTORE, imu, imu_log, write_foreign
 
 BODIES = replay.BODY_NAMES
@@ -142,3 +145,8 @@ def test_workers_were_warmed_once_and_compiled_nothing_per_log(fleet, client, tm
 def _nulls(row):
     return {k: None if isinstance(v, float) and not math.isfinite(v) else v
             for k, v in row.items()}
+
+
+def test_column_page_is_current():
+    result = subprocess.run([sys.executable, 'tools/gen_fleet_docs.py', '--check'], cwd=REPO)
+    assert result.returncode == 0, 'docs/fleet.md is stale: run tools/gen_fleet_docs.py'
