@@ -121,11 +121,12 @@ def _still_rated(row: dict | None, log, settings) -> bool:
 def _run_cluster(args: argparse.Namespace, settings, todo, rows: list[dict]) -> None:
     from tqdm import tqdm
 
-    from seat_occupant_sim.fleet.cluster import fleet_client, rate_on
+    from seat_occupant_sim.fleet.cluster import default_workers, fleet_client, rate_on
 
     show = not args.no_progress and sys.stderr.isatty()
+    workers = min(args.workers or default_workers(), len(todo))   # no idle processes
     with tqdm(total=len(todo), unit='log', desc='fleet', file=sys.stderr,
-              disable=not show) as bar, fleet_client(args.scheduler, args.workers) as client:
+              disable=not show) as bar, fleet_client(args.scheduler, workers) as client:
         def on_row(row: dict) -> None:
             rows.append(row)
             bar.update(1)
