@@ -75,13 +75,15 @@ def make_fleet(folder: Path, count: int, minutes: float) -> list[Path]:
     return paths
 
 
-def _memory(dask_worker) -> tuple[float, float]:
-    """(resident now, peak resident) of the worker process, MiB."""
+def _usage(dask_worker) -> tuple[float, float, float]:
+    """(resident now, peak resident) of the worker process, MiB, and its CPU time, s."""
     import resource
 
     import psutil
-    return (psutil.Process().memory_info().rss / 2**20,
-            resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+    process = psutil.Process()
+    cpu = process.cpu_times()
+    return (process.memory_info().rss / 2**20,
+            resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, cpu.user + cpu.system)
 
 
 def bench(workers: int, first, rest, settings) -> float:
@@ -91,23 +93,26 @@ def bench(workers: int, first, rest, settings) -> float:
         client.wait_for_workers(workers)
         startup_s = time.perf_counter() - started
         rate_on(client, first, settings)
-        after_first = client.run(_memory)
+        after_first = client.run(_usage)
         started = time.perf_counter()
         rows = rate_on(client, rest, settings)
         elapsed = time.perf_counter() - started
-        after_all = client.run(_memory)
+        after_all = client.run(_usage)
     bad = [r for r in rows if r['status'] != 'ok']
+    cpu_s = sum(after_all[a][2] - after_first[a][2] for a in after_all)
     speed = len(rest) / elapsed
     log_s = sum(r['duration_s'] or 0.0 for r in rows)
     replay_s = sum(r['wall_s'] or 0.0 for r in rows)
     print(f'{workers} worker(s): cluster start-up {startup_s:.1f} s; {len(rest)} logs in '
           f'{elapsed:.1f} s = {speed:.2f} logs/s ({log_s / elapsed:.0f}x real time); '
           f'replay time per log {replay_s / len(rows):.3f} s, busy share of the workers '
-          f'{replay_s / (elapsed * workers):.0%}'
+          f'{replay_s / (elapsed * workers):.0%}; worker CPU per log {cpu_s / len(rows):.3f} s '
+          f'({cpu_s / (elapsed * workers):.0%} of a core per worker: the rest went to other '
+          'processes on the machine)'
           + (f'; {len(bad)} logs without figures: {bad[0]["error"]}' if bad else ''))
     for address in sorted(after_all):
-        now_first, _ = after_first[address]
-        now_all, peak = after_all[address]
+        now_first, _, _ = after_first[address]
+        now_all, peak, _ = after_all[address]
         print(f'  worker {address}: resident {now_first:.0f} MiB after the first '
               f'{len(first)} logs, {now_all:.0f} MiB after {len(rest)} more; peak {peak:.0f} MiB')
     return speed

@@ -65,8 +65,8 @@ def test_folders_are_searched_for_bags_and_logs(fleet):
 
 
 def test_table_columns_are_the_replays_locations():
-    assert table.COMFORT_LOCATIONS == tuple(name for name, _ in replay.COMFORT_LOCATIONS)
-    assert table.COMFORT_WEIGHTING == replay.ReplayOptions().weighting
+    assert table.COMFORT_SLOTS == tuple((name, replay.ReplayOptions().weighting)
+                                        for name, _ in replay.COMFORT_LOCATIONS)
 
 
 def _replay_json(path, capsys):
@@ -101,10 +101,15 @@ def test_table_is_the_replay_of_each_log_and_a_rerun_skips(fleet, client, tmp_pa
         for body in BODIES:
             assert row[f'{body}_peak_ar'] == summary['peak_ratio'][body]
             assert row[f'{body}_rms_ar'] == summary['rms_ratio'][body]
-        for location, weightings in summary['comfort']['locations'].items():
+        locations = summary['comfort']['locations']
+        assert [(loc, w) for loc in locations for w in locations[loc]] == list(
+            table.COMFORT_SLOTS)
+        for location, weighting in table.COMFORT_SLOTS:
+            figures = locations[location][weighting]
             for figure in FIGURES:
-                assert row[f'comfort_{location}_Wk_{figure}'] == weightings['Wk'][figure]
-            assert row[f'comfort_{location}_Wk_class'] == ' / '.join(weightings['Wk']['comfort'])
+                assert row[f'comfort_{location}_{weighting}_{figure}'] == figures[figure]
+            assert row[f'comfort_{location}_{weighting}_class'] == (
+                ' / '.join(figures['comfort']) or None)
         assert row['problems'] == '\n'.join(summary['problems'])
         assert row['problem_count'] == len(summary['problems'])
     assert len({rows[str(p)]['comfort_head_Wk_a_w'] for p in good}) == 3   # three drives

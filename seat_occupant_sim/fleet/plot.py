@@ -7,8 +7,8 @@ from pathlib import Path
 
 from seat_occupant_sim.fleet.table import comfort_column
 
-HEAD_A_W = comfort_column('head', 'a_w')
-SEAT_A_W = comfort_column('seat', 'a_w')
+HEAD_A_W = comfort_column('head', 'Wk', 'a_w')
+SEAT_A_W = comfort_column('seat', 'Wk', 'a_w')
 
 
 def plot_fleet(rows: list[dict], path: Path) -> int:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from seat_occupant_sim.fleet.logs import BAG_METADATA, LogFile
-from seat_occupant_sim.fleet.table import COMFORT_WEIGHTING, NAMES, comfort_column
+from seat_occupant_sim.fleet.table import COMFORT_FIGURES, COMFORT_SLOTS, NAMES, comfort_column
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams
 
 
@@ -79,11 +79,13 @@ def summary_row(log: LogFile, settings: FleetSettings, summary: dict) -> dict:
     for body in BODY_NAMES:
         row[f'{body}_peak_ar'] = summary['peak_ratio'][body]
         row[f'{body}_rms_ar'] = summary['rms_ratio'][body]
-    for location, weightings in (comfort['locations'] if comfort else {}).items():
-        figures = weightings.get(COMFORT_WEIGHTING)
-        if figures is None or comfort_column(location, 'a_w') not in row:
+    locations = comfort['locations'] if comfort else {}
+    for location, weighting in COMFORT_SLOTS:
+        figures = locations.get(location, {}).get(weighting)
+        if figures is None:
             continue
-        for figure in ('a_w', 'vdv', 'mtvv', 'crest_factor'):
-            row[comfort_column(location, figure)] = figures[figure]
-        row[comfort_column(location, 'class')] = ' / '.join(figures['comfort']) or None
+        for figure, _ in COMFORT_FIGURES:
+            row[comfort_column(location, weighting, figure)] = (
+                ' / '.join(figures['comfort']) or None if figure == 'class'
+                else figures[figure])
     return row

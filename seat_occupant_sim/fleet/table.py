@@ -18,10 +18,10 @@ import pyarrow.parquet as pq
 from seat_occupant_sim.model.topology import BODY_NAMES
 
 STATUSES = ('ok', 'failed', 'not_rated')
-# What the replay rates comfort at (bag.replay COMFORT_LOCATIONS and ReplayOptions.weighting;
-# test_fleet checks they agree): named here so that reading a table imports no model code.
-COMFORT_LOCATIONS = ('seat', 'head', 'torso')
-COMFORT_WEIGHTING = 'Wk'
+# Where and through which weighting the replay rates comfort (bag.replay COMFORT_LOCATIONS and
+# ReplayOptions.weighting; test_fleet checks they agree): named here so that reading a table
+# imports no model code.
+COMFORT_SLOTS = (('seat', 'Wk'), ('head', 'Wk'), ('torso', 'Wk'))
 COMFORT_FIGURES = (('a_w', 'frequency-weighted RMS acceleration a_w, m/s^2'),
                    ('vdv', 'vibration dose value, m/s^1.75'),
                    ('mtvv', 'maximum transient vibration value (1 s running RMS), m/s^2'),
@@ -61,19 +61,19 @@ def _columns() -> tuple[Column, ...]:
                            'peak |seat acceleration|, whole log'),
                     Column(f'{body}_rms_ar', pa.float64(), f'RMS {body} acceleration / RMS '
                            'seat acceleration, whole log')]
-    for location in COMFORT_LOCATIONS:
+    for location, weighting in COMFORT_SLOTS:
         for figure, doc in COMFORT_FIGURES:
-            columns.append(Column(comfort_column(location, figure),
+            columns.append(Column(comfort_column(location, weighting, figure),
                                   pa.string() if figure == 'class' else pa.float64(),
-                                  f'{location}, {COMFORT_WEIGHTING}-weighted: {doc}'))
+                                  f'{location}, {weighting}-weighted: {doc}'))
     columns += [Column('problem_count', pa.int64(), 'problems the replay reported'),
                 Column('problems', pa.string(), 'those problems, one per line')]
     return tuple(columns)
 
 
-def comfort_column(location: str, figure: str) -> str:
+def comfort_column(location: str, weighting: str, figure: str) -> str:
     """E.g. ``comfort_head_Wk_a_w``."""
-    return f'comfort_{location}_{COMFORT_WEIGHTING}_{figure}'
+    return f'comfort_{location}_{weighting}_{figure}'
 
 
 COLUMNS = _columns()
