@@ -1,9 +1,11 @@
-"""Fleet rating on a real two-process Dask LocalCluster over foreign bags (rosbags' writer):
-the table against ``replay --json`` of each log, failed logs as rows, re-runs that skip."""
+"""Fleet rating on a real two-process Dask LocalCluster over foreign logs (rosbags' writer:
+MCAP and sqlite3 bag folders, split files, loose .mcap and .db3 files): the table against
+``replay --json`` of each log, failed logs as rows, re-runs that skip."""
 
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 
@@ -18,6 +20,7 @@ from seat_occupant_sim.fleet import table
 from seat_occupant_sim.fleet.cluster import fleet_client
 from seat_occupant_sim.fleet.logs import find_logs
 from helpers.processes import REPO
+from test_bag_any_log import drive, split_bag, write_bag
 from test_bag_fixtures import GRAVITY, T0_NS, TYPESTORE, imu, imu_log, write_foreign
 
 BODIES = replay.BODY_NAMES
@@ -34,11 +37,20 @@ def _imu_bag(directory, count, amplitude, hz):
 
 @pytest.fixture(scope='module')
 def fleet(tmp_path_factory):
-    """Three good bags (one nested), a corrupt .mcap, a bag without seat topic, a text file."""
-    root = tmp_path_factory.mktemp('fleet')
+    """Good logs: three MCAP bag folders (two nested), a sqlite3 bag folder, a bag folder of
+    two split MCAP files, a loose .db3 file; bad: a corrupt .mcap, a bag without seat topic;
+    and a text file that is no log."""
+    root, parts = tmp_path_factory.mktemp('fleet'), tmp_path_factory.mktemp('parts')
+    sqlite_bag, _ = write_bag(root / 'campaign' / 'drive_d', drive(0, 2000), 'sqlite3')
+    _, db3 = write_bag(parts / 'loose', drive(0, 2200), 'sqlite3')
+    (root / 'loose').mkdir()
+    loose_db3 = shutil.move(db3, root / 'loose' / 'drive_e.db3')
+    split = shutil.move(split_bag(parts, 'mcap', [drive(0, 1200), drive(1200, 1400)]),
+                        root / 'split_drive')
     good = [imu_log(root / 'drive_a', count=3000).parent,
             _imu_bag(root / 'campaign' / 'drive_b', 2500, 1.0, 8.0).parent,
-            _imu_bag(root / 'campaign' / 'drive_c', 4000, 3.0, 4.0).parent]
+            _imu_bag(root / 'campaign' / 'drive_c', 4000, 3.0, 4.0).parent,
+            sqlite_bag, loose_db3, split]
     corrupt = root / 'campaign' / 'corrupt.mcap'
     corrupt.write_bytes(good[0].joinpath('drive_a.mcap').read_bytes()[:3000][::-1])
     string = TYPESTORE.types['std_msgs/msg/String']
@@ -70,10 +82,8 @@ def test_table_columns_are_the_replays_locations():
 
 
 def _replay_json(path, capsys):
-    """``seat-occupant replay --json`` of one log (a bag folder: its MCAP file, until bag/
-    opens folders)."""
-    target = next(path.glob('*.mcap')) if path.is_dir() else path
-    assert cli(['replay', str(target), '--json', '--no-progress']) == 0
+    """``seat-occupant replay --json`` of one log."""
+    assert cli(['replay', str(path), '--json', '--no-progress']) == 0
     return json.loads(capsys.readouterr().out)
 
 
@@ -84,7 +94,7 @@ def test_table_is_the_replay_of_each_log_and_a_rerun_skips(fleet, client, tmp_pa
             '--no-progress']
     assert cli([*args, '--csv', str(csv), '--plot', str(plot), '--json']) == 0
     printed, err = capsys.readouterr()
-    assert 'rated 5 logs (2 without figures), skipped 0' in err
+    assert 'rated 8 logs (2 without figures), skipped 0' in err
     rows = {row['path']: row for row in pq.read_table(out).to_pylist()}
     assert list(pq.read_table(out).schema.names) == list(table.NAMES)
     assert pa_csv.read_csv(csv).schema.names == list(table.NAMES)
@@ -112,7 +122,7 @@ def test_table_is_the_replay_of_each_log_and_a_rerun_skips(fleet, client, tmp_pa
                 ' / '.join(figures['comfort']) or None)
         assert row['problems'] == '\n'.join(summary['problems'])
         assert row['problem_count'] == len(summary['problems'])
-    assert len({rows[str(p)]['comfort_head_Wk_a_w'] for p in good}) == 3   # three drives
+    assert len({rows[str(p)]['comfort_head_Wk_vdv'] for p in good}) == 6   # six drives
     for path, reason in ((corrupt, 'SeatMotionError'), (no_seat, 'topics in the log: /chatter')):
         row = rows[str(path)]
         assert row['status'] == 'failed' and reason in row['error'], row['error']
@@ -121,13 +131,13 @@ def test_table_is_the_replay_of_each_log_and_a_rerun_skips(fleet, client, tmp_pa
     before = pq.read_table(out).to_pylist()
 
     assert cli(args) == 0                                       # nothing changed: skip all
-    assert 'rated 0 logs (0 without figures), skipped 5' in capsys.readouterr().err
+    assert 'rated 0 logs (0 without figures), skipped 8' in capsys.readouterr().err
     assert pq.read_table(out).to_pylist() == before
 
     stamp = good[1] / 'metadata.yaml'
     os.utime(stamp, ns=(stamp.stat().st_atime_ns, stamp.stat().st_mtime_ns + 10**9))
     assert cli(args) == 0                                       # one bag touched: that one
-    assert 'rated 1 logs (0 without figures), skipped 4' in capsys.readouterr().err
+    assert 'rated 1 logs (0 without figures), skipped 7' in capsys.readouterr().err
     after = {row['path']: row for row in pq.read_table(out).to_pylist()}
     assert after[str(good[1])]['mtime_ns'] == stamp.stat().st_mtime_ns
     assert after[str(good[0])] == rows[str(good[0])]

@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass
-from pathlib import Path
 
-from seat_occupant_sim.fleet.logs import BAG_METADATA, LogFile
+from seat_occupant_sim.fleet.logs import LogFile
 from seat_occupant_sim.fleet.table import COMFORT_FIGURES, COMFORT_SLOTS, NAMES, comfort_column
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams
 
@@ -33,18 +32,8 @@ class FleetSettings:
 def replay_summary(path: str, settings: FleetSettings) -> dict:
     """The replay's summary of one log, as ``replay --json`` prints it."""
     from seat_occupant_sim.bag.replay import run_replay
-    return run_replay(_replayable(path), settings.params, settings.integration,
+    return run_replay(path, settings.params, settings.integration,
                       topic=settings.topic).to_dict()
-
-
-def _replayable(path: str) -> Path:
-    """A bag folder's one MCAP file, until bag/ opens bag folders itself."""
-    folder = Path(path)
-    if (folder / BAG_METADATA).is_file():
-        files = sorted(folder.glob('*.mcap'))
-        if len(files) == 1:
-            return files[0]
-    return folder
 
 
 def rate_log(log: LogFile, settings: FleetSettings) -> dict:
