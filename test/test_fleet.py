@@ -14,16 +14,16 @@ import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 import pytest
 
-from seat_occupant_sim.bag import replay
 from seat_occupant_sim.cli import main as cli
 from seat_occupant_sim.fleet import table
 from seat_occupant_sim.fleet.cluster import fleet_client
 from seat_occupant_sim.fleet.logs import find_logs
+from seat_occupant_sim.model import BODY_NAMES
 from helpers.processes import REPO
 from test_bag_any_log import drive, split_bag, write_bag
 from test_bag_fixtures import GRAVITY, T0_NS, TYPESTORE, imu, imu_log, write_foreign
 
-BODIES = replay.BODY_NAMES
+BODIES = BODY_NAMES
 FIGURES = ('a_w', 'vdv', 'mtvv', 'crest_factor')
 
 
@@ -76,11 +76,6 @@ def test_folders_are_searched_for_bags_and_logs(fleet):
         find_logs([root / 'nothing'])
 
 
-def test_table_columns_are_the_replays_locations():
-    assert table.COMFORT_SLOTS == tuple((name, replay.ReplayOptions().weighting)
-                                        for name, _ in replay.COMFORT_LOCATIONS)
-
-
 def _replay_json(path, capsys):
     """``seat-occupant replay --json`` of one log."""
     assert cli(['replay', str(path), '--json', '--no-progress']) == 0
@@ -112,14 +107,14 @@ def test_table_is_the_replay_of_each_log_and_a_rerun_skips(fleet, client, tmp_pa
             assert row[f'{body}_peak_ar'] == summary['peak_ratio'][body]
             assert row[f'{body}_rms_ar'] == summary['rms_ratio'][body]
         locations = summary['comfort']['locations']
-        assert [(loc, w) for loc in locations for w in locations[loc]] == list(
-            table.COMFORT_SLOTS)
-        for location, weighting in table.COMFORT_SLOTS:
+        assert [(loc, w) for loc in locations for w in locations[loc]] == [
+            (loc, w) for loc, w, _ in table.COMFORT_SLOTS]
+        for location, weighting, tag in table.COMFORT_SLOTS:
             figures = locations[location][weighting]
+            prefix = table.comfort_column(location, tag, '')
             for figure in FIGURES:
-                assert row[f'comfort_{location}_{weighting}_{figure}'] == figures[figure]
-            assert row[f'comfort_{location}_{weighting}_class'] == (
-                ' / '.join(figures['comfort']) or None)
+                assert row[prefix + figure] == figures[figure]
+            assert row[prefix + 'class'] == (' / '.join(figures['comfort']) or None)
         assert row['problems'] == '\n'.join(summary['problems'])
         assert row['problem_count'] == len(summary['problems'])
     assert len({rows[str(p)]['comfort_head_Wk_vdv'] for p in good}) == 6   # six drives

@@ -1,6 +1,7 @@
 """rosbag2 logs without rclpy: message definitions, an MCAP writer, a damage-tolerant reader of
-any rosbag2 log (MCAP or sqlite3, bag directories, split files), seat motion from it, offline
-replay and the playback timing of live replay.
+any rosbag2 log (MCAP or sqlite3, bag directories, split files), seat motion from it and the
+playback timing of live replay (pure I/O: the offline engine that drives the model over a log
+is seat_occupant_sim.offline).
 
 The names below load on first use (PEP 562), so a command that needs one submodule (the
 CLI's seat message types, say) does not import the mcap reader and writer with it.

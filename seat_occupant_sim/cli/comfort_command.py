@@ -14,6 +14,7 @@ import sys
 
 import numpy as np
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.weightings import WEIGHTINGS
 from seat_occupant_sim.model import load_config_file, model_from_options
 
@@ -32,9 +33,15 @@ def register(subparsers) -> None:
     parser.add_argument('log', nargs='?', type=Path, help='rosbag2 log with the seat topic: bag '
                         'directory, .mcap or .db3 file')
     parser.add_argument('--topic', help='seat topic in the log (default: the one seat topic)')
-    parser.add_argument('--axis', choices=('x', 'y', 'z', '-x', '-y', '-z'), default='z',
-                        help='seat acceleration axis read from the log, - to flip it '
-                             '(default z; write --axis=-z)')
+    parser.add_argument('--axis', choices=contract.VERTICAL_AXES,
+                        default=contract.DEFAULT_VERTICAL_AXIS,
+                        help='vertical of the log\'s seat motion: auto (default: the gravity '
+                             'direction found) or a signed sensor axis (write --axis=-z)')
+    parser.add_argument('--forward', choices=contract.SIGNED_AXES,
+                        default=contract.DEFAULT_FORWARD_AXIS,
+                        help='sensor axis that, levelled, is fore-aft (default x)')
+    parser.add_argument('--keep-gravity', action='store_true',
+                        help='the log is gravity-free already')
     parser.add_argument('--csv', type=Path, metavar='FILE',
                         help='CSV file with a header row, instead of a log')
     parser.add_argument('--column', metavar='NAME', help='CSV column of seat acceleration')
@@ -58,30 +65,85 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     """Handler: 0 on success, 2 with a one-line error on bad input."""
     from seat_occupant_sim.comfort.digital import minimum_sample_rate
-    from seat_occupant_sim.comfort.occupant import run_occupant
     from seat_occupant_sim.comfort.report import comfort_report
     from seat_occupant_sim.comfort.series import to_uniform
     try:
         weightings = _weightings(args.weighting)
+        if args.log is not None and not args.seat_only and args.csv is None:
+            report = _log_report(args, weightings)
+            print(report.to_json() if args.json else report.format_text())
+            return 0
         chunks, fs, source, notes = _load_seat(args)
         seat = to_uniform(*(np.concatenate(parts) for parts in zip(*chunks)), fs)
-        for weighting in weightings:
+        for weighting in weightings if args.seat_only else ():
             if seat.fs < minimum_sample_rate(weighting):
                 raise InputError(f'sample rate {seat.fs:g} Hz is too low for {weighting}: '
                                  f'it needs at least {minimum_sample_rate(weighting):g} Hz')
         if args.seat_only:
-            series, notes = {'seat': seat}, notes + seat.notes
+            report = comfort_report({'seat': (seat.samples, seat.fs)}, weightings,
+                                    f'{source} at {seat.fs:.6g} Hz', args.settle,
+                                    notes + seat.notes)
         else:
-            occupant = run_occupant(chunks, *_model(args), fs=fs)
-            series, notes = occupant.locations, notes + occupant.problems
-        report = comfort_report({name: (s.samples, s.fs) for name, s in series.items()},
-                                weightings, f'{source} at {seat.fs:.6g} Hz', args.settle,
-                                notes)
+            report = _samples_report(chunks, args, weightings, f'{source} at {seat.fs:.6g} Hz',
+                                     notes)
     except (InputError, ValueError, OSError) as error:
         print(f'{PROG}: error: {error}', file=sys.stderr)
         return 2
     print(report.to_json() if args.json else report.format_text())
     return 0
+
+
+def _log_report(args: argparse.Namespace, weightings: tuple[str, ...]):
+    """A log through the offline engine, as replay rates it (from the model's substeps, so
+    any input rate works), once per vertical weighting; the reports merged."""
+    from seat_occupant_sim.comfort.report import build_report
+    from seat_occupant_sim.offline import ReplayOptions, run_replay
+    _vertical_only(weightings)
+    if args.settle:
+        raise InputError('--settle applies to --seat-only (the model starts at rest)')
+    if args.column is not None or args.rate is not None or args.scale != 1.0:
+        raise InputError('--column, --rate and --scale are for --csv, not an MCAP log')
+    locations, notes = {}, []
+    for weighting in weightings:
+        summary = run_replay(args.log, *_model(args), topic=args.topic, axis=args.axis,
+                             remove_gravity=not args.keep_gravity,
+                             options=ReplayOptions(weighting=weighting, forward=args.forward))
+        if summary.comfort is None:
+            raise InputError('; '.join(summary.problems) or f'{args.log}: nothing to rate')
+        for name, loc in summary.comfort.locations.items():
+            if name in locations:
+                locations[name].figures.update(loc.figures)
+            else:
+                locations[name] = loc
+        notes = [f'seat input: {summary.seat_input["vertical"]}',
+                 *summary.comfort.notes[:3], *summary.problems]
+    return build_report(locations, f'{args.log} topic {summary.topic}', notes)
+
+
+def _samples_report(chunks, args: argparse.Namespace, weightings: tuple[str, ...], source: str,
+                    notes: tuple[str, ...]):
+    """CSV samples through the offline engine's rule (comfort from the model's substeps)."""
+    from seat_occupant_sim.comfort.report import build_report, LocationFigures
+    from seat_occupant_sim.offline import rate_samples
+    _vertical_only(weightings)
+    if args.settle:
+        raise InputError('--settle applies to --seat-only (the model starts at rest)')
+    locations, problems = {}, []
+    for weighting in weightings:
+        figures, fs, problems = rate_samples(chunks, *_model(args), weighting)
+        for name, fig in figures.items():
+            locations.setdefault(name, LocationFigures(fs, {})).figures[fig.weighting] = fig
+    return build_report(locations, source, tuple(notes) + tuple(problems) + (
+        f'rated from the model\'s substeps decimated to {fs:g} Hz (the seat as the model sees '
+        'it), whatever the input rate',))
+
+
+def _vertical_only(weightings: tuple[str, ...]) -> None:
+    for weighting in weightings:
+        if weighting not in contract.VERTICAL_WEIGHTINGS:
+            raise InputError(f'the occupant is rated with a vertical weighting '
+                             f'({", ".join(contract.VERTICAL_WEIGHTINGS)}), not {weighting}; '
+                             'use --seat-only for the seat alone with any weighting')
 
 
 def _weightings(text: str) -> tuple[str, ...]:
@@ -113,12 +175,18 @@ def _load_seat(args: argparse.Namespace) -> tuple[Chunks, float | None, str, tup
     if args.column is not None or args.rate is not None or args.scale != 1.0:
         raise InputError('--column, --rate and --scale are for --csv, not a log')
     from seat_occupant_sim.bag import read_seat_motion   # mcap is loaded for logs only
-    log = read_seat_motion(args.log, topic=args.topic, axis=args.axis, remove_gravity=True)
-    chunks = list(log)
+    from seat_occupant_sim.seat_motion import SeatFrame
+    frame = SeatFrame(args.axis, args.forward, not args.keep_gravity)
+    log = read_seat_motion(args.log, topic=args.topic, remove_gravity=not args.keep_gravity)
+    chunks = []
+    for t_ns, xyz in ((b.t_ns, b.xyz) for b in log.blocks()):
+        seat = frame.transform(t_ns, xyz)
+        if seat is None:
+            raise InputError(frame.failure)
+        chunks.append((t_ns, seat[:, 2]))
     if not chunks:
         raise InputError(f'{args.log} holds no seat samples')
-    gravity = ', gravity removed' if args.axis.lstrip('+-') == 'z' else ''
-    return (chunks, None, f'{args.log} topic {log.topic} ({args.axis} axis{gravity})',
+    return (chunks, None, f'{args.log} topic {log.topic} ({frame.describe()})',
             tuple(log.problems))
 
 

@@ -34,20 +34,21 @@ class WarmUp(WorkerPlugin):
 
 def warm_up() -> None:
     """Build a Simulator (loads advance: its one signature serves every parameter set) and
-    run the ratio and comfort kernels on a few rows."""
+    run the ratio and comfort code of a replay on a few rows."""
     import numpy as np
 
-    from seat_occupant_sim.bag import replay  # noqa: F401  (the reader's imports, too)
-    from seat_occupant_sim.comfort.metrics import ComfortMeterBank
+    from seat_occupant_sim import contract
+    from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
     from seat_occupant_sim.model import Simulator, model_from_options
     from seat_occupant_sim.model.running_ratios import RunningRatios
+    from seat_occupant_sim.offline import replay  # noqa: F401  (the reader's imports, too)
 
-    Simulator(*model_from_options({}))
+    sim = Simulator(*model_from_options({}))
     ratios = RunningRatios(1.0)
     ratios.update(0.01, np.ones(10), np.ones((10, 6)))
     ratios.peak(), ratios.rms()
-    meters = ComfortMeterBank('Wk', 1000.0, 3)
-    meters.update(np.zeros((16, 3)))
+    meters = SubstepComfort(contract.DEFAULT_WEIGHTING, sim.dt, horizontal=True)
+    meters.update(np.zeros((64, meters.channels)))
     meters.figures()
 
 

@@ -31,7 +31,7 @@ class FleetSettings:
 
 def replay_summary(path: str, settings: FleetSettings) -> dict:
     """The replay's summary of one log, as ``replay --json`` prints it."""
-    from seat_occupant_sim.bag.replay import run_replay
+    from seat_occupant_sim.offline.replay import run_replay
     return run_replay(path, settings.params, settings.integration,
                       topic=settings.topic).to_dict()
 
@@ -69,12 +69,12 @@ def summary_row(log: LogFile, settings: FleetSettings, summary: dict) -> dict:
         row[f'{body}_peak_ar'] = summary['peak_ratio'][body]
         row[f'{body}_rms_ar'] = summary['rms_ratio'][body]
     locations = comfort['locations'] if comfort else {}
-    for location, weighting in COMFORT_SLOTS:
+    for location, weighting, tag in COMFORT_SLOTS:
         figures = locations.get(location, {}).get(weighting)
         if figures is None:
             continue
         for figure, _ in COMFORT_FIGURES:
-            row[comfort_column(location, weighting, figure)] = (
+            row[comfort_column(location, tag, figure)] = (
                 ' / '.join(figures['comfort']) or None if figure == 'class'
                 else figures[figure])
     return row

@@ -15,13 +15,24 @@ import pyarrow as pa
 import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.model.topology import BODY_NAMES
 
 STATUSES = ('ok', 'failed', 'not_rated')
-# Where and through which weighting the replay rates comfort (bag.replay COMFORT_LOCATIONS and
-# ReplayOptions.weighting; test_fleet checks they agree): named here so that reading a table
-# imports no model code.
-COMFORT_SLOTS = (('seat', 'Wk'), ('head', 'Wk'), ('torso', 'Wk'))
+# Where and through which weighting the replay rates comfort: (location, weighting as the
+# summary names it, column tag). From the contract (no model code is imported to read a table);
+# the tests check a replay's summary has exactly these.
+_TOTAL = '+'.join((contract.HORIZONTAL_WEIGHTING, contract.HORIZONTAL_WEIGHTING,
+                   contract.DEFAULT_WEIGHTING))             # x, y, z: comfort.substep_comfort
+COMFORT_SLOTS = (tuple((loc, contract.DEFAULT_WEIGHTING, contract.DEFAULT_WEIGHTING)
+                       for loc in contract.VERTICAL_LOCATIONS)
+                 + tuple((loc, contract.HORIZONTAL_WEIGHTING, contract.HORIZONTAL_WEIGHTING)
+                         for loc in contract.HORIZONTAL_LOCATIONS)
+                 + ((contract.TOTAL_LOCATION, _TOTAL, None),))
+_WHERE = {'seat': 'seat, vertical', 'seat_x': 'seat, fore-aft (levelled)',
+          'seat_y': 'seat, lateral (levelled)',
+          contract.TOTAL_LOCATION: 'seat, point vibration total value of seat_x, seat_y and '
+                                   'seat (ISO 2631-1 8.2; MTVV and crest factor undefined: null)'}
 COMFORT_FIGURES = (('a_w', 'frequency-weighted RMS acceleration a_w, m/s^2'),
                    ('vdv', 'vibration dose value, m/s^1.75'),
                    ('mtvv', 'maximum transient vibration value (1 s running RMS), m/s^2'),
@@ -61,19 +72,19 @@ def _columns() -> tuple[Column, ...]:
                            'peak |seat acceleration|, whole log'),
                     Column(f'{body}_rms_ar', pa.float64(), f'RMS {body} acceleration / RMS '
                            'seat acceleration, whole log')]
-    for location, weighting in COMFORT_SLOTS:
+    for location, weighting, tag in COMFORT_SLOTS:
         for figure, doc in COMFORT_FIGURES:
-            columns.append(Column(comfort_column(location, weighting, figure),
+            columns.append(Column(comfort_column(location, tag, figure),
                                   pa.string() if figure == 'class' else pa.float64(),
-                                  f'{location}, {weighting}-weighted: {doc}'))
+                                  f'{_WHERE.get(location, location)}, {weighting}: {doc}'))
     columns += [Column('problem_count', pa.int64(), 'problems the replay reported'),
                 Column('problems', pa.string(), 'those problems, one per line')]
     return tuple(columns)
 
 
-def comfort_column(location: str, weighting: str, figure: str) -> str:
-    """E.g. ``comfort_head_Wk_a_w``."""
-    return f'comfort_{location}_{weighting}_{figure}'
+def comfort_column(location: str, tag: str | None, figure: str) -> str:
+    """E.g. ``comfort_head_Wk_a_w``; ``comfort_seat_total_a_w`` (no tag)."""
+    return f'comfort_{location}_{tag}_{figure}' if tag else f'comfort_{location}_{figure}'
 
 
 COLUMNS = _columns()
