@@ -67,6 +67,7 @@ def run(args: argparse.Namespace) -> int:
     from seat_occupant_sim.comfort.digital import minimum_sample_rate
     from seat_occupant_sim.comfort.report import comfort_report
     from seat_occupant_sim.comfort.series import to_uniform
+    from seat_occupant_sim.model.step import step_end_problems
     try:
         weightings = _weightings(args.weighting)
         if args.log is not None and not args.seat_only and args.csv is None:
@@ -74,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
             print(report.to_json() if args.json else report.format_text())
             return 0
         chunks, fs, source, notes = _load_seat(args)
+        chunks, notes = _screen(chunks, notes)
         seat = to_uniform(*(np.concatenate(parts) for parts in zip(*chunks)), fs)
         for weighting in weightings if args.seat_only else ():
             if seat.fs < minimum_sample_rate(weighting):
@@ -84,8 +86,10 @@ def run(args: argparse.Namespace) -> int:
                                     f'{source} at {seat.fs:.6g} Hz', args.settle,
                                     notes + seat.notes)
         else:
+            unstable = tuple(f'UNSTABLE STEP, head and torso figures meaningless: {reason}'
+                             for reason in step_end_problems(*_model(args)))
             report = _samples_report(chunks, args, weightings, f'{source} at {seat.fs:.6g} Hz',
-                                     notes)
+                                     notes + unstable)
     except (InputError, ValueError, OSError) as error:
         print(f'{PROG}: error: {error}', file=sys.stderr)
         return 2
@@ -188,6 +192,25 @@ def _load_seat(args: argparse.Namespace) -> tuple[Chunks, float | None, str, tup
         raise InputError(f'{args.log} holds no seat samples')
     return (chunks, None, f'{args.log} topic {log.topic} ({frame.describe()})',
             tuple(log.problems))
+
+
+def _screen(chunks: Chunks, notes: tuple[str, ...]) -> tuple[Chunks, tuple[str, ...]]:
+    """The samples the seat-input gate accepts by value, and a note of what it rejected;
+    InputError when nothing is left, so that no figure is built on rejected samples."""
+    from seat_occupant_sim.seat_motion.sample_gate import describe_rejections, screen_values
+    kept, counts, total = [], {}, 0
+    for stamps, values in chunks:
+        accepted, rejected = screen_values(values)
+        kept.append((stamps[accepted], values[accepted]))
+        total += values.size
+        for reason, n in rejected.items():
+            counts[reason] = counts.get(reason, 0) + n
+    if not counts:
+        return chunks, notes
+    summary = describe_rejections(counts, total)
+    if sum(counts.values()) == total:
+        raise InputError(f'{summary}; nothing left to rate')
+    return kept, notes + (f'{summary}; the figures are of the rest',)
 
 
 def read_csv_column(path: Path, column: str) -> np.ndarray:

@@ -18,6 +18,7 @@ from seat_occupant_sim.model.options import model_from_options, read_config_opti
 
 DEFAULT_FREQS = '1:30:1'
 MAX_FREQUENCIES = 10000
+UNSTABLE_MARK = 'UNSTABLE STEP (--allow-unstable), figures meaningless'
 
 
 def parse_freqs(text: str) -> list[float]:
@@ -58,7 +59,13 @@ def _step_args(parser: argparse.ArgumentParser) -> None:
                         help='back-torso friction law (default karnopp)')
     parser.add_argument('--no-heart', action='store_true',
                         help='switch off the heart-paced forces: heartbeat and diaphragm')
-    parser.add_argument('--dt', type=float, help='integration step, s (default 1e-4)')
+    parser.add_argument('--dt', type=float,
+                        help='integration step, s (default 0 = auto: 1e-4 where the friction '
+                             'law allows it, else 0.9 of its stable limit); a step above the '
+                             'limit is refused')
+    parser.add_argument('--allow-unstable', action='store_true',
+                        help='run a --dt above the friction law\'s limit anyway; the CSV, '
+                             'plot and messages then say the figures are meaningless')
     parser.add_argument('--method', choices=('rk4', 'rkgill'), help='integrator (default rk4)')
 
 
@@ -84,6 +91,9 @@ def register(subparsers) -> None:
                        help='peak seat acceleration in g (default 1)')
     sweep.add_argument('--ratio', choices=('peak', 'fundamental', 'rms'), default='peak',
                        help='AR definition (default peak, the paper\'s)')
+    sweep.add_argument('--iso5982', action='store_true',
+                       help='with --plot: draw the ISO 5982:2001 idealised seat-to-head '
+                            'transmissibility (seated, 0.5-20 Hz) beside the head curve')
     sweep.add_argument('--jobs', type=int, default=min(2, os.cpu_count() or 1), metavar='N',
                        help='frequencies run on N threads at once (default %(default)s)')
     sweep.set_defaults(func=run_sweep_command)
@@ -119,6 +129,8 @@ def _load(args) -> tuple:
     values.update({k: v for k, v in overrides.items() if v is not None})
     if getattr(args, 'no_heart', False):
         values['model.heartbeat.enabled'] = values['model.diaphragm.enabled'] = False
+    if getattr(args, 'allow_unstable', False):
+        values['integration.allow_unstable'] = True
     return model_from_options(values)
 
 
@@ -132,8 +144,10 @@ def _header(phase: bool) -> list[str]:
             + ([f'{b}_phase_deg' for b in BODY_NAMES] if phase else []))
 
 
-def _write_csv(path: str | None, freqs, ratios, phases=None) -> None:
-    lines = [','.join(_header(phases is not None))]
+def _write_csv(path: str | None, freqs, ratios, phases=None, unstable=()) -> None:
+    """The table; each reason in ``unstable`` goes first as a '# ' comment line."""
+    lines = [f'# {UNSTABLE_MARK}: {reason}' for reason in unstable]
+    lines.append(','.join(_header(phases is not None)))
     for i, f in enumerate(freqs):
         row = [f'{f:g}', *(f'{r:.6f}' for r in ratios[i])]
         if phases is not None:
@@ -154,7 +168,8 @@ def _import_matplotlib() -> None:
     import matplotlib.figure  # noqa: F401  (the import is the slow part)
 
 
-def _plot(path: str, freqs: Sequence[float], ratios, title: str, ylabel: str) -> None:
+def _plot(path: str, freqs: Sequence[float], ratios, title: str, ylabel: str,
+          iso5982: bool = False) -> None:
     _import_matplotlib()
     from matplotlib.figure import Figure
     fig = Figure(figsize=(9, 5.5), layout='constrained')
@@ -163,6 +178,11 @@ def _plot(path: str, freqs: Sequence[float], ratios, title: str, ylabel: str) ->
     for body, style, column in zip(BODY_NAMES, styles, range(len(BODY_NAMES))):
         ax.plot(freqs, [r[column] for r in ratios], style, label=body, markersize=4,
                 linewidth=1.6)
+    if iso5982:
+        from seat_occupant_sim.model.iso5982 import band_frequencies, seat_to_head
+        band = band_frequencies()
+        ax.plot(band, abs(seat_to_head(band)), color='k', linewidth=2.2, alpha=0.6,
+                label='ISO 5982 head (seated)')
     ax.axhline(1.0, color='0.6', linewidth=0.8)
     ax.set_xlabel('seat frequency (Hz)')
     ax.set_ylabel(ylabel)
@@ -181,10 +201,15 @@ def run_sweep_command(args) -> int:
     from tqdm import tqdm
 
     from seat_occupant_sim.model.experiment import run_sweep
+    from seat_occupant_sim.model.friction import (FrictionWarning, friction_warnings,
+                                                  stable_step_limit)
+    from seat_occupant_sim.model.step import DEFAULT_DT
     try:
         params, integration = _load(args)
     except (ParameterError, OSError) as error:
         return _fail('sweep', error)
+    if args.iso5982 and not args.plot:
+        return _fail('sweep', ValueError('--iso5982 is drawn on the --plot figure: give --plot'))
     # matplotlib's import (~0.25 s) overlaps the sweep, whose workers are other processes
     # (or threads that drop the GIL); started once they run, so that none is forked from a
     # process that is importing on another thread.
@@ -195,6 +220,10 @@ def run_sweep_command(args) -> int:
         if args.plot and loader.ident is None:
             loader.start()
 
+    unstable = friction_warnings(params, integration)
+    if integration.dt != DEFAULT_DT and not unstable:
+        print(f'integration step: {integration.dt:.4g} s ({params.friction.model} '
+              f'friction allows at most {stable_step_limit(params):.4g} s)', file=sys.stderr)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter('always')
         with tqdm(total=len(args.freqs), desc='sweep', unit='freq', file=sys.stderr,
@@ -205,18 +234,23 @@ def run_sweep_command(args) -> int:
             except ValueError as error:
                 return _fail('sweep', error)
     for warning in caught:
-        print(f'warning: {warning.message}', file=sys.stderr)
+        if not issubclass(warning.category, FrictionWarning):  # said below, as the outputs do
+            print(f'warning: {warning.message}', file=sys.stderr)
+    for reason in unstable:
+        print(f'warning: {UNSTABLE_MARK}: {reason}', file=sys.stderr)
     phases = result.phase_deg if args.ratio == 'fundamental' else None
-    _write_csv(args.csv, result.frequency_hz, result.ratios, phases)
+    _write_csv(args.csv, result.frequency_hz, result.ratios, phases, unstable)
     if args.plot:
         if loader.ident is None:
             loader.start()
         loader.join()
         forces = 'forces on' if params.heartbeat.enabled or params.diaphragm.enabled \
             else 'forces off'
-        _plot(args.plot, list(result.frequency_hz), result.ratios,
-              f'{params.name}: {params.friction.model} friction, {forces}, {args.g:g} g, '
-              f'{integration.method} dt={integration.dt:g} s',
+        title = (f'{params.name}: {params.friction.model} friction, {forces}, {args.g:g} g, '
+                 f'{integration.method} dt={integration.dt:.4g} s')
+        if unstable:
+            title += f'\n{UNSTABLE_MARK}'
+        _plot(args.plot, list(result.frequency_hz), result.ratios, title,
               f'{args.ratio} AR (body / seat acceleration)')
     return 0
 

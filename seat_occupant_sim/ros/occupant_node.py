@@ -26,15 +26,18 @@ from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfor
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort import SubstepComfort, TickFeed, minimum_sample_rate
 from seat_occupant_sim.model import (BODY_NAMES, MODEL_OPTIONS, ParameterError, Simulator,
-                                     model_from_options)
+                                     aot, model_from_options)
+from seat_occupant_sim.model.step import SIGNUM_STEP_ENDS, step_end_problems
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.ros import diagnostics as diag
+from seat_occupant_sim.ros.markers import MarkerOutput
 from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu, fill_state,
                                             new_seat_imu)
 from seat_occupant_sim.ros.node_options import NODE_OPTIONS
 from seat_occupant_sim.ros.output_schedule import OutputSchedule
 from seat_occupant_sim.ros.pacing import start_pacer
 from seat_occupant_sim.ros.parameter_binding import check_value, current_values, declare_options
+from seat_occupant_sim.ros.prediction_service import PredictionService
 from seat_occupant_sim.ros.recording import SEAT_INPUT_TOPIC, RecorderProcess
 from seat_occupant_sim.ros.seat_input import TopicSeatSubscriber, topic_input_from
 from seat_occupant_sim.ros.seat_sources import build_source
@@ -80,6 +83,7 @@ class OccupantNode(Node):
 
         self.epoch_ns = self.get_clock().now().nanoseconds
         self.tick_stats = diag.TickStats()
+        self.diag_status = diag.NodeStatus(self)
         self.subscriber: TopicSeatSubscriber | None = None
         self._build_simulation()
 
@@ -90,6 +94,8 @@ class OccupantNode(Node):
                                                 'occupant/acceleration_ratios', 10)
         self.comfort_pub = self.create_publisher(RideComfort, 'occupant/ride_comfort', 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.markers = MarkerOutput(self, self.sim.params, self.settings)
+        self.seat_now = (0.0, 0.0, 0.0)  # seat (displacement, velocity, acceleration)
         self.seat_pub = None
         if self.settings['excitation.publish_seat_input'] and not self.topic_mode:
             self.seat_pub = self.create_publisher(Imu, SEAT_INPUT_TOPIC, qos)
@@ -101,6 +107,7 @@ class OccupantNode(Node):
         self.comfort_msg = RideComfort()
         self.comfort_msg.header.frame_id = self.settings['frame_id']
         self.create_service(Trigger, '~/reset', self._locked(self._on_reset))
+        self.prediction = PredictionService(self, self._locked(self._prediction_start))
 
         self.diag_window_start = time.monotonic()
         self.add_post_set_parameters_callback(self._locked(self._apply))
@@ -123,6 +130,9 @@ class OccupantNode(Node):
             params, integration = model_from_options({})
         self.sim = Simulator(params, integration)
         self.dt = integration.dt
+        self.unstable = step_end_problems(params, integration)
+        for reason in self.unstable:
+            self.get_logger().warning(f'integration.allow_unstable: {reason}')
         self.planner = TickPlanner(self.dt, self.settings['stepping.max_catchup_s'])
         self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
         self.ratios = RunningRatios(self.settings['ratios.window_s'])
@@ -242,7 +252,7 @@ class OccupantNode(Node):
         bodies = accel[:, COMFORT_BODIES]
         self.comfort.add(seat_ends, np.hstack((bodies, self.seat_xy)) if self.topic_mode
                          else bodies)
-        seat_now = self._seat_kinematics(seat)
+        seat_now = self.seat_now = self._seat_kinematics(seat)
         stamp_ns = self.planner.stamp_ns(self.sim.time)
         if self.state_heard:
             fill_state(self.state_msg, stamp_ns, self.sim.time, seat_now, self.sim.displacement,
@@ -287,6 +297,11 @@ class OccupantNode(Node):
             fill_comfort(self.comfort_msg, stamp, location, figures)
             self.comfort_pub.publish(self.comfort_msg)
 
+    def _publish_markers(self) -> None:
+        if self.started:
+            self.markers.publish(self.planner.stamp_ns(self.sim.time), self.sim.displacement,
+                                 self.seat_now[0], self.ratios.peak())
+
     def _log_ratios(self) -> None:
         peak = ', '.join(f'{n} {r:.3f}' for n, r in zip(BODY_NAMES, self.ratios.peak()))
         self.get_logger().info(f't={self.sim.time:.1f} s  peak AR over '
@@ -310,13 +325,13 @@ class OccupantNode(Node):
                                    ('capped_ticks', self.planner.capped_ticks),
                                    ('substep_dt_s', self.dt)])
         late = self.planner.capped_ticks > 0
-        return diag.status('occupant_node: stepping', diag.WARN if late else diag.OK,
+        return self.diag_status('stepping', diag.WARN if late else diag.OK,
                            'fell behind: backlog dropped' if late else 'keeping up', values)
 
     def _input_status(self):
-        name = 'occupant_node: seat input'
+        name = 'seat input'
         if not self.topic_mode:
-            return diag.status(name, diag.OK, self.source.describe(),
+            return self.diag_status(name, diag.OK, self.source.describe(),
                                diag.key_values([('source', self.settings['excitation.source'])]))
         now_ns = self.get_clock().now().nanoseconds
         values = self.topic_input.diagnostics(now_ns)
@@ -330,30 +345,40 @@ class OccupantNode(Node):
         if state is not InputState.OK:
             seat = ('at rest' if self.settings['input.stale_policy'] == 'zero'
                     else 'holding the last sample')
-            return diag.status(name, diag.WARN, f'{state.name.lower()}: {state.value}; seat '
-                               f'taken as {seat}', key_values)
-        return diag.status(name, diag.WARN if rejected else diag.OK,
-                           f'receiving; {rejected} samples rejected' if rejected else 'receiving',
-                           key_values)
+            return self.diag_status(name, diag.WARN, f'{state.name.lower()}: {state.value}; '
+                                    f'seat taken as {seat}', key_values)
+        return self.diag_status(name, diag.WARN if rejected else diag.OK,
+                                f'receiving; {rejected} samples rejected' if rejected
+                                else 'receiving', key_values)
 
     def _model_status(self):
+        kernels = aot.status()
         values = diag.key_values([('finite', self.sim.is_finite()),
                                   ('divergence_resets', self.divergences),
                                   ('tick_errors', self.tick_errors),
-                                  ('pending_until_reset', ','.join(sorted(self.pending_reset)))])
+                                  ('pending_until_reset', ','.join(sorted(self.pending_reset))),
+                                  ('kernels', kernels),
+                                  ('unstable_step', '; '.join(self.unstable))])
         if self.divergences or self.tick_errors:
-            return diag.status('occupant_node: model', diag.ERROR,
+            return self.diag_status('model', diag.ERROR,
                                f'state went non-finite {self.divergences} time(s), tick failed '
                                f'{self.tick_errors} time(s); restarted each time', values)
-        return diag.status('occupant_node: model', diag.OK, 'finite', values)
+        if self.unstable:
+            return self.diag_status('model', diag.WARN,
+                               'unstable step (integration.allow_unstable): accelerations, '
+                               'ratios and comfort figures are meaningless', values)
+        if kernels != 'aot':  # works, but numba's JIT holds ~150 MB more
+            return self.diag_status('model', diag.WARN,
+                               f'finite; kernels: {kernels}', values)
+        return self.diag_status('model', diag.OK, 'finite', values)
 
     def _parameter_status(self):
         values = diag.key_values([(f'refused_{i}', p)
                                   for i, p in enumerate(self.parameter_problems[-5:])])
         if self.parameter_problems:
-            return diag.status('occupant_node: parameters', diag.WARN,
-                               self.parameter_problems[-1], values)
-        return diag.status('occupant_node: parameters', diag.OK, 'all accepted', values)
+            return self.diag_status('parameters', diag.WARN, self.parameter_problems[-1],
+                                    values)
+        return self.diag_status('parameters', diag.OK, 'all accepted', values)
 
     # --- parameters, timers, reset ------------------------------------------------------
 
@@ -422,8 +447,10 @@ class OccupantNode(Node):
             self.planner.max_catchup_s = self.settings['stepping.max_catchup_s']
             self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
         if changed & {'publish_rate_hz', 'ratios.rate_hz', 'comfort.rate_hz',
-                      'diagnostics.rate_hz', 'log.ratios_period_s'}:
+                      'diagnostics.rate_hz', 'log.ratios_period_s', 'markers.rate_hz'}:
             self._start_timers()
+        if any(name.startswith('markers.') for name in changed):
+            self.markers.configure(self.sim.params, self.settings)
         if self.pending_reset & changed:
             self.get_logger().info('takes effect at the next ~/reset: '
                                    + ', '.join(sorted(self.pending_reset & changed)))
@@ -440,7 +467,8 @@ class OccupantNode(Node):
         """(Re)time the stepping pacer and the slower outputs from the settings."""
         s = self.settings
         if self.pacer is None:
-            self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
+            with self.lock:  # the first tick (which reads self.pacer) waits for the name
+                self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
         else:
             self.pacer.set_period(self._period())
         self.outputs.set('ratios', 1.0 / s['ratios.rate_hz'], self._publish_ratios)
@@ -450,6 +478,7 @@ class OccupantNode(Node):
         self.outputs.set('diagnostics', 1.0 / s['diagnostics.rate_hz'],
                          self._publish_diagnostics)
         self.outputs.set('log', s['log.ratios_period_s'], self._log_ratios)
+        self.outputs.set('markers', 1.0 / s['markers.rate_hz'], self._publish_markers)
         if not gc.isenabled():
             self.outputs.set('gc', GC_PERIOD_S, lambda: gc.collect(1))
 
@@ -481,6 +510,7 @@ class OccupantNode(Node):
             applied = ', '.join(sorted(self.pending_reset))
             self.pending_reset.clear()
             self._build_simulation()
+            self.markers.configure(self.sim.params, self.settings)
             response.message = f'restarted from equilibrium; applied {applied}'
         else:
             self._reset_state()
@@ -488,6 +518,11 @@ class OccupantNode(Node):
         self.get_logger().info(f'~/reset: {response.message}')
         response.success = True
         return response
+
+    def _prediction_start(self, from_live: bool):
+        """What ~/predict_comfort starts from: a cheap snapshot, taken under the lock."""
+        return (self.sim.params, self.sim.integration, self.sim.state if from_live else None,
+                self.comfort.bank.weighting)
 
     def _log_startup(self) -> None:
         s = self.settings
@@ -502,11 +537,15 @@ class OccupantNode(Node):
             f'{s["ratios.window_s"]:g} s at {s["ratios.rate_hz"]:g} Hz, comfort '
             f'({s["comfort.weighting"]}) at {s["comfort.rate_hz"]:g} Hz'
             + (', ' + self.recorder.describe() if self.recorder else ''))
+        if aot.status() != 'aot':
+            self.get_logger().warning(f'compiled kernels: {aot.status()}; numba\'s JIT holds '
+                                      'about 150 MB more than the ahead-of-time build')
 
     def shutdown(self) -> None:
         """Stop stepping, then the recorder child (it finalises its file), before the node
         goes."""
         self.pacer.stop()
+        self.prediction.shutdown()
         if self.recorder is not None:
             self.recorder.stop()
 
@@ -518,10 +557,17 @@ def model_for(values: dict):
     """(ModelParams, IntegrationParams) of the settings, or ParameterError.
 
     Comfort is rated from the substeps (decimated to 1 kHz when 1/dt allows), so dt is
-    also bounded by what the comfort weighting needs.
+    also bounded by what the comfort weighting needs. An auto step divides the tick
+    (1 / publish_rate_hz) into whole steps.
     """
     params, integration = model_from_options(
-        {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES})
+        {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES},
+        tick_s=1.0 / values['publish_rate_hz'])
+    signum = [p for p in step_end_problems(params, integration)
+              if p.startswith(SIGNUM_STEP_ENDS)]
+    if signum and not values['integration.allow_unstable']:
+        raise ParameterError(f'model.friction_model: {signum[0]}; set '
+                             'integration.allow_unstable to run it anyway')
     weighting = values['comfort.weighting']
     if 1.0 / integration.dt < minimum_sample_rate(weighting):
         raise ParameterError(
