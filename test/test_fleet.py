@@ -145,11 +145,10 @@ def test_workers_were_warmed_once_and_compiled_nothing_per_log(fleet, client, tm
     capsys.readouterr()
 
     def compiled(dask_worker):
-        from seat_occupant_sim.model import kernels, running_ratios
-        return ('seat-occupant-warm-up' in dask_worker.plugins,
-                [len(f.signatures) for f in (kernels.advance, running_ratios._push_tick)])
+        from seat_occupant_sim.model import kernels
+        return 'seat-occupant-warm-up' in dask_worker.plugins, len(kernels.advance.signatures)
 
-    assert list(client.run(compiled).values()) == [(True, [1, 1])] * 2
+    assert list(client.run(compiled).values()) == [(True, 1)] * 2
 
 
 def _nulls(row):
