@@ -45,6 +45,7 @@ MAX_LISTED_GAPS = 20
 _BLOCK_STEPS = 20_000            # grid steps evaluated at once (bounds memory in long gaps)
 _SUBCHUNK = 16_384               # samples taken from an input chunk at once
 _STREAM_CAPACITY = 4 * _SUBCHUNK
+_MAX_BATCH_SUBSTEPS = 65_536     # substeps of one batch (~5 MB of rows): memory flat at any rate
 
 
 @dataclass(frozen=True)
@@ -242,12 +243,16 @@ class SampleSimulation:
         else:
             covered = self._stream.newest_time_s + 1e-12
             count = int(np.searchsorted(grid * self._dt, covered, side='right'))
-        if count == 0:
-            return
-        response = self._run(self._pending_t[:count], self._pending_a[:count], grid[:count])
-        self._pending_t = self._pending_t[count:]
-        self._pending_a = self._pending_a[count:]
-        yield response
+        while count:
+            take = count
+            if self._substeps:      # substeps held per batch bounded (100 Hz input: 100 each)
+                take = max(1, int(np.searchsorted(grid[:count], self._k + _MAX_BATCH_SUBSTEPS,
+                                                  side='right')))
+            response = self._run(self._pending_t[:take], self._pending_a[:take], grid[:take])
+            self._pending_t = self._pending_t[take:]
+            self._pending_a = self._pending_a[take:]
+            grid, count = grid[take:], count - take
+            yield response
 
     @property
     def _streams(self) -> tuple[SampleStream, ...]:
