@@ -145,10 +145,14 @@ def test_workers_were_warmed_once_and_compiled_nothing_per_log(fleet, client, tm
     capsys.readouterr()
 
     def compiled(dask_worker):
-        from seat_occupant_sim.model import kernels
-        return 'seat-occupant-warm-up' in dask_worker.plugins, len(kernels.advance.signatures)
+        from seat_occupant_sim.model import aot, kernels
+        return ('seat-occupant-warm-up' in dask_worker.plugins, aot.status() == 'aot',
+                len(kernels.advance.signatures))
 
-    assert list(client.run(compiled).values()) == [(True, 1)] * 2
+    workers = list(client.run(compiled).values())
+    assert len(workers) == 2 and all(warmed for warmed, _, _ in workers)
+    # With the AOT module current nothing is JIT-compiled at all; without it, once a worker.
+    assert all(signatures == (0 if ahead else 1) for _, ahead, signatures in workers)
 
 
 def _nulls(row):

@@ -251,7 +251,7 @@ def run_sweep_command(args) -> int:
         if unstable:
             title += f'\n{UNSTABLE_MARK}'
         _plot(args.plot, list(result.frequency_hz), result.ratios, title,
-              f'{args.ratio} AR (body / seat acceleration)')
+              f'{args.ratio} AR (body / seat acceleration)', iso5982=args.iso5982)
     return 0
 
 
