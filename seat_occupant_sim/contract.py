@@ -50,6 +50,18 @@ STATE_FIELDS = ('sim_time', 'seat_displacement', 'seat_velocity', 'seat_accelera
 BODY_ARRAY_FIELDS = STATE_FIELDS[4:]   # one value per body (6); the others are scalars
 UNDEFINED_OUT = 0.0                    # an undefined figure (NaN) goes out in messages as this
 
+# Comfort prediction of candidate seat motions (the node's ~/predict_comfort, `seat-occupant
+# predict`): what a request may hold. Its comfort follows the output rules above: the model's
+# substeps at COMFORT_ANALYSIS_RATE_HZ (comfort/substep_comfort.py), seat, head and torso.
+PREDICTION_WEIGHTINGS = VERTICAL_WEIGHTINGS + ('Wf',)  # Wf: motion sickness
+PREDICTION_MIN_RATE_HZ = 1.0           # the fastest: two samples per substep, 0.5 / dt
+PREDICTION_MIN_DURATION_S = 0.1
+PREDICTION_MAX_DURATION_S = 120.0
+PREDICTION_MAX_CANDIDATES = 256
+# Model time of one request's candidates together (candidates x duration): it bounds the
+# compute time; 32 candidates of 10 s are the benchmark's case, twice that is allowed.
+PREDICTION_MAX_CANDIDATE_S = 640.0
+
 
 def published(value: float) -> float:
     """A figure as messages carry it: NaN/inf (undefined, e.g. a ratio at rest) as 0.0."""

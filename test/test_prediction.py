@@ -1,19 +1,19 @@
-"""Comfort prediction in the core: agreement with the sweep and the comfort meters, live starts,
-batches, the analysis rate and refused requests."""
+"""Comfort prediction in the core: agreement with the sweep, with the comfort rule of the node
+and the offline engine, live starts, batches and refused requests."""
 
 import math
 
 import numpy as np
 import pytest
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.comfort import evaluate
-from seat_occupant_sim.comfort.digital import filter_error, minimum_sample_rate
-from seat_occupant_sim.comfort.report import ACCURACY_WARNING
+from seat_occupant_sim.comfort.substep_comfort import Decimator
 from seat_occupant_sim.model import load_config_file, run_sweep, Simulator
 from seat_occupant_sim.model.experiment import G_STANDARD
 from seat_occupant_sim.model.simulator import SimState
+from seat_occupant_sim.offline import rate_samples
 from seat_occupant_sim.prediction import predict_comfort, PredictionError
-from seat_occupant_sim.prediction.contract import analysis_decimation
 
 RATE = 100.0
 
@@ -41,26 +41,36 @@ def test_5_hz_1_g_at_100_hz_gives_the_sweeps_ratios(model):
     assert candidate.seat_peak_m_s2 == pytest.approx(G_STANDARD, rel=1e-3)
 
 
-def test_comfort_of_a_100_hz_series_is_rated_at_the_analysis_rate(model):
+def test_comfort_of_a_100_hz_series_is_the_substep_rule(model):
     seat = sine(4.0, 1.5, 10.0) + sine(11.0, 0.4, 10.0)
     prediction = predict_comfort(seat, RATE, *model)
-    fs = prediction.analysis_rate_hz
-    assert fs >= minimum_sample_rate('Wk') and filter_error('Wk', fs)[0] <= ACCURACY_WARNING
-    # the seat's figures are those of its interpolant sampled at fs, rated by the comfort meters
-    t = np.arange(1, math.floor(prediction.duration_s * fs + 1e-9) + 1) / fs
-    expected = evaluate(np.interp(t, np.arange(seat.size) / RATE, seat), fs, 'Wk')
+    dt = model[1].dt
+    assert prediction.analysis_rate_hz == pytest.approx(contract.COMFORT_ANALYSIS_RATE_HZ)
+    # the seat's figures: its interpolant at every substep, decimated by SubstepComfort's
+    # Decimator, rated by the comfort meters
+    t = np.arange(1, prediction.steps + 1) * dt
+    rows = np.interp(t, np.arange(seat.size) / RATE, seat)[:, np.newaxis]
+    every = round(1.0 / (prediction.analysis_rate_hz * dt))
+    decimated = Decimator(every, 1).process(rows)[:, 0]
+    expected = evaluate(decimated, prediction.analysis_rate_hz, 'Wk')
     figures = prediction.candidates[0].comfort
     assert figures['seat'].a_w == pytest.approx(expected.a_w, rel=1e-9)
     assert figures['seat'].vdv == pytest.approx(expected.vdv, rel=1e-9)
     assert figures['head'].a_w > figures['seat'].a_w * 0.5 and figures['head'].comfort
 
 
-def test_analysis_rate_is_the_slowest_accurate_whole_substep_rate():
-    dt = 1e-4
-    k = analysis_decimation('Wk', dt, RATE)
-    assert filter_error('Wk', 1.0 / (k * dt))[0] <= ACCURACY_WARNING
-    assert filter_error('Wk', 1.0 / ((k + 1) * dt))[0] > ACCURACY_WARNING
-    assert 1.0 / (analysis_decimation('Wf', dt, RATE) * dt) >= RATE  # never below the input
+def test_prediction_and_the_offline_engine_give_the_same_comfort(model):
+    """The same 100 Hz series through predict_comfort and offline.rate_samples (the replay
+    engine's rule, stamped samples): the same figures at seat, head and torso (to rounding)."""
+    seat = sine(2.0, 1.2, 12.0) + sine(7.0, 0.6, 12.0)
+    predicted = predict_comfort(seat, RATE, *model).candidates[0].comfort
+    stamps = np.rint(np.arange(seat.size) / RATE * 1e9).astype(np.int64)
+    offline, fs, problems = rate_samples([(stamps, seat)], *model)
+    assert fs == pytest.approx(contract.COMFORT_ANALYSIS_RATE_HZ) and problems == []
+    for location in contract.VERTICAL_LOCATIONS:
+        for name in ('a_w', 'vdv', 'mtvv'):
+            assert getattr(predicted[location], name) == pytest.approx(
+                getattr(offline[location], name), rel=1e-6), (location, name)
 
 
 def test_each_candidate_of_a_batch_is_what_it_gives_alone(model):

@@ -14,9 +14,9 @@ import sys
 
 import numpy as np
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.cli.comfort_command import _model, InputError, read_csv_column
 from seat_occupant_sim.model import BODY_NAMES
-from seat_occupant_sim.prediction.contract import WEIGHTINGS
 
 PROG = 'seat-occupant predict'
 
@@ -34,8 +34,9 @@ def register(subparsers) -> None:
                         help='sample rate of the columns, Hz')
     parser.add_argument('--scale', type=float, default=1.0, metavar='K',
                         help='multiply the columns by K to get m/s² (9.80665 for g)')
-    parser.add_argument('--weighting', default='Wk', choices=WEIGHTINGS,
-                        help='weighting of the comfort figures (default Wk)')
+    parser.add_argument('--weighting', default=contract.DEFAULT_WEIGHTING,
+                        choices=contract.PREDICTION_WEIGHTINGS,
+                        help='weighting of the comfort figures (default %(default)s)')
     parser.add_argument('--config', type=Path, metavar='FILE',
                         help='model YAML (ROS params file or plain) for the occupant')
     parser.add_argument('--preset', metavar='NAME', help='model preset for the occupant')

@@ -5,25 +5,32 @@ planner's) rate; the model steps at its dt with the seat interpolated linearly b
 samples, as the node does with topic input. The candidates run in parallel (``prange``) and
 the kernel releases the GIL, so a live node's stepping thread is not held up by it. Each
 candidate reuses kernels.advance block by block: the same equations and results as one long
-call, with small buffers instead of every substep's output.
+call, with small buffers instead of every substep's output. The comfort rows (seat, head,
+torso) go through the anti-alias filter of comfort/substep_comfort.py's Decimator (the same
+compiled sosfilt) substep by substep, and every ``every``-th is kept: what Decimator gives
+from all the substep rows, without storing them, in parallel over the candidates.
 """
 
 import numpy as np
 from numba import njit, prange
 
+from seat_occupant_sim.comfort.filter_kernels import sosfilt
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS
 from seat_occupant_sim.model.kernels import advance
 
 
 @njit(cache=True, nogil=True, parallel=True, error_model='numpy')
 def advance_candidates(work, seat, samples_per_step, n_steps, every, phase0, heart_hz, dt,
-                       method, q, anchor, seat_out, body_out, seat_stats, body_stats, finite):
+                       method, q, anchor, bodies, sos, zi, rows_out, seat_stats, body_stats,
+                       finite):
     """Run each candidate c from the state in work[c, 5] for n_steps steps of dt.
 
     seat: (C, N) samples, sample k at time k / rate, so samples_per_step = rate * dt; the
     seat acceleration at a substep point is interpolated between the samples around it.
-    Fills, per candidate: seat_out (C, M) and body_out (C, M, 6), the seat and absolute body
-    accelerations at the end of every ``every``-th step (M = n_steps // every); seat_stats
+    Fills, per candidate: rows_out (C, M, 1 + len(bodies)), the seat and the absolute
+    accelerations of ``bodies`` at each step's end low-passed by ``sos`` (sections, 6; none
+    for no filter) from and into the state zi (C, sections, 2, 1 + len(bodies)), at the end
+    of every ``every``-th step (M = n_steps // every); seat_stats
     (C, 2) and body_stats (C, 2, 6), max |a| and the sum of a² over every step's end (for
     peak and RMS ratios at the substep rate); finite (C,), whether the state stayed finite.
     work[c] is left at the end state.
@@ -35,6 +42,8 @@ def advance_candidates(work, seat, samples_per_step, n_steps, every, phase0, hea
         w = work[c]
         points = np.empty(2 * every + 1)
         acc = np.empty((every, 6))
+        rows = np.empty((every, 1 + bodies.shape[0]))
+        low = np.empty((every, 1 + bodies.shape[0]))
         disp = np.empty((every, 0))
         seat_stats[c, :] = 0.0
         body_stats[c, :, :] = 0.0
@@ -57,10 +66,12 @@ def advance_candidates(work, seat, samples_per_step, n_steps, every, phase0, hea
                 for i in range(6):
                     body_stats[c, 0, i] = max(body_stats[c, 0, i], abs(acc[s, i]))
                     body_stats[c, 1, i] += acc[s, i] * acc[s, i]
+                rows[s, 0] = a_seat
+                for j in range(bodies.shape[0]):
+                    rows[s, 1 + j] = acc[s, bodies[j]]
+            sosfilt(sos, rows[:steps], zi[c], low[:steps])
             if steps == every:
-                seat_out[c, block] = points[2 * steps]
-                for i in range(6):
-                    body_out[c, block, i] = acc[steps - 1, i]
+                rows_out[c, block, :] = low[steps - 1]
                 block += 1
             done += steps
         finite[c] = ok

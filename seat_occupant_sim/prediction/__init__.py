@@ -1,8 +1,7 @@
 """Predicted ride comfort of candidate seat motions (for a planner), with no ROS import."""
 
-from seat_occupant_sim.prediction.contract import PredictionError, WEIGHTINGS
 from seat_occupant_sim.prediction.predict import (CandidateComfort, COMFORT_LOCATIONS,
-                                                  Prediction, predict_comfort)
+                                                  Prediction, predict_comfort, PredictionError)
 
 __all__ = ['COMFORT_LOCATIONS', 'CandidateComfort', 'Prediction', 'PredictionError',
-           'WEIGHTINGS', 'predict_comfort']
+           'predict_comfort']

@@ -3,10 +3,12 @@
 Each candidate (seat acceleration at the planner's rate) runs through its own copy of the
 model, from rest or from a snapshot of a live model, all candidates in one compiled call
 (model/batch_kernels.py). Acceleration ratios come from every substep; the ISO 2631-1
-figures from the substeps at the analysis rate contract.analysis_decimation picks, through
-the comfort package's meters (the same code as the node's and the comfort command's). The
-weighting filters start at rest at the candidate's first sample: the figures rate the
-candidate's window on its own.
+figures by the node's and the offline engine's rule (comfort/substep_comfort.py): the
+substeps decimated to contract.COMFORT_ANALYSIS_RATE_HZ through the same anti-alias filter
+(run per candidate inside the kernel), then the comfort meters. The weighting filters start
+at rest at the candidate's first sample: the figures rate the candidate's window on its own.
+Requests outside the contract's PREDICTION_* limits are refused with the reason, the same for
+the service and the ``seat-occupant predict`` command.
 """
 
 from dataclasses import dataclass
@@ -14,18 +16,23 @@ import math
 
 import numpy as np
 
+from seat_occupant_sim import contract
+from seat_occupant_sim.comfort.digital import minimum_sample_rate
 from seat_occupant_sim.comfort.metrics import ComfortFigures, ComfortMeterBank
+from seat_occupant_sim.comfort.substep_comfort import decimation_factor, Decimator
 from seat_occupant_sim.model.forcing import heart_rate_hz
 from seat_occupant_sim.model.integrators import METHOD_CODES, STATE_ROW, WORK_SHAPE
 from seat_occupant_sim.model.packing import pack
 from seat_occupant_sim.model.params import IntegrationParams, ModelParams
 from seat_occupant_sim.model.simulator import SimState
 from seat_occupant_sim.model.topology import BODY_NAMES
-from seat_occupant_sim.prediction.contract import (analysis_decimation, check_request,
-                                                   PredictionError)
 
-COMFORT_LOCATIONS = ('seat', 'head', 'torso')
-_BODY_COLUMNS = [BODY_NAMES.index(name) for name in COMFORT_LOCATIONS[1:]]
+COMFORT_LOCATIONS = contract.VERTICAL_LOCATIONS
+_BODY_COLUMNS = np.array([BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES])
+
+
+class PredictionError(ValueError):
+    """A request that cannot be predicted; the message says why."""
 
 
 @dataclass(frozen=True)
@@ -52,6 +59,71 @@ class Prediction:
     start_time_s: float         # model time of the start state (0 from rest)
 
 
+
+def max_rate_hz(dt: float) -> float:
+    """Fastest candidate rate: one sample per half substep, the model's input grid."""
+    return 0.5 / dt
+
+
+def check_request(seat: np.ndarray, rate_hz: float, weighting: str, dt: float) -> float:
+    """Refuse a bad request with its reason; returns the duration each candidate covers, s.
+
+    ``seat`` is (candidates, samples) seat acceleration in m/s², gravity-free.
+    """
+    c = contract
+    if weighting not in c.PREDICTION_WEIGHTINGS:
+        raise PredictionError(f'weighting {weighting!r} is not one for vertical seat motion; '
+                              f'choose from {", ".join(c.PREDICTION_WEIGHTINGS)}')
+    if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz)
+            and c.PREDICTION_MIN_RATE_HZ <= rate_hz <= max_rate_hz(dt)):
+        raise PredictionError(f'sample rate must be {c.PREDICTION_MIN_RATE_HZ:g} to '
+                              f'{max_rate_hz(dt):g} Hz (two samples per model step '
+                              f'integration.dt = {dt:g} s at most), got {rate_hz!r}')
+    if analysis_rate_hz(dt) < minimum_sample_rate(weighting):
+        raise PredictionError(f'integration.dt = {dt:g} s gives comfort samples at '
+                              f'{analysis_rate_hz(dt):g} Hz, below the '
+                              f'{minimum_sample_rate(weighting):g} Hz {weighting} needs')
+    if seat.ndim != 2:
+        raise PredictionError(f'seat motion must be (candidates, samples), got shape '
+                              f'{seat.shape}')
+    if seat.size == 0:
+        raise PredictionError(f'no candidate seat motion given (shape {seat.shape})')
+    candidates, samples = seat.shape
+    if candidates > c.PREDICTION_MAX_CANDIDATES:
+        raise PredictionError(f'{candidates} candidates; at most '
+                              f'{c.PREDICTION_MAX_CANDIDATES} per request')
+    duration = (samples - 1) / rate_hz
+    if not c.PREDICTION_MIN_DURATION_S <= duration <= c.PREDICTION_MAX_DURATION_S:
+        raise PredictionError(f'each candidate must cover {c.PREDICTION_MIN_DURATION_S:g} to '
+                              f'{c.PREDICTION_MAX_DURATION_S:g} s; {samples} samples at '
+                              f'{rate_hz:g} Hz cover {duration:g} s')
+    if candidates * duration > c.PREDICTION_MAX_CANDIDATE_S:
+        raise PredictionError(f'{candidates} candidates of {duration:g} s are '
+                              f'{candidates * duration:g} s of model time, over the budget of '
+                              f'{c.PREDICTION_MAX_CANDIDATE_S:g} s per request; send fewer or '
+                              'shorter')
+    finite = np.isfinite(seat)
+    if not finite.all():
+        first = np.argwhere(~finite)[0]
+        raise PredictionError(f'candidate {first[0]} sample {first[1]} is not finite')
+    worst = np.unravel_index(np.argmax(np.abs(seat)), seat.shape)
+    if abs(seat[worst]) > c.MAX_ABS_ACCEL_M_S2:
+        raise PredictionError(f'candidate {worst[0]} sample {worst[1]} is {seat[worst]:g} '
+                              f'm/s^2, beyond the {c.MAX_ABS_ACCEL_M_S2:g} m/s^2 a seat can do '
+                              '(gravity-free acceleration expected)')
+    return duration
+
+
+def analysis_rate_hz(dt: float) -> float:
+    """The rate comfort is rated at: the substeps decimated as SubstepComfort does."""
+    return 1.0 / (decimation_factor(1.0 / dt) * dt)
+
+
+def anti_alias_sos(factor: int) -> np.ndarray:
+    """SubstepComfort's anti-alias sections for ``factor`` (none: no filter, when 1)."""
+    return Decimator(factor, 1).sos if factor > 1 else np.zeros((0, 6))
+
+
 def heart_rate_of(state: SimState | None, params: ModelParams) -> float:
     """The rate the heartbeat and diaphragm pulses run at from ``state`` (Simulator's rule)."""
     if state is None or state.seat_hz is None:
@@ -70,7 +142,8 @@ def as_candidates(seat) -> np.ndarray:
 
 
 def predict_comfort(seat, rate_hz: float, params: ModelParams,
-                    integration: IntegrationParams, weighting: str = 'Wk',
+                    integration: IntegrationParams,
+                    weighting: str = contract.DEFAULT_WEIGHTING,
                     start: SimState | None = None) -> Prediction:
     """Predict each candidate's ARs and comfort; PredictionError for a request it refuses.
 
@@ -83,26 +156,28 @@ def predict_comfort(seat, rate_hz: float, params: ModelParams,
     dt = integration.dt
     duration = check_request(seat, rate_hz, weighting, dt)
     steps = math.floor(duration / dt + 1e-9)
-    every = analysis_decimation(weighting, dt, float(rate_hz))
+    every = decimation_factor(1.0 / dt)
+    sos = anti_alias_sos(every)
     count = seat.shape[0]
     blocks = steps // every
     work = np.zeros((count,) + WORK_SHAPE)
     if start is not None:
         work[:, STATE_ROW] = start.x
-    seat_out, body_out = np.zeros((count, blocks)), np.zeros((count, blocks, 6))
+    rows = np.zeros((count, blocks, len(COMFORT_LOCATIONS)))
+    filter_state = np.zeros((count, sos.shape[0], 2, len(COMFORT_LOCATIONS)))
     seat_stats, body_stats = np.zeros((count, 2)), np.zeros((count, 2, 6))
     finite = np.zeros(count, dtype=np.bool_)
     packed = pack(params)
     advance_candidates(work, seat, float(rate_hz) * dt, steps, every,
                        0.0 if start is None else start.heart_phase_beats,
                        heart_rate_of(start, params), dt, METHOD_CODES[integration.method],
-                       packed.q, packed.anchor, seat_out, body_out, seat_stats, body_stats,
-                       finite)
+                       packed.q, packed.anchor, _BODY_COLUMNS, sos, filter_state, rows,
+                       seat_stats, body_stats, finite)
     if not finite.all():
         raise PredictionError('the model state went non-finite on candidate(s) '
                               f'{", ".join(map(str, np.flatnonzero(~finite)))}')
     analysis_rate = 1.0 / (every * dt)
-    figures = _comfort(seat_out, body_out, weighting, analysis_rate)
+    figures = _comfort(rows, weighting, analysis_rate)
     with np.errstate(divide='ignore', invalid='ignore'):
         peak = body_stats[:, 0] / seat_stats[:, 0, np.newaxis]
         rms = np.sqrt(body_stats[:, 1] / seat_stats[:, 1, np.newaxis])
@@ -117,13 +192,10 @@ def predict_comfort(seat, rate_hz: float, params: ModelParams,
                       0.0 if start is None else start.time)
 
 
-def _comfort(seat_out: np.ndarray, body_out: np.ndarray, weighting: str,
-             fs: float) -> tuple[ComfortFigures, ...]:
-    """Figures of seat, head and torso of every candidate, all channels in one meter bank."""
-    count, blocks = seat_out.shape
-    channels = np.empty((blocks, count, len(COMFORT_LOCATIONS)))
-    channels[:, :, 0] = seat_out.T
-    channels[:, :, 1:] = body_out[:, :, _BODY_COLUMNS].transpose(1, 0, 2)
-    bank = ComfortMeterBank(weighting, fs, count * len(COMFORT_LOCATIONS))
-    bank.update(channels.reshape(blocks, -1))
+def _comfort(rows: np.ndarray, weighting: str, fs: float) -> tuple[ComfortFigures, ...]:
+    """Figures of seat, head and torso of every candidate from its decimated rows
+    (candidates, blocks, locations), all channels in one meter bank."""
+    count, blocks, locations = rows.shape
+    bank = ComfortMeterBank(weighting, fs, count * locations)
+    bank.update(rows.transpose(1, 0, 2).reshape(blocks, -1))
     return bank.figures()
