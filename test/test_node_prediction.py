@@ -1,11 +1,14 @@
-"""~/predict_comfort of a real occupant_node process over DDS: answers, live starts, refusals."""
+"""~/predict_comfort of a real occupant_node process over DDS: answers, live starts, refusals,
+and its counts in /diagnostics."""
 
 import math
 import time
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
+from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState
 from seat_occupant_msgs.srv import PredictComfort
@@ -110,3 +113,22 @@ def test_stepping_goes_on_during_a_burst_of_requests(node, probe):
     gaps = np.diff([start, *arrivals, end])
     assert gaps.max() < 0.5 * one_prediction, (gaps.max(), one_prediction)
     assert node.alive()
+
+
+def test_diagnostics_count_requests_refusals_and_the_last_compute_time(node, probe):
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    probe.wait_for(lambda: diagnostics, 30, 'diagnostics')
+    before = diagnostic_values(diagnostics[-1], 'prediction')
+    answered = probe.call(PredictComfort, SERVICE, request(sine(3.0, 1.0, 2.0)), timeout=60)
+    refused = probe.call(PredictComfort, SERVICE, request(np.zeros(101), weighting='Wx'),
+                         timeout=60)
+    assert answered.success and not refused.success
+    count = len(diagnostics)
+    probe.wait_for(lambda: len(diagnostics) > count, 30, 'a report after the requests')
+    after = diagnostic_values(diagnostics[-1], 'prediction')
+    for key, added in (('requests', 2), ('answered', 1), ('refused', 1), ('failed', 0)):
+        assert int(after[key]) == int(before[key]) + added, (key, before, after)
+    assert float(after['last_compute_time_s']) == pytest.approx(refused.compute_time_s,
+                                                                rel=1e-3)
+    assert 'weighting' in after['last_refusal']
+    assert after['_level'] == DiagnosticStatus.OK

@@ -313,7 +313,8 @@ class OccupantNode(Node):
         array = DiagnosticArray()
         array.header.stamp = self.get_clock().now().to_msg()
         array.status = [self._stepping_status(elapsed), self._input_status(),
-                        self._model_status(), self._parameter_status()]
+                        self._model_status(), self._parameter_status(),
+                        self.prediction.status(self.diag_status)]
         if self.recorder is not None:
             array.status.append(self.recorder.status())
         self.diag_pub.publish(array)

@@ -5,7 +5,8 @@ few tuples), hands the work to a thread of its own and awaits it, so rclpy's exe
 on serving the input subscription, parameters and ``~/reset`` meanwhile, and the stepping
 thread never waits for the lock. The compiled kernel releases the GIL, and its threads run at
 a lower priority than the node's, so on a busy machine the ticks come first. Requests queue
-on that one thread; beyond MAX_QUEUED waiting they are refused.
+on that one thread; beyond MAX_QUEUED waiting they are refused. ``status`` gives the counts
+for the node's /diagnostics.
 """
 
 from concurrent.futures import ThreadPoolExecutor
@@ -19,6 +20,7 @@ from rclpy.task import Future
 from seat_occupant_msgs.msg import CandidateComfort
 from seat_occupant_msgs.srv import PredictComfort
 from seat_occupant_sim.prediction import COMFORT_LOCATIONS, predict_comfort, PredictionError
+from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.messages import fill_comfort
 
 MAX_QUEUED = 8
@@ -36,6 +38,10 @@ class PredictionService:
         self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction',
                                           initializer=_lower_priority)
         self._queued = 0
+        self.requests = self.answered = self.refused = self.failed = 0
+        self.last_compute_time_s = 0.0
+        self.last_refusal = ''
+        self.warm_up_failure = ''
         # Load the compiled kernel now, before the node steps, rather than in the first
         # request: loading it (Python, with the GIL) beside the stepping thread competes with
         # the ticks. On the worker, so that the kernel's threads are created from it and
@@ -45,12 +51,14 @@ class PredictionService:
             self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params,
                                 integration, weighting).result()
         except Exception as error:  # noqa: BLE001 - e.g. a model unstable at its dt
+            self.warm_up_failure = str(error)
             node.get_logger().warning(f'~/predict_comfort: the warm-up prediction failed '
                                       f'({error}); requests will say why')
         node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
 
     async def _on_request(self, request, response):
         received = time.perf_counter()
+        self.requests += 1
         stamp_ns = self._node.get_clock().now().nanoseconds
         try:
             seat = _candidates(request)
@@ -65,12 +73,15 @@ class PredictionService:
             finally:
                 self._queued -= 1
             self._fill(response, prediction, stamp_ns)
+            self.answered += 1
         except PredictionError as error:
+            self.refused += 1
             self._refuse(response, str(error))
         except Exception as error:  # noqa: BLE001 - a request never takes the node down
+            self.failed += 1
             self._node.get_logger().error(f'~/predict_comfort failed: {error!r}')
             self._refuse(response, f'prediction failed: {error}')
-        response.compute_time_s = time.perf_counter() - received
+        response.compute_time_s = self.last_compute_time_s = time.perf_counter() - received
         return response
 
     def _run(self, *args) -> Future:
@@ -86,7 +97,22 @@ class PredictionService:
         self._worker.submit(work)
         return future
 
+    def status(self, diag_status):
+        """The 'prediction' DiagnosticStatus: requests, refusals, failures, last compute time."""
+        values = diag.key_values([('requests', self.requests), ('answered', self.answered),
+                                  ('refused', self.refused), ('failed', self.failed),
+                                  ('waiting', self._queued),
+                                  ('last_compute_time_s', self.last_compute_time_s),
+                                  ('last_refusal', self.last_refusal)])
+        if self.failed or self.warm_up_failure:
+            reason = (f'{self.failed} request(s) failed' if self.failed
+                      else f'warm-up failed: {self.warm_up_failure}')
+            return diag_status('prediction', diag.WARN, reason, values)
+        return diag_status('prediction', diag.OK,
+                           f'{self.answered} answered, {self.refused} refused', values)
+
     def _refuse(self, response, reason: str) -> None:
+        self.last_refusal = reason
         response.success = False
         response.message = reason
         self._node.get_logger().warning(f'~/predict_comfort refused: {reason}',
