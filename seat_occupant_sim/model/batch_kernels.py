@@ -4,7 +4,7 @@ For comfort prediction: each candidate is a seat acceleration series at its own 
 planner's) rate; the model steps at its dt with the seat interpolated linearly between
 samples, as the node does with topic input. The candidates run in parallel (``prange``) and
 the kernel releases the GIL, so a live node's stepping thread is not held up by it. Each
-candidate reuses kernels.advance block by block: the same equations and results as one long
+candidate reuses kernels.advance chunk by chunk: the same equations and results as one long
 call, with small buffers instead of every substep's output. The comfort rows (seat, head,
 torso) go through the anti-alias filter of comfort/substep_comfort.py's Decimator (the same
 compiled sosfilt) substep by substep, and every ``every``-th is kept: what Decimator gives
@@ -17,6 +17,10 @@ from numba import njit, prange
 from seat_occupant_sim.comfort.filter_kernels import sosfilt
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS
 from seat_occupant_sim.model.kernels import advance
+
+#: Substeps per call of kernels.advance (0.1 s at 1e-4 s): short calls cost an extra
+#: derivative and set-up each (blocks of 10 substeps made a candidate 1.5x a plain run).
+CHUNK_STEPS = 1000
 
 
 @njit(cache=True, nogil=True, parallel=True, error_model='numpy')
@@ -38,20 +42,21 @@ def advance_candidates(work, seat, samples_per_step, n_steps, every, phase0, hea
     candidates = seat.shape[0]
     last = seat.shape[1] - 2
     half = 0.5 * samples_per_step
+    chunk = every * max(1, CHUNK_STEPS // every)   # whole groups of ``every`` per call
     for c in prange(candidates):
         w = work[c]
-        points = np.empty(2 * every + 1)
-        acc = np.empty((every, 6))
-        rows = np.empty((every, 1 + bodies.shape[0]))
-        low = np.empty((every, 1 + bodies.shape[0]))
-        disp = np.empty((every, 0))
+        points = np.empty(2 * chunk + 1)
+        acc = np.empty((chunk, 6))
+        rows = np.empty((chunk, 1 + bodies.shape[0]))
+        low = np.empty((chunk, 1 + bodies.shape[0]))
+        disp = np.empty((chunk, 0))
         seat_stats[c, :] = 0.0
         body_stats[c, :, :] = 0.0
         ok = True
         done = 0
         block = 0
         while done < n_steps and ok:
-            steps = min(every, n_steps - done)
+            steps = min(chunk, n_steps - done)
             for h in range(2 * steps + 1):
                 x = (2 * done + h) * half
                 k = min(int(x), last)
@@ -70,8 +75,8 @@ def advance_candidates(work, seat, samples_per_step, n_steps, every, phase0, hea
                 for j in range(bodies.shape[0]):
                     rows[s, 1 + j] = acc[s, bodies[j]]
             sosfilt(sos, rows[:steps], zi[c], low[:steps])
-            if steps == every:
-                rows_out[c, block, :] = low[steps - 1]
+            for g in range(steps // every):
+                rows_out[c, block, :] = low[(g + 1) * every - 1]
                 block += 1
             done += steps
         finite[c] = ok
