@@ -32,7 +32,7 @@ class PredictionService:
     """Serves PredictComfort for ``node``; ``snapshot(from_live)`` is called under the lock and
     returns (ModelParams, IntegrationParams, SimState or None, live weighting)."""
 
-    def __init__(self, node, snapshot) -> None:
+    def __init__(self, node, snapshot, warm_up: bool = False) -> None:
         self._node = node
         self._snapshot = snapshot
         self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction',
@@ -42,19 +42,22 @@ class PredictionService:
         self.last_compute_time_s = 0.0
         self.last_refusal = ''
         self.warm_up_failure = ''
-        # Load the compiled kernel now, before the node steps, rather than in the first
-        # request: loading it (Python, with the GIL) beside the stepping thread competes with
-        # the ticks. On the worker, so that the kernel's threads are created from it and
-        # inherit its priority.
-        params, integration, _, weighting = snapshot(False)
+        # With warm_up, load the compiled kernel now, before the node steps, rather than in
+        # the first request: loading it (Python, with the GIL) beside the stepping thread
+        # competes with the ticks. On the worker, so that the kernel's threads are created
+        # from it and inherit its priority. Without, the node never imports numba until asked.
+        if warm_up:
+            self._warm_up(*snapshot(False))
+        node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
+
+    def _warm_up(self, params, integration, _start, weighting) -> None:
         try:
             self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params,
                                 integration, weighting).result()
         except Exception as error:  # noqa: BLE001 - e.g. a model unstable at its dt
             self.warm_up_failure = str(error)
-            node.get_logger().warning(f'~/predict_comfort: the warm-up prediction failed '
-                                      f'({error}); requests will say why')
-        node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
+            self._node.get_logger().warning(f'~/predict_comfort: the warm-up prediction failed '
+                                            f'({error}); requests will say why')
 
     async def _on_request(self, request, response):
         received = time.perf_counter()
