@@ -107,7 +107,8 @@ class OccupantNode(Node):
         self.comfort_msg = RideComfort()
         self.comfort_msg.header.frame_id = self.settings['frame_id']
         self.create_service(Trigger, '~/reset', self._locked(self._on_reset))
-        self.prediction = PredictionService(self, self._locked(self._prediction_start))
+        self.prediction = PredictionService(self, self._locked(self._prediction_start),
+                                            warm_up=self.settings['prediction.warm_up'])
 
         self.diag_window_start = time.monotonic()
         self.add_post_set_parameters_callback(self._locked(self._apply))
@@ -313,7 +314,8 @@ class OccupantNode(Node):
         array = DiagnosticArray()
         array.header.stamp = self.get_clock().now().to_msg()
         array.status = [self._stepping_status(elapsed), self._input_status(),
-                        self._model_status(), self._parameter_status()]
+                        self._model_status(), self._parameter_status(),
+                        self.prediction.status(self.diag_status)]
         if self.recorder is not None:
             array.status.append(self.recorder.status())
         self.diag_pub.publish(array)
