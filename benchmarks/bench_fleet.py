@@ -19,47 +19,19 @@ import os
 import tempfile
 import time
 from pathlib import Path
+import sys
 
 import numpy as np
 
-from seat_occupant_sim.bag.fixed_cdr import HeaderedLayout
-from seat_occupant_sim.bag.writer import Ros2McapWriter
 from seat_occupant_sim.fleet.cluster import fleet_client, rate_on
 from seat_occupant_sim.fleet.logs import find_logs
 from seat_occupant_sim.fleet.rating import FleetSettings
 from seat_occupant_sim.model import model_from_options
 
-T0_NS = 1_700_000_000_000_000_000
-GRAVITY = 9.80665
-IMU_FIELDS = (('orientation', '<f8', 4), ('orientation_covariance', '<f8', 9),
-              ('angular_velocity', '<f8', 3), ('angular_velocity_covariance', '<f8', 9),
-              ('linear_acceleration', '<f8', 3), ('linear_acceleration_covariance', '<f8', 9))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_replay import make_log  # noqa: E402  (a sibling script, not a package)
+
 FIRST_BATCH = 10
-
-
-def make_log(path: Path, seconds: float, seed: int, rate_hz: float = 1000.0) -> None:
-    """A 1 kHz Imu log of a random ride (band-limited noise, rms of its own) plus gravity."""
-    layout = HeaderedLayout('imu_link', IMU_FIELDS)
-    rng = np.random.default_rng(seed)
-    scale = rng.uniform(0.3, 2.0)
-    count = int(seconds * rate_hz)
-    with Ros2McapWriter(path, overwrite=True) as writer:
-        channel = writer.add_topic('/seat/imu', 'sensor_msgs/msg/Imu')
-        for start in range(0, count, 10_000):
-            n = min(10_000, count - start)
-            k = np.arange(start, start + n)
-            stamps = T0_NS + (k * 1e9 / rate_hz).astype(np.int64)
-            z = GRAVITY + scale * np.convolve(rng.normal(size=n + 20), np.ones(21) / np.sqrt(21),
-                                              'valid')
-            zeros9 = np.zeros((n, 9))
-            rows = layout.encode(stamps, orientation=np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)),
-                                 orientation_covariance=zeros9,
-                                 angular_velocity=np.zeros((n, 3)),
-                                 angular_velocity_covariance=zeros9,
-                                 linear_acceleration=np.column_stack((np.zeros(n),
-                                                                      np.zeros(n), z)),
-                                 linear_acceleration_covariance=zeros9)
-            writer.write_rows([channel], [rows], stamps + 250_000)
 
 
 def make_fleet(folder: Path, count: int, minutes: float) -> list[Path]:
@@ -70,7 +42,9 @@ def make_fleet(folder: Path, count: int, minutes: float) -> list[Path]:
     if missing:
         started = time.perf_counter()
         for path in missing:
-            make_log(path, minutes * 60.0, seed=paths.index(path))
+            seed = paths.index(path)      # each drive its own ride and severity
+            make_log(path, minutes * 60.0, seed=seed,
+                     scale=np.random.default_rng(seed).uniform(0.3, 2.0))
         print(f'wrote {len(missing)} logs to {folder} in {time.perf_counter() - started:.1f} s')
     return paths
 

@@ -43,10 +43,11 @@ IMU_FIELDS = (('orientation', '<f8', 4), ('orientation_covariance', '<f8', 9),
 DOMAIN = 159
 
 
-def make_log(path: Path, seconds: float, rate_hz: float = 1000.0) -> int:
-    """A 1 kHz Imu log of a random ride (band-limited noise, 1 m/s^2 rms) plus gravity."""
+def make_log(path: Path, seconds: float, rate_hz: float = 1000.0, seed: int = 0,
+             scale: float = 1.0) -> int:
+    """An Imu log of a random ride (band-limited noise, ``scale`` m/s^2 rms) plus gravity."""
     layout = HeaderedLayout('imu_link', IMU_FIELDS)
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(seed)
     count = int(seconds * rate_hz)
     with Ros2McapWriter(path, overwrite=True) as writer:
         channel = writer.add_topic('/seat/imu', 'sensor_msgs/msg/Imu')
@@ -54,8 +55,8 @@ def make_log(path: Path, seconds: float, rate_hz: float = 1000.0) -> int:
             n = min(10_000, count - start)
             k = np.arange(start, start + n)
             stamps = T0_NS + (k * 1e9 / rate_hz).astype(np.int64)
-            z = GRAVITY + np.convolve(rng.normal(size=n + 20), np.ones(21) / np.sqrt(21),
-                                      'valid')
+            z = GRAVITY + scale * np.convolve(rng.normal(size=n + 20), np.ones(21) / np.sqrt(21),
+                                              'valid')
             linear = np.column_stack((np.zeros(n), np.zeros(n), z))
             zeros9 = np.zeros((n, 9))
             rows = layout.encode(stamps, orientation=np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)),
