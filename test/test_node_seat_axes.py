@@ -10,6 +10,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelWithCovarianceStamped
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import Imu
+from std_srvs.srv import Trigger
 
 from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
@@ -48,6 +49,14 @@ class TiltedAccel:
         self.publisher.publish(msg)
 
 
+def _accepted(diagnostics) -> int:
+    """Seat samples the node has accepted, by its newest diagnostics (0 before any)."""
+    try:
+        return int(diagnostic_values(diagnostics[-1], 'seat input').get('accepted', 0))
+    except (IndexError, KeyError):
+        return 0
+
+
 @pytest.mark.parametrize('input_type, msg_type', [('accel_cov', AccelWithCovarianceStamped),
                                                   ('imu', Imu)])
 def test_tilted_100_hz_input_gives_three_axis_comfort_at_50_hz_publishing(tmp_path, probe,
@@ -57,6 +66,11 @@ def test_tilted_100_hz_input_gives_three_axis_comfort_at_50_hz_publishing(tmp_pa
     TiltedAccel(probe, msg_type)
     with NodeProcess(tmp_path, excitation__source='topic', input__type=input_type,
                      publish_rate_hz=50.0, input__delay_s=0.15) as node:   # a loaded machine
+        # Comfort runs from the node's start; rate the drive from when the input flows (a
+        # discovery that takes seconds would otherwise put seconds of rest into the figures).
+        probe.wait_for(lambda: _accepted(diagnostics) > 100, 90, 'input flowing')
+        assert probe.call(Trigger, '/occupant_node/reset', Trigger.Request()).success
+        comfort.clear()
         probe.wait_for(lambda: any(m.location == 'seat' and m.duration_s > 6.0 for m in comfort),
                        90, '6 s of seat comfort')
         assert node.alive(), node.output()
@@ -65,7 +79,7 @@ def test_tilted_100_hz_input_gives_three_axis_comfort_at_50_hz_publishing(tmp_pa
         last[m.location] = m
     assert set(last) == {'seat', 'head', 'torso', 'seat_x', 'seat_y', 'seat_total'}
     expected = AMPLITUDE * weighting_magnitude('Wk', np.array([TONE_HZ]))[0] / math.sqrt(2)
-    assert last['seat'].a_w == pytest.approx(expected, rel=0.1)    # 6 s live, start included
+    assert last['seat'].a_w == pytest.approx(expected, rel=0.1)    # 6 s live, gravity found
     sway = SWAY * weighting_magnitude('Wd', np.array([SWAY_HZ]))[0] / math.sqrt(2)
     assert math.hypot(last['seat_x'].a_w, last['seat_y'].a_w) == pytest.approx(sway, rel=0.15)
     assert last['head'].a_w > 0 and last['torso'].a_w > 0
