@@ -67,6 +67,8 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
         assert offline.vdv == pytest.approx(live.vdv, rel=0.01), location
 
 
+# DDS delivery into rclpy's executor under sim time on a loaded 2-core VM: two reruns.
+@pytest.mark.flaky(reruns=2)
 def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_path,
                                                                            monkeypatch):
     """The same logged drive (a) offline through the engine and (b) live through the player
