@@ -21,7 +21,7 @@ from seat_occupant_sim.comfort.digital import minimum_sample_rate
 from seat_occupant_sim.comfort.metrics import ComfortFigures, ComfortMeterBank
 from seat_occupant_sim.comfort.substep_comfort import decimation_factor, Decimator
 from seat_occupant_sim.model.forcing import heart_rate_hz
-from seat_occupant_sim.model.integrators import METHOD_CODES, STATE_ROW, WORK_SHAPE
+from seat_occupant_sim.model.integrators import METHOD_CODES, WORK_SHAPE
 from seat_occupant_sim.model.packing import pack
 from seat_occupant_sim.model.params import IntegrationParams, ModelParams
 from seat_occupant_sim.model.simulator import SimState
@@ -151,28 +151,26 @@ def predict_comfort(seat, rate_hz: float, params: ModelParams,
     sample k at k / rate_hz. ``start``: a Simulator snapshot (``sim.state``) to start every
     candidate from, e.g. a live node's; None starts from rest at static equilibrium.
     """
-    from seat_occupant_sim.model.batch_kernels import advance_candidates  # numba on use
+    import numba  # on use: a node that is never asked does not load numba
+
+    from seat_occupant_sim.model.batch_kernels import advance_candidates, lanes_per_group
     seat = np.ascontiguousarray(as_candidates(seat))
     dt = integration.dt
     duration = check_request(seat, rate_hz, weighting, dt)
     steps = math.floor(duration / dt + 1e-9)
     every = decimation_factor(1.0 / dt)
-    sos = anti_alias_sos(every)
     count = seat.shape[0]
-    blocks = steps // every
-    work = np.zeros((count,) + WORK_SHAPE)
-    if start is not None:
-        work[:, STATE_ROW] = start.x
-    rows = np.zeros((count, blocks, len(COMFORT_LOCATIONS)))
-    filter_state = np.zeros((count, sos.shape[0], 2, len(COMFORT_LOCATIONS)))
-    seat_stats, body_stats = np.zeros((count, 2)), np.zeros((count, 2, 6))
-    finite = np.zeros(count, dtype=np.bool_)
+    x0 = np.zeros(WORK_SHAPE[1]) if start is None else np.array(start.x, dtype=np.float64)
+    rows = np.empty((steps // every, count, len(COMFORT_LOCATIONS)))
+    seat_stats, body_stats = np.empty((count, 2)), np.empty((count, 2, 6))
+    finite = np.empty(count, dtype=np.bool_)
     packed = pack(params)
-    advance_candidates(work, seat, float(rate_hz) * dt, steps, every,
+    advance_candidates(x0, seat, float(rate_hz) * dt, steps, every,
                        0.0 if start is None else start.heart_phase_beats,
                        heart_rate_of(start, params), dt, METHOD_CODES[integration.method],
-                       packed.q, packed.anchor, _BODY_COLUMNS, sos, filter_state, rows,
-                       seat_stats, body_stats, finite)
+                       packed.q, packed.anchor, _BODY_COLUMNS, anti_alias_sos(every),
+                       lanes_per_group(count, numba.get_num_threads()), rows, seat_stats,
+                       body_stats, finite)
     if not finite.all():
         raise PredictionError('the model state went non-finite on candidate(s) '
                               f'{", ".join(map(str, np.flatnonzero(~finite)))}')
@@ -194,8 +192,8 @@ def predict_comfort(seat, rate_hz: float, params: ModelParams,
 
 def _comfort(rows: np.ndarray, weighting: str, fs: float) -> tuple[ComfortFigures, ...]:
     """Figures of seat, head and torso of every candidate from its decimated rows
-    (candidates, blocks, locations), all channels in one meter bank."""
-    count, blocks, locations = rows.shape
+    (blocks, candidates, locations), all channels in one meter bank."""
+    blocks, count, locations = rows.shape
     bank = ComfortMeterBank(weighting, fs, count * locations)
-    bank.update(rows.transpose(1, 0, 2).reshape(blocks, -1))
+    bank.update(rows.reshape(blocks, -1))
     return bank.figures()
