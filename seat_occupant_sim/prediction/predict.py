@@ -19,7 +19,8 @@ import numpy as np
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.digital import minimum_sample_rate
 from seat_occupant_sim.comfort.metrics import ComfortFigures, ComfortMeterBank
-from seat_occupant_sim.comfort.substep_comfort import decimation_factor, Decimator
+from seat_occupant_sim.comfort.substep_comfort import decimation_factor, Decimator, METER_BATCH_S
+from seat_occupant_sim.model.aot import jit_kernel
 from seat_occupant_sim.model.forcing import heart_rate_hz
 from seat_occupant_sim.model.integrators import METHOD_CODES, WORK_SHAPE
 from seat_occupant_sim.model.packing import pack
@@ -29,6 +30,8 @@ from seat_occupant_sim.model.topology import BODY_NAMES
 
 COMFORT_LOCATIONS = contract.VERTICAL_LOCATIONS
 _BODY_COLUMNS = np.array([BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES])
+#: Candidates a comfort meter bank takes at a time (see _comfort).
+METER_CANDIDATES = 8
 
 
 class PredictionError(ValueError):
@@ -192,8 +195,21 @@ def predict_comfort(seat, rate_hz: float, params: ModelParams,
 
 def _comfort(rows: np.ndarray, weighting: str, fs: float) -> tuple[ComfortFigures, ...]:
     """Figures of seat, head and torso of every candidate from its decimated rows
-    (blocks, candidates, locations), all channels in one meter bank."""
+    (blocks, candidates, locations).
+
+    Without holding the GIL long, which a live node's stepping thread would wait out: the
+    filters run by the JIT sosfilt, which releases it (the AOT one held it ~40 ms for 32
+    candidates on the loaded VM), and the meters take METER_CANDIDATES candidates and
+    METER_BATCH_S of rows a call (numpy's cumsum in the running RMS holds it too).
+    """
     blocks, count, locations = rows.shape
-    bank = ComfortMeterBank(weighting, fs, count * locations)
-    bank.update(rows.reshape(blocks, -1))
-    return bank.figures()
+    sosfilt = jit_kernel('sosfilt')
+    batch = round(METER_BATCH_S * fs)
+    figures = []
+    for first in range(0, count, METER_CANDIDATES):
+        group = rows[:, first:first + METER_CANDIDATES].reshape(blocks, -1)
+        bank = ComfortMeterBank(weighting, fs, group.shape[1], sosfilt=sosfilt)
+        for start in range(0, blocks, batch):
+            bank.update(group[start:start + batch])
+        figures += bank.figures()
+    return tuple(figures)
