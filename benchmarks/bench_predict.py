@@ -1,10 +1,16 @@
 """Comfort prediction: core compute time, answers over DDS from a live node, and that node's
 ticks while requests run.
 
-1. predict_comfort in this process: 1 and 32 candidates of 10 s at 100 Hz (best, median).
+1. predict_comfort in this process: the first call (imports numba, loads the compiled
+   kernels), then 1 and 32 candidates of 10 s at 100 Hz (best, median; wall and the
+   process's CPU time, all threads), beside a plain Simulator.advance of the same 10 s
+   timed alternately with them: on a shared machine the ratios carry over, the milliseconds
+   do not (README: 13 ms for that advance on the quiet VM).
 2. The installed occupant_node (shipped YAML, --rate Hz) answering ~/predict_comfort over
-   DDS from this process: round-trip latency p50/p99/max of --calls one-candidate requests
-   and of --batch-calls 32-candidate requests, with the node's own compute_time_s.
+   DDS from this process: the first request's round trip (the node loads numba and the
+   kernel then, unless prediction.warm_up), then round-trip latency p50/p99/max of --calls
+   one-candidate requests and of --batch-calls 32-candidate requests, with the node's own
+   compute_time_s.
 3. The node's stepping during a burst (32-candidate requests back to back for --seconds) against
    a quiet window of the same length before it: overruns and p99/max period error as the node
    counts them (/diagnostics, one report a second), and states received here.
@@ -26,7 +32,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from seat_occupant_msgs.msg import OccupantState
 from seat_occupant_msgs.srv import PredictComfort
-from seat_occupant_sim.model import load_config_file
+from seat_occupant_sim.model import load_config_file, Simulator
 from seat_occupant_sim.prediction import predict_comfort
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -48,18 +54,32 @@ def percentiles(values) -> str:
             f'max {v.max():7.1f} ms')
 
 
+def timed(work) -> tuple[float, float]:
+    """(wall, this process's CPU: every thread) seconds of work()."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    work()
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
 def core_figures() -> None:
     model = load_config_file(ROOT / 'config' / 'occupant.yaml')
-    predict_comfort(candidates(2), RATE_HZ, *model)            # load the kernel
+    first, _ = timed(lambda: predict_comfort(candidates(2), RATE, *model))
+    print(f'core, first call (imports numba, loads the compiled kernels): {first:.2f} s')
+    sim = Simulator(*model)
+    still = np.zeros(2 * round(SECONDS / model[1].dt) + 1)
     for count, repeats in ((1, 20), (32, 5)):
         seats = candidates(count)
-        times = []
+        runs, plain = [], []
         for _ in range(repeats):
-            start = time.perf_counter()
-            predict_comfort(seats, RATE_HZ, *model)
-            times.append(time.perf_counter() - start)
-        print(f'core, {count:2d} x 10 s at 100 Hz: best {min(times) * 1e3:7.1f} ms, '
-              f'median {np.median(times) * 1e3:7.1f} ms')
+            runs.append(timed(lambda: predict_comfort(seats, RATE, *model)))
+            plain.append(timed(lambda: sim.advance(still)))
+        wall, cpu = np.array(runs).T * 1e3
+        reference = min(w for w, _ in plain) * 1e3
+        print(f'core, {count:2d} x 10 s at 100 Hz: best {wall.min():7.1f} ms, median '
+              f'{np.median(wall):7.1f} ms (CPU, all threads: best {cpu.min():7.1f} ms); '
+              f'plain 10 s advance meanwhile best {reference:5.1f} ms: ratio '
+              f'{wall.min() / reference:5.2f} (x 13 ms = {wall.min() / reference * 13:5.0f} ms '
+              'on the quiet VM)')
 
 
 class Client:
@@ -142,7 +162,9 @@ def main() -> None:
         client.spin_until(client.client.service_is_ready, 60)
         client.spin_until(lambda: len(client.reports) >= 3, 60)    # running for 3 s
         one, batch = candidates(1), candidates(32)
-        client.call(one)
+        first, _ = client.call(one)
+        print(f'over DDS, first request (the node loads numba and the kernel, '
+              f'prediction.warm_up false): {first:.2f} s')
         for label, seats, calls in (('1 candidate ', one, args.calls),
                                     ('32 candidates', batch, args.batch_calls)):
             results = [client.call(seats) for _ in range(calls)]
