@@ -147,12 +147,14 @@ def as_candidates(seat) -> np.ndarray:
 def predict_comfort(seat, rate_hz: float, params: ModelParams,
                     integration: IntegrationParams,
                     weighting: str = contract.DEFAULT_WEIGHTING,
-                    start: SimState | None = None) -> Prediction:
+                    start: SimState | None = None, run_kernel=None) -> Prediction:
     """Predict each candidate's ARs and comfort; PredictionError for a request it refuses.
 
     ``seat``: (candidates, samples) or one series of seat acceleration, m/s², gravity-free,
     sample k at k / rate_hz. ``start``: a Simulator snapshot (``sim.state``) to start every
     candidate from, e.g. a live node's; None starts from rest at static equilibrium.
+    ``run_kernel(kernel, *args)``, when given, runs the compiled stepping call (e.g. on a
+    thread of lower priority); by default it is called here.
     """
     import numba  # on use: a node that is never asked does not load numba
 
@@ -168,12 +170,12 @@ def predict_comfort(seat, rate_hz: float, params: ModelParams,
     seat_stats, body_stats = np.empty((count, 2)), np.empty((count, 2, 6))
     finite = np.empty(count, dtype=np.bool_)
     packed = pack(params)
-    advance_candidates(x0, seat, float(rate_hz) * dt, steps, every,
-                       0.0 if start is None else start.heart_phase_beats,
-                       heart_rate_of(start, params), dt, METHOD_CODES[integration.method],
-                       packed.q, packed.anchor, _BODY_COLUMNS, anti_alias_sos(every),
-                       lanes_per_group(count, numba.get_num_threads()), rows, seat_stats,
-                       body_stats, finite)
+    (run_kernel or _call)(
+        advance_candidates, x0, seat, float(rate_hz) * dt, steps, every,
+        0.0 if start is None else start.heart_phase_beats, heart_rate_of(start, params), dt,
+        METHOD_CODES[integration.method], packed.q, packed.anchor, _BODY_COLUMNS,
+        anti_alias_sos(every), lanes_per_group(count, numba.get_num_threads()), rows,
+        seat_stats, body_stats, finite)
     if not finite.all():
         raise PredictionError('the model state went non-finite on candidate(s) '
                               f'{", ".join(map(str, np.flatnonzero(~finite)))}')
@@ -191,6 +193,10 @@ def predict_comfort(seat, rate_hz: float, params: ModelParams,
         for c in range(count))
     return Prediction(candidates, weighting, float(rate_hz), steps * dt, steps, analysis_rate,
                       0.0 if start is None else start.time)
+
+
+def _call(kernel, *args):
+    return kernel(*args)
 
 
 def _comfort(rows: np.ndarray, weighting: str, fs: float) -> tuple[ComfortFigures, ...]:

@@ -3,10 +3,15 @@
 The callback is a coroutine: it takes a snapshot of the live model under the node's lock (a
 few tuples), hands the work to a thread of its own and awaits it, so rclpy's executor goes
 on serving the input subscription, parameters and ``~/reset`` meanwhile, and the stepping
-thread never waits for the lock. The compiled kernel releases the GIL, and its threads run at
-a lower priority than the node's, so on a busy machine the ticks come first. Requests queue
-on that one thread; beyond MAX_QUEUED waiting they are refused. ``status`` gives the counts
-for the node's /diagnostics.
+thread never waits for the lock. That thread runs the Python part (checks, comfort meters)
+at the node's priority; the compiled stepping call, which releases the GIL, runs on a
+second thread whose priority (and its OpenMP threads') is lower, so on a busy machine the
+ticks come first. Not the whole prediction at the lower priority: a thread the scheduler
+starves while it holds the GIL holds up the stepping thread with it (on the loaded VM, a
+nice-0 thread woke up to 140 ms late beside a nice-10 one calling a nogil kernel in a
+loop, 3-12 ms beside none). Requests queue on the first thread;
+beyond MAX_QUEUED waiting they are refused. ``status`` gives the counts for the node's
+/diagnostics.
 """
 
 from concurrent.futures import ThreadPoolExecutor
@@ -35,7 +40,8 @@ class PredictionService:
     def __init__(self, node, snapshot, warm_up: bool = False) -> None:
         self._node = node
         self._snapshot = snapshot
-        self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction',
+        self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction')
+        self._kernel = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction_kernel',
                                           initializer=_lower_priority)
         self._queued = 0
         self.requests = self.answered = self.refused = self.failed = 0
@@ -44,8 +50,9 @@ class PredictionService:
         self.warm_up_failure = ''
         # With warm_up, load the compiled kernel now, before the node steps, rather than in
         # the first request: loading it (Python, with the GIL) beside the stepping thread
-        # competes with the ticks. On the worker, so that the kernel's threads are created
-        # from it and inherit its priority. Without, the node never imports numba until asked.
+        # competes with the ticks. Its kernel call on the lower-priority thread (as every
+        # request's), so that the kernel's threads are created from it and inherit its
+        # priority. Without, the node never imports numba until asked.
         if warm_up:
             self._warm_up(*snapshot(False))
         node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
@@ -53,7 +60,7 @@ class PredictionService:
     def _warm_up(self, params, integration, _start, weighting) -> None:
         try:
             self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params,
-                                integration, weighting).result()
+                                integration, weighting, None, self._run_kernel).result()
         except Exception as error:  # noqa: BLE001 - e.g. a model unstable at its dt
             self.warm_up_failure = str(error)
             self._node.get_logger().warning(f'~/predict_comfort: the warm-up prediction failed '
@@ -94,11 +101,15 @@ class PredictionService:
 
         def work():
             try:
-                future.set_result(predict_comfort(*args))
+                future.set_result(predict_comfort(*args, run_kernel=self._run_kernel))
             except Exception as error:  # noqa: BLE001 - handed to the awaiting callback
                 future.set_exception(error)
         self._worker.submit(work)
         return future
+
+    def _run_kernel(self, kernel, *args):
+        """The compiled call on the lower-priority thread; this one waits without the GIL."""
+        return self._kernel.submit(kernel, *args).result()
 
     def status(self, diag_status):
         """The 'prediction' DiagnosticStatus: requests, refusals, failures, last compute time."""
@@ -145,6 +156,7 @@ class PredictionService:
     def shutdown(self) -> None:
         """Let a running prediction finish; drop the queued ones."""
         self._worker.shutdown(wait=True, cancel_futures=True)
+        self._kernel.shutdown(wait=True)
 
 
 def _lower_priority() -> None:
