@@ -190,3 +190,21 @@ def test_reset_after_a_clock_jump_starts_afresh():
     assert source.state(6 * MS) is InputState.NO_DATA
     assert source.offer(6 * MS, (0.0, 0.0, 2.0), 'seat', 6 * MS) is None
     assert source.stream.times[0] == pytest.approx(0.001)
+
+
+@pytest.mark.parametrize('k0, per, count', [(3, 0.5, 4001), (17, 1.0, 1500), (0, 0.5, 1)])
+def test_the_grid_walk_equals_the_general_rule(k0, per, count):
+    """values_on_grid (the compiled walk the replay steps on) gives values_at's values and
+    counts on an irregular 1 kHz-ish log, and hands gaps and the edges to the general rule."""
+    rng = np.random.default_rng(4)
+    times = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, 3000))
+    times[1800:] += 0.4                                   # a gap beyond the stale limit
+    values = rng.normal(size=times.size)
+    dt = 1e-4
+    for start in (k0, int(times[0] / dt) + k0, int(times[1700] / dt) + k0):
+        grid = (start + per * np.arange(count)) * dt
+        general, walked = (stream_with(times, values, stale_after_s=0.1) for _ in range(2))
+        expected = general.values_at(grid)
+        np.testing.assert_allclose(walked.values_on_grid(start, per, count, dt), expected,
+                                   rtol=1e-12, atol=1e-12)
+        assert walked.last_counts == general.last_counts

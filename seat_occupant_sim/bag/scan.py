@@ -275,8 +275,20 @@ def message_table(batch: MessageBatch) -> MessageTable:
 
 def gather(buf: np.ndarray, positions: np.ndarray, dtype: str, count: int = 1) -> np.ndarray:
     """Values of ``dtype`` at arbitrary (unaligned) byte positions of a uint8 buffer; with
-    ``count`` > 1, that many consecutive values from each position (one row each)."""
-    size = np.dtype(dtype).itemsize * count
+    ``count`` > 1, that many consecutive values from each position (one row each).
+
+    Records of one length follow each other at one stride (a log of one sensor is mostly
+    that): then a strided view of the buffer is copied, ~10x faster than the index table
+    (positions x bytes) the general case builds.
+    """
+    item = np.dtype(dtype)
+    size = item.itemsize * count
+    if positions.size > 1 and positions[0] >= 0 and positions[-1] + size <= buf.size:
+        stride = int(positions[1] - positions[0])
+        if stride >= size and (np.diff(positions) == stride).all():
+            view = np.ndarray((positions.size, count), item, buffer=buf,
+                              offset=int(positions[0]), strides=(stride, item.itemsize))
+            return view.reshape(-1).copy() if count == 1 else view.copy()
     values = buf[positions[:, None] + np.arange(size)].view(dtype)
     return values.reshape(-1) if count == 1 else values.reshape(-1, count)
 

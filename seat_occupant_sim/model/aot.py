@@ -46,6 +46,8 @@ EXPORTS = {
                 f'void({_W}, {_M}, f8[:, :, ::1], {_W})'),
     'first_order': ('seat_occupant_sim.seat_motion.integrator_kernels',
                     'c16(c16, c16, c16, f8[:], c16, c16[::1])'),
+    'interp_grid': ('seat_occupant_sim.seat_motion.stream_kernels',
+                    f'f8({_V}, {_V}, f8, f8, f8, f8[:])'),
 }
 
 

@@ -46,7 +46,6 @@ from seat_occupant_sim.model.step import step_end_problems
 from seat_occupant_sim.seat_motion import SeatFrame, simulate_samples
 from seat_occupant_sim.visual.markers import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
-COMFORT_BODIES = [BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES]
 STATE_TOPIC = '/occupant/state'
 RATIOS_TOPIC = '/occupant/acceleration_ratios'
 COMFORT_TOPIC = '/occupant/ride_comfort'
@@ -365,10 +364,9 @@ class _Replay:
 
     def _periodic(self, r, log_times: np.ndarray) -> list[tuple[int, int, bytes]]:
         """Update ratios and comfort meters; messages due, as (after row, channel, payload)."""
-        sub = r.substeps
-        comfort = np.column_stack((sub.seat, sub.body[:, COMFORT_BODIES], sub.seat_xy))
+        comfort = r.substeps.rows
         # substep k ends at grid point k0 + k + 1; sample row i sits on grid point of state_t_ns
-        sub_end_ns = int(r.state_t_ns[-1]) - (len(sub.seat) - 1 - np.arange(len(sub.seat))) \
+        sub_end_ns = int(r.state_t_ns[-1]) - (len(comfort) - 1 - np.arange(len(comfort))) \
             * round(self.sim.dt * 1e9)
         sub_lo, half_step = 0, round(self.sim.dt * 0.5e9)
         inserts: list[tuple[int, int, bytes]] = []

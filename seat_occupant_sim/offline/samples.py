@@ -10,10 +10,8 @@ import numpy as np
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.metrics import ComfortFigures
 from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
-from seat_occupant_sim.model import BODY_NAMES, Simulator
+from seat_occupant_sim.model import Simulator
 from seat_occupant_sim.seat_motion import SeatFrame, simulate_samples
-
-COMFORT_BODIES = [BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES]
 
 
 def rate_samples(chunks: Iterable[tuple[np.ndarray, np.ndarray]], params, integration,
@@ -26,13 +24,11 @@ def rate_samples(chunks: Iterable[tuple[np.ndarray, np.ndarray]], params, integr
     run = simulate_samples(sim, chunks, frame=frame, substeps=True)
     meters = None
     for response in run:
-        sub = response.substeps
+        rows = response.substeps.rows
         if meters is None:
-            meters = SubstepComfort(weighting, sim.dt, horizontal=sub.seat_xy is not None)
-        columns = [sub.seat[:, None], sub.body[:, COMFORT_BODIES]]
-        if sub.seat_xy is not None:
-            columns.append(sub.seat_xy)
-        meters.update(np.hstack(columns))
+            horizontal = rows.shape[1] > 1 + len(contract.COMFORT_BODY_NAMES)
+            meters = SubstepComfort(weighting, sim.dt, horizontal=horizontal)
+        meters.update(rows)
     if meters is None:
         raise ValueError('no seat sample could be run through the occupant model: '
                          + '; '.join(run.problems))

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from seat_occupant_sim import contract
+from seat_occupant_sim.model.topology import BODY_NAMES
 from seat_occupant_sim.seat_motion.sample_stream import SampleStream
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
 from seat_occupant_sim.seat_motion.seat_integrator import SeatIntegrator
@@ -45,16 +46,22 @@ MAX_LISTED_GAPS = 20
 _BLOCK_STEPS = 20_000            # grid steps evaluated at once (bounds memory in long gaps)
 _SUBCHUNK = 16_384               # samples taken from an input chunk at once
 _STREAM_CAPACITY = 4 * _SUBCHUNK
-_MAX_BATCH_SUBSTEPS = 65_536     # substeps of one batch (~5 MB of rows): memory flat at any rate
+_MAX_BATCH_SUBSTEPS = 65_536     # substeps of one batch (~3 MB of rows): memory flat at any rate
+COMFORT_BODIES = [BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES]
 
 
 @dataclass(frozen=True)
 class Substeps:
-    """Every model substep of a batch, at the substep rate 1/dt (arrays of one length m)."""
+    """Every model substep of a batch at the substep rate 1/dt, as comfort rates it: rows
+    (m, 3) vertical seat acceleration the model saw, then the absolute acceleration of the
+    contract.COMFORT_BODY_NAMES, and for readings (m, 5) the levelled fore-aft and lateral
+    seat acceleration (m/s^2). Filled in place by the driver: no copy per block."""
 
-    seat: np.ndarray                  # (m,) vertical seat acceleration the model saw, m/s^2
-    body: np.ndarray                  # (m, 6) absolute body acceleration, m/s^2
-    seat_xy: np.ndarray | None        # (m, 2) levelled fore-aft, lateral seat acceleration
+    rows: np.ndarray
+
+    @property
+    def seat(self) -> np.ndarray:
+        return self.rows[:, 0]
 
 
 @dataclass(frozen=True)
@@ -274,49 +281,48 @@ class SampleSimulation:
         seat_a, seat_v, seat_d = np.empty(count), np.empty(count), np.empty(count)
         rel_d, rel_v, body_a = np.empty((count, 6)), np.empty((count, 6)), np.empty((count, 6))
         sim, dt = self._sim, self._dt
-        sub_seat, sub_body, sub_xy = [], [], []
         if self._current is None:
             self._current = self._seat_point()
+        rows = None
+        if self._substeps:
+            rows = np.empty((max(0, int(grid[-1]) - self._k),
+                             len(COMFORT_BODIES) + 1 + (2 if self._horizontal else 0)))
         i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
         seat_a[:i], seat_v[:i], seat_d[:i], body_a[:i] = self._current
         rel_d[:i], rel_v[:i] = sim.displacement, sim.velocity
+        done = 0
         while i < count:
             first = self._k
             last = min(first + _BLOCK_STEPS, int(grid[-1]))
-            seat = self._stream.values_at((first + 0.5 * np.arange(2 * (last - first) + 1))
-                                          * dt)
-            velocity, displacement = self._integrator.update(seat)
-            body = sim.advance(seat)
-            if self._substeps:
-                sub_seat.append(seat[2::2])
-                sub_body.append(body.copy())      # valid until the next advance
-                if self._horizontal is not None:
-                    ends = (first + 1 + np.arange(last - first)) * dt
-                    sub_xy.append(np.column_stack([h.values_at(ends) for h in self._horizontal]))
+            m = last - first
+            seat = self._stream.values_on_grid(first, 0.5, 2 * m + 1, dt)
             j = int(np.searchsorted(grid, last, side='right'))
             steps = grid[i:j] - first                               # 1 .. last - first
+            seat_v[i:j], seat_d[i:j] = self._integrator.update(seat, at=2 * steps)
+            body = sim.advance(seat)
+            if rows is not None:
+                block = rows[done:done + m]
+                block[:, 0] = seat[2::2]
+                for column, body_index in enumerate(COMFORT_BODIES, 1):
+                    block[:, column] = body[:, body_index]
+                for column, stream in enumerate(self._horizontal or (), 1 + len(COMFORT_BODIES)):
+                    block[:, column] = stream.values_on_grid(first + 1, 1.0, m, dt)
+                done += m
             seat_a[i:j] = seat[2 * steps]
-            seat_v[i:j] = velocity[2 * steps]
-            seat_d[i:j] = displacement[2 * steps]
             body_a[i:j] = body[steps - 1]
             rel_d[i:j] = sim.last_displacements[steps - 1]
             rel_v[i:j] = sim.last_velocities[steps - 1]
             self._k = last
-            self._current = (float(seat[-1]), float(velocity[-1]), float(displacement[-1]),
-                             body[-1].copy())
+            self._current = (float(seat[-1]), self._integrator.velocity,
+                             self._integrator.displacement, body[-1].copy())
             for stream in self._streams:
                 stream.drop_before(last * dt)
             i = j
         origin = self._stream.origin_ns
         state_t_ns = origin + np.rint(grid * dt * 1e9).astype(np.int64)
-        substeps = None
-        if self._substeps:
-            substeps = Substeps(_joined(sub_seat, (0,)), _joined(sub_body, (0, 6)),
-                                _joined(sub_xy, (0, 2)) if self._horizontal is not None
-                                else None)
         return SampleResponse(t_ns.copy(), state_t_ns, accel.copy(), seat_a, seat_v, seat_d,
                               rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None], body_a,
-                              substeps)
+                              None if rows is None else Substeps(rows[:done]))
 
     def _finish(self) -> None:
         """Summaries of what was dropped and how many gaps were not listed one by one."""
@@ -333,7 +339,3 @@ class SampleSimulation:
                                      f'with {reason}')
         if not self._sim.is_finite():
             self.problems.append('the model state became non-finite')
-
-
-def _joined(parts: list[np.ndarray], empty_shape: tuple[int, ...]) -> np.ndarray:
-    return np.concatenate(parts) if parts else np.empty(empty_shape)

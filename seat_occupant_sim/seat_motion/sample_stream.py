@@ -23,6 +23,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from seat_occupant_sim.model import aot
+
 STALE_POLICIES = ('zero', 'hold')
 
 
@@ -59,6 +61,7 @@ class SampleStream:
         self._a = np.empty(2 * self.capacity)
         self.totals = dict.fromkeys(PointCounts._fields, 0)
         self.overflow_dropped = 0
+        self._interp_grid = aot.kernel('interp_grid')
         self.clear()
 
     @property
@@ -203,6 +206,18 @@ class SampleStream:
                   for mask in (held_before, held_after, held_in_gap, stale)]
         self._count(PointCounts(times.size - sum(counts), *counts))
         return values
+
+    def values_on_grid(self, k0: float, per: float, count: int, dt: float) -> np.ndarray:
+        """values_at((k0 + per * arange(count)) * dt), the model's uniform grid: one compiled
+        walk in the common case (every point between samples), the general rule otherwise."""
+        out = np.empty(count)
+        t = self._t[self._lo:self._hi]
+        widest = self._interp_grid(t, self._a[self._lo:self._hi], float(k0), float(per),
+                                   float(dt), out)
+        if widest <= self._stale_after_s:
+            self._count(PointCounts(interpolated=count))
+            return out
+        return self.values_at((k0 + per * np.arange(count)) * dt)
 
     def _all_interpolated(self, t: np.ndarray, times: np.ndarray) -> bool:
         """The common case, checked cheaply: every point lies between samples no gap apart."""

@@ -81,25 +81,30 @@ class SeatIntegrator:
         self.velocity = 0.0
         self.displacement = 0.0
 
-    def update(self, seat_acc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(velocity, displacement) at every point of seat_acc; the first is the current state."""
+    def update(self, seat_acc: np.ndarray, at: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """(velocity, displacement) at every point of seat_acc (the first is the current state),
+        or only at the indices ``at``: a replay needs one point in ten of the 2n+1."""
         u = np.asarray(seat_acc, dtype=np.float64)
         if u.ndim != 1 or u.size < 1:
             raise ValueError('seat_acc must be a 1-d array of at least one point')
         if self.corner_hz == 0.0:
             velocity, displacement = self._integrate_plain(u)
-        else:
-            real_mode, pair_mode = np.empty((2, u.size), dtype=complex)
-            for mode, out, (b0, b1, pole_step) in zip(self._modes, (real_mode, pair_mode),
-                                                      self._filters):
-                self._first_order(b0, b1, pole_step, u, mode - b0 * u[0], out)
-            self._modes[0], self._modes[1] = real_mode[-1], pair_mode[-1]
-            (v0, d0), (v1, d1) = self._weights
-            velocity = (v0 * real_mode + v1 * pair_mode).real
-            displacement = (d0 * real_mode + d1 * pair_mode).real
-        self.velocity = float(velocity[-1])
-        self.displacement = float(displacement[-1])
+            self.velocity, self.displacement = float(velocity[-1]), float(displacement[-1])
+            return (velocity, displacement) if at is None else (velocity[at], displacement[at])
+        modes = np.empty((2, u.size), dtype=complex)
+        for mode, out, (b0, b1, pole_step) in zip(self._modes, modes, self._filters):
+            self._first_order(b0, b1, pole_step, u, mode - b0 * u[0], out)
+        self._modes[:] = modes[:, -1]
+        velocity, displacement = self._outputs(modes if at is None else modes[:, at])
+        last_v, last_d = self._outputs(self._modes[:, None])
+        self.velocity, self.displacement = float(last_v[0]), float(last_d[0])
         return velocity, displacement
+
+    def _outputs(self, modes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(velocity, displacement) from the modes (2, k): their weighted sum's real part."""
+        (v0, d0), (v1, d1) = self._weights
+        return (v0 * modes[0] + v1 * modes[1]).real, (d0 * modes[0] + d1 * modes[1]).real
 
     def _integrate_plain(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Exact double integral of the piecewise linear input."""
