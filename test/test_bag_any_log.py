@@ -120,17 +120,19 @@ def test_mcap_directory_and_sqlite3_bag_of_one_drive_give_the_same_figures(tmp_p
 
 
 @pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
-def test_split_files_listed_in_metadata_read_as_one_log_seam_duplicate_dropped(tmp_path,
-                                                                               storage):
+def test_split_files_listed_in_metadata_read_as_one_log_seam_repeat_dropped(tmp_path, storage):
     first, second = drive(0, 1500), drive(1499, 1501)     # sample 1499 in both files
     bag = split_bag(tmp_path, storage, [first, second])
-    log, (t, xyz) = _read(bag)
-    assert len(t) == 3000 == len(first) + len(second) - 1
-    assert np.array_equal(t, T0_NS + np.arange(3000) * 1_000_000)
-    assert np.allclose(xyz[:, 2], seat_signal(np.arange(3000)) + GRAVITY, atol=1e-12)
+    log, (t, xyz) = _read(bag)                            # read as logged: 1499 twice
+    expected = np.insert(np.arange(3000), 1500, 1499)
+    assert np.array_equal(t, T0_NS + expected * 1_000_000)
+    assert np.allclose(xyz[:, 2], seat_signal(expected) + GRAVITY, atol=1e-12)
     assert np.allclose(xyz[:, :2], [0.1, -0.2])
-    assert log.stats.duplicates == 1 and log.stats.gaps == 0 and log.stats.backwards == 0
-    assert len(log.problems) == 1 and '1 duplicated stamps dropped' in log.problems[0]
+    assert log.stats.gaps == 0 and log.problems == []
+    summary = run_replay(bag, PARAMS, INTEGRATION, axis='z')   # the engine drops the repeat
+    assert summary.samples == 3000
+    assert summary.problems == ['dropped 1 sample with a duplicated stamp (the first was '
+                                'kept) (e.g. row 1500 at t=1.4990 s)']
 
 
 def test_directory_without_metadata_is_read_in_name_order_and_says_so(tmp_path):

@@ -161,8 +161,8 @@ def test_kill_9_leaves_a_file_mcap_reads_up_to_the_last_complete_chunk(graph, tm
     imu_channel = next(r.id for r in records if getattr(r, 'topic', None) == '/seat/imu')
     recovered = [r for r in records if isinstance(r, Message) and r.channel_id == imu_channel]
     assert len(recovered) > 1500                # all but the open chunk (~10 messages)
-    log = read_seat_motion(path, remove_gravity=False)
-    values = np.concatenate([a for _, a in log])
+    log = read_seat_motion(path)
+    values = np.concatenate([xyz[:, 2] for _, xyz in log])
     assert values.tolist() == [float(k) for k in range(len(values))]
     assert len(values) == len(recovered)
     assert not log.finalised and any('not finalised' in p for p in log.problems)

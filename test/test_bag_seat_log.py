@@ -1,4 +1,7 @@
-"""Seat motion from foreign logs (rosbags' writer), and every kind of bad log."""
+"""Seat motion read from foreign logs (rosbags' writer), and every kind of bad log.
+
+The reader is I/O only: raw readings as logged; what they mean and whether they could be real
+is the engine's rule (SeatFrame, SampleCleaner), checked here through run_replay."""
 
 import numpy as np
 import pytest
@@ -6,21 +9,24 @@ from mcap.reader import make_reader
 
 from seat_occupant_sim.bag.seat_log import SeatMotionError, read_seat_motion
 from seat_occupant_sim.bag.writer import Ros2McapWriter
+from seat_occupant_sim.model import model_from_options
+from seat_occupant_sim.offline import run_replay
 from test_bag_fixtures import (GRAVITY, T0_NS, TYPESTORE, accel_stamped, imu, imu_log,
                                seat_signal, serialize, write_foreign)
 
 
 def _samples(log, **kwargs):
+    """Stamps, the raw z reading and the blocks of one pass."""
     blocks = list(log.blocks(**kwargs))
-    return (np.concatenate([b.t_ns for b in blocks]), np.concatenate([b.accel for b in blocks]),
-            blocks)
+    return (np.concatenate([b.t_ns for b in blocks]),
+            np.concatenate([b.xyz[:, 2] for b in blocks]), blocks)
 
 
-def test_imu_log_gives_header_stamps_and_gravity_free_acceleration(tmp_path):
+def test_imu_log_gives_header_stamps_and_raw_readings(tmp_path):
     log = read_seat_motion(imu_log(tmp_path / 'bag', count=3000))
     t, a, _ = _samples(log)
     assert np.array_equal(t, T0_NS + np.arange(3000) * 1_000_000)
-    assert np.allclose(a, seat_signal(np.arange(3000)), atol=1e-12)
+    assert np.allclose(a, seat_signal(np.arange(3000)) + GRAVITY, atol=1e-12)
     assert log.topic == '/seat/imu' and log.type_name == 'sensor_msgs/msg/Imu'
     assert log.problems == [] and log.finalised
     assert log.stats.nominal_period_s == pytest.approx(1e-3)
@@ -30,11 +36,9 @@ def test_accel_stamped_log_other_axes_and_log_time(tmp_path):
     path = write_foreign(tmp_path / 'bag', {'/ride/accel': [
         (T0_NS + k * 2_000_000 + 7, accel_stamped(T0_NS + k * 2_000_000, 0.1 * k))
         for k in range(500)]})
-    t, a, _ = _samples(read_seat_motion(path, remove_gravity=False, time_source='log'))
+    t, a, _ = _samples(read_seat_motion(path, time_source='log'))
     assert np.array_equal(t, T0_NS + np.arange(500) * 2_000_000 + 7)
     assert np.allclose(a, 0.1 * np.arange(500))
-    _, flipped, _ = _samples(read_seat_motion(path, axis='-z', remove_gravity=False))
-    assert np.allclose(flipped, -0.1 * np.arange(500))
 
 
 @pytest.mark.parametrize('little_endian', [True, False])
@@ -52,9 +56,11 @@ def test_every_frame_id_length_and_both_byte_orders_decode_like_rosbags(tmp_path
             at = data.find(little)
             data[at:at + len(big)] = big
         path.write_bytes(bytes(data))
-    for axis, component in (('x', 'x'), ('y', 'y'), ('z', 'z')):
-        _, a, _ = _samples(read_seat_motion(path, axis=axis, remove_gravity=False))
-        assert a.tolist() == [getattr(m.linear_acceleration, component) for m in messages]
+    _, _, blocks = _samples(read_seat_motion(path))
+    xyz = np.concatenate([b.xyz for b in blocks])
+    for column, component in enumerate('xyz'):
+        assert xyz[:, column].tolist() == [getattr(m.linear_acceleration, component)
+                                           for m in messages]
 
 
 def test_blocks_are_bounded_and_carry_log_times_and_payloads(tmp_path):
@@ -101,7 +107,7 @@ def test_truncated_log_reads_every_complete_chunk(tmp_path):
     t, a, _ = _samples(log)
     assert 0 < len(t) < 20000
     assert np.array_equal(t, T0_NS + np.arange(len(t)) * 1_000_000)    # a clean prefix
-    assert np.allclose(a, seat_signal(np.arange(len(t))))
+    assert np.allclose(a, seat_signal(np.arange(len(t))) + GRAVITY)
     assert not log.finalised
     assert any('cut off' in p for p in log.problems), log.problems
 
@@ -128,7 +134,7 @@ def test_damaged_chunk_without_crc_keeps_the_records_before_the_damage(tmp_path)
     assert any('malformed record' in p for p in log.problems), log.problems
     assert t[-1] == T0_NS + 19999 * 1_000_000                  # read on past the damage
     assert 0 < 20000 - len(t) < (middle.message_end_time - middle.message_start_time) // 10**6
-    assert np.allclose(a, seat_signal(index))                  # nothing garbled got through
+    assert np.allclose(a, seat_signal(index) + GRAVITY)        # nothing garbled got through
 
 
 def test_damaged_compressed_chunk_is_skipped_whole(tmp_path):
@@ -141,7 +147,7 @@ def test_damaged_compressed_chunk_is_skipped_whole(tmp_path):
     assert any('skipped a damaged chunk' in p for p in log.problems), log.problems
     lost = (middle.message_end_time - middle.message_start_time) // 10**6 + 1
     assert len(t) == 20000 - lost and t[-1] == stamps[-1]
-    assert np.allclose(a, (t - T0_NS) // 1_000_000)
+    assert np.allclose(a - GRAVITY, (t - T0_NS) // 1_000_000)
 
 
 def test_chunk_crc_mismatch_is_detected(tmp_path):
@@ -161,7 +167,7 @@ def test_chunk_crc_mismatch_is_detected(tmp_path):
     assert 1900 < len(t) < 2000
 
 
-def test_gaps_duplicates_backwards_and_non_finite_samples_are_counted(tmp_path):
+def test_gaps_are_counted_and_the_engine_drops_repeated_backwards_and_non_finite(tmp_path):
     stamps = list(range(100)) + [99, 98] + list(range(150, 200)) + [199]
     values = [1.0] * len(stamps)
     values[10] = float('nan')
@@ -170,14 +176,20 @@ def test_gaps_duplicates_backwards_and_non_finite_samples_are_counted(tmp_path):
         for k, (s, v) in enumerate(zip(stamps, values))]})
     log = read_seat_motion(path)
     t, a, _ = _samples(log)
-    stats = log.stats
-    assert (stats.duplicates, stats.backwards, stats.non_finite, stats.gaps) == (2, 1, 1, 1)
-    assert len(t) == 100 - 1 + 50
-    assert stats.largest_gap_s == pytest.approx(0.051)
-    text = ' | '.join(log.problems)
-    for phrase in ('2 duplicated stamps dropped', '1 stamps going backwards dropped',
-                   '1 non-finite samples dropped', '1 gaps longer than 3 sample periods'):
-        assert phrase in text
+    assert np.array_equal(t, T0_NS + np.array(stamps) * 10**6)   # read as logged
+    assert np.isnan(a[10])
+    assert log.stats.gaps == 1 and log.stats.largest_gap_s == pytest.approx(0.051)
+    assert log.problems == ['1 gaps longer than 3 sample periods (e.g. 0.051 s before '
+                            't=0.1500 s)']
+    summary = run_replay(path, *model_from_options({}), axis='z')
+    assert summary.samples == 100 - 1 + 50
+    text = ' | '.join(summary.problems)
+    for phrase in ('dropped 2 samples with a duplicated stamp (the first was kept) (e.g. row '
+                   '100 at t=0.0990 s; row 152 at t=0.1990 s)',
+                   'dropped 1 sample with a stamp older than an earlier sample (e.g. row 101',
+                   'dropped 1 sample with non-finite acceleration (e.g. row 10 at t=0.0100 s)',
+                   '1 gaps longer than 3 sample periods'):
+        assert phrase in text, text
 
 
 def test_zero_header_stamps_fall_back_to_log_time(tmp_path):
@@ -200,7 +212,7 @@ def test_without_a_summary_the_topic_is_chosen_while_streaming(tmp_path):
     log = read_seat_motion(cut, topic='seat/imu')
     assert log.topic is None                                   # not known before reading
     _, a, _ = _samples(log)
-    assert log.topic == '/seat/imu' and np.allclose(a, np.arange(2000))
+    assert log.topic == '/seat/imu' and np.allclose(a - GRAVITY, np.arange(2000))
     chosen = read_seat_motion(path)
     _samples(chosen)
     assert chosen.topic == '/seat/imu'
@@ -210,6 +222,5 @@ def test_without_a_summary_the_topic_is_chosen_while_streaming(tmp_path):
 def test_gravity_hint_when_the_log_seems_gravity_free(tmp_path):
     path = write_foreign(tmp_path / 'bag', {'/seat/imu': [
         (T0_NS + k * 10**6, imu(T0_NS + k * 10**6, 0.01 * k)) for k in range(100)]})
-    log = read_seat_motion(path)
-    _samples(log)
-    assert any('gravity-free already' in p for p in log.problems)
+    summary = run_replay(path, *model_from_options({}), axis='z')
+    assert any('gravity-free already' in p for p in summary.problems), summary.problems

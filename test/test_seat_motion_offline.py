@@ -119,10 +119,15 @@ def test_impossible_samples_are_dropped_reported_and_never_reach_the_model(param
     dirty = list(run)
     np.testing.assert_array_equal(joined(dirty, 't_ns'), stamps)
     np.testing.assert_array_equal(joined(dirty, 'displacement'), joined(clean, 'displacement'))
-    assert 'dropped 2 samples with non-finite acceleration' in run.problems
-    assert 'dropped 1 sample with an axis of |acceleration| above 200 m/s^2' in run.problems
-    assert 'dropped 1 sample with a duplicated stamp (the first was kept)' in run.problems
-    assert 'dropped 1 sample with a stamp older than an earlier sample' in run.problems
+    assert 'dropped 2 samples with non-finite acceleration (e.g. row 21 ' in run.problems[0]
+    assert run.problems[1].startswith('dropped 1 sample with an axis of |acceleration| above '
+                                      '200 m/s^2 (e.g. row 43 ')
+    assert run.problems[2:] == [
+        'dropped 1 sample with a duplicated stamp (the first was kept) (e.g. row 10 at '
+        't=0.0450 s)',
+        'dropped 1 sample with a stamp older than an earlier sample (e.g. row 32 at t=0.1250 s)']
+    answered = joined(dirty, 'row')                      # each answer's row in what was fed
+    np.testing.assert_array_equal(bad_t[answered], stamps)
 
 
 def test_a_gap_puts_the_seat_at_rest_and_the_occupant_settles(params, integration):

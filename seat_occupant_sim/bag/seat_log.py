@@ -3,10 +3,13 @@ files as one log; see log_files) with sensor_msgs/Imu, geometry_msgs/AccelStampe
 geometry_msgs/AccelWithCovarianceStamped, streamed in blocks, damaged logs read as far as they
 go.
 
-Irregularities are counted and described in ``problems`` rather than raised, because a log with
-a few bad samples is still worth replaying: duplicated and backwards stamps are dropped (the
-model cannot step back in time), non-finite and undecodable samples are dropped, gaps are
-reported and left to the sample stream downstream, damaged chunks are skipped. Only a log with
+Reading only, as rosbags reads: every decodable message comes out as it was logged (stamp,
+log time, the raw linear acceleration, optionally its bytes), in log order. What a sample
+means (which axis is up, gravity) and whether it could be real (non-finite, absurd,
+repeated or backwards stamps) is the engine's rule (seat_motion: SeatFrame, SampleCleaner),
+the same for every source. Irregularities of the log itself are counted and described in
+``problems`` rather than raised, because a damaged log is still worth replaying:
+undecodable messages are skipped, damaged chunks too, gaps are reported. Only a log with
 nothing to replay (missing topic, unsupported type, unreadable file) raises SeatMotionError.
 """
 
@@ -23,10 +26,8 @@ from seat_occupant_sim.bag.log_files import LogPathError, resolve_log
 from seat_occupant_sim.bag.log_reader import LogBatch, LogReader, LogTopic
 from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES, decode_seat, undecodable_reason
 
-GRAVITY = 9.80665                     # standard gravity, m/s^2 (what a level IMU reads at rest)
 PREFERRED_TOPICS = ('/seat/imu', '/occupant/seat_input')
 GAP_FACTOR = 3.0                      # an interval this many nominal periods long is a gap
-_AXES = {'x': 0, 'y': 1, 'z': 2}
 _EXAMPLES = 3                         # irregularities described one by one before only counting
 _NOMINAL_INTERVALS = 16               # intervals whose median is the nominal sample period
 
@@ -37,21 +38,19 @@ class SeatMotionError(ValueError):
 
 @dataclass
 class SeatBlock:
-    """Consecutive accepted samples: stamps, seat acceleration (m/s^2), log times, the raw
-    linear acceleration and, when asked for, each message's CDR bytes (to copy the input into
-    another file)."""
+    """Consecutive decodable samples as logged: stamps, log times, the raw linear acceleration
+    (N x 3, sensor axes, gravity included) and, when asked for, each message's CDR bytes (to
+    copy the input into another file)."""
 
     t_ns: np.ndarray
-    accel: np.ndarray                # the chosen axis, signed, gravity removed if asked
     log_time_ns: np.ndarray
+    xyz: np.ndarray
     payloads: list[bytes] | None = None
-    xyz: np.ndarray = field(kw_only=True)   # N x 3 as the sensor measured it, gravity included
 
     def tail(self, count: int) -> SeatBlock:
         """The block without its first ``count`` samples."""
-        return SeatBlock(self.t_ns[count:], self.accel[count:], self.log_time_ns[count:],
-                         self.payloads[count:] if self.payloads is not None else None,
-                         xyz=self.xyz[count:])
+        return SeatBlock(self.t_ns[count:], self.log_time_ns[count:], self.xyz[count:],
+                         self.payloads[count:] if self.payloads is not None else None)
 
 
 @dataclass
@@ -60,16 +59,12 @@ class SeatLogStats:
 
     messages: int = 0
     samples: int = 0
-    duplicates: int = 0
-    backwards: int = 0
-    non_finite: int = 0
     undecodable: int = 0
     gaps: int = 0
     largest_gap_s: float = 0.0
     nominal_period_s: float | None = None
     first_t_ns: int | None = None
-    last_t_ns: int | None = None
-    raw_mean: float | None = None     # mean of the first block before gravity removal
+    last_t_ns: int | None = None      # the newest stamp
     examples: dict[str, list[str]] = field(default_factory=dict)
 
     @property
@@ -80,27 +75,20 @@ class SeatLogStats:
 
 
 class SeatMotionLog:
-    """Iterate ``(t_ns, accel)`` blocks of the seat motion in a log (see read_seat_motion).
+    """Iterate ``(t_ns, xyz)`` blocks of the seat motion in a log (see read_seat_motion).
 
     Each iteration reads the log again and refreshes ``problems``, ``stats`` and
-    ``finalised``. Gravity is removed from the z axis only.
+    ``finalised``.
     """
 
-    def __init__(self, path: str | Path, topic: str | None = None, axis: str = 'z',
-                 remove_gravity: bool = True, *, time_source: str = 'header',
-                 block_size: int = 8192) -> None:
+    def __init__(self, path: str | Path, topic: str | None = None, *,
+                 time_source: str = 'header', block_size: int = 8192) -> None:
         self.path = Path(path)
-        sign, axis_name = (-1.0, axis[1:]) if axis.startswith('-') else (1.0, axis.lstrip('+'))
-        if axis_name not in _AXES:
-            raise ValueError(f"axis must be x, y or z, optionally with '-', got {axis!r}")
         if time_source not in ('header', 'log'):
             raise ValueError(f"time_source must be 'header' or 'log', got {time_source!r}")
         if block_size < 1:
             raise ValueError('block_size must be positive')
-        self.axis, self.sign, self.component = axis, sign, _AXES[axis_name]
-        self.gravity = GRAVITY if remove_gravity and axis_name == 'z' else 0.0
-        self.remove_gravity, self.time_source, self.block_size = (
-            remove_gravity, time_source, block_size)
+        self.time_source, self.block_size = time_source, block_size
         self.requested = _absolute(topic) if topic else None
         self._pass: tuple[LogReader, _Samples] | None = None
         self.stats = SeatLogStats()
@@ -120,10 +108,10 @@ class SeatMotionLog:
 
     def __iter__(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
         for block in self.blocks():
-            yield block.t_ns, block.accel
+            yield block.t_ns, block.xyz
 
     def blocks(self, keep_payloads: bool = False) -> Iterator[SeatBlock]:
-        """Accepted samples in blocks of ``block_size`` (the last may be shorter); raises
+        """Decodable samples in blocks of ``block_size`` (the last may be shorter); raises
         SeatMotionError at the end if the log held no replayable seat motion."""
         self.stats = SeatLogStats()
         reader = LogReader(self.files)
@@ -208,13 +196,13 @@ class SeatMotionLog:
 
 
 class _Samples:
-    """Checks one channel's decoded samples and re-blocks them (vectorised per chunk)."""
+    """Decodes one channel's messages and re-blocks them (vectorised per chunk)."""
 
     def __init__(self, log: SeatMotionLog, keep_payloads: bool) -> None:
         self.log, self.stats = log, log.stats
         self.keep_payloads = keep_payloads
         self.use_log_time: bool | None = None if log.time_source == 'header' else True
-        self.last_t = np.iinfo(np.int64).min
+        self.newest = np.iinfo(np.int64).min
         self.intervals: list[int] = []
         self.notes: list[str] = []
         self.pending: list[SeatBlock] = []
@@ -224,36 +212,30 @@ class _Samples:
         log, stats, table = self.log, self.stats, batch.table
         stamp, xyz, ok = decode_seat(batch.buffer, table.payload_start, table.payload_size,
                                      log.type_name)
-        value = xyz[:, log.component]
         stats.messages += len(ok)
         self._undecodable(batch, table, ok)
         if self.use_log_time is None and ok.any():
             self.use_log_time = bool(stamp[np.argmax(ok)] == 0)
             if self.use_log_time:
                 self.notes.append('header stamps are zero: used the log (receive) times')
-        t = table.log_time if self.use_log_time else stamp
-        value = log.sign * value
-        finite = np.isfinite(value)
-        self._count('non_finite', ok & ~finite, t, lambda i: f'{value[i]} at {self._at(t[i])}')
-        rows = np.flatnonzero(ok & finite)
-        accepted = rows[self._in_order(t[rows])]
-        if not len(accepted):
+        rows = np.flatnonzero(ok)
+        if not len(rows):
             return
-        times = t[accepted]
-        self._gaps(times)
-        if stats.first_t_ns is None:
+        times = (table.log_time if self.use_log_time else stamp)[rows]
+        first_block = stats.first_t_ns is None
+        if first_block:
             stats.first_t_ns = int(times[0])
-        stats.last_t_ns = int(times[-1])
-        self.last_t = times[-1]
-        stats.samples += len(accepted)
+        self._gaps(times, first_block)
+        self.newest = max(self.newest, int(times.max()))
+        stats.last_t_ns = self.newest
+        stats.samples += len(rows)
         payloads = None
         if self.keep_payloads:
             buf = batch.buffer
-            payloads = [buf[s:s + n] for s, n in zip(table.payload_start[accepted].tolist(),
-                                                     table.payload_size[accepted].tolist())]
-        self.pending.append(SeatBlock(times, value[accepted] - log.gravity,
-                                      table.log_time[accepted], payloads, xyz=xyz[accepted]))
-        self.pending_count += len(accepted)
+            payloads = [buf[s:s + n] for s, n in zip(table.payload_start[rows].tolist(),
+                                                     table.payload_size[rows].tolist())]
+        self.pending.append(SeatBlock(times, table.log_time[rows], xyz[rows], payloads))
+        self.pending_count += len(rows)
         while self.pending_count >= log.block_size:
             yield self._take(log.block_size)
 
@@ -264,36 +246,24 @@ class _Samples:
     def _take(self, count: int) -> SeatBlock:
         """The first ``count`` pending samples as one block."""
         blocks = self.pending
-        t = np.concatenate([b.t_ns for b in blocks])
-        a = np.concatenate([b.accel for b in blocks])
-        lt = np.concatenate([b.log_time_ns for b in blocks])
-        xyz = np.concatenate([b.xyz for b in blocks])
         payloads = None
         if self.keep_payloads:
             payloads = [p for b in blocks for p in b.payloads]
-        whole = SeatBlock(t, a, lt, payloads, xyz=xyz)
-        rest = len(t) - count
+        whole = SeatBlock(np.concatenate([b.t_ns for b in blocks]),
+                          np.concatenate([b.log_time_ns for b in blocks]),
+                          np.concatenate([b.xyz for b in blocks]), payloads)
+        rest = len(whole.t_ns) - count
         self.pending = [whole.tail(count)] if rest else []
         self.pending_count = rest
-        if self.stats.raw_mean is None:
-            self.stats.raw_mean = float(np.mean(a[:count])) + self.log.gravity
-        return SeatBlock(t[:count], a[:count], lt[:count],
-                         payloads[:count] if payloads is not None else None, xyz=xyz[:count])
+        return SeatBlock(whole.t_ns[:count], whole.log_time_ns[:count], whole.xyz[:count],
+                         payloads[:count] if payloads is not None else None)
 
-    def _in_order(self, t: np.ndarray) -> np.ndarray:
-        """Mask of samples later than every earlier one (duplicates and backwards dropped)."""
-        if not len(t):
-            return np.zeros(0, bool)
-        before = np.maximum.accumulate(np.concatenate(([self.last_t], t[:-1])))
-        self._count('duplicates', t == before, t, lambda i: f'stamp {self._at(t[i])} repeated')
-        self._count('backwards', t < before, t,
-                    lambda i: f'{self._at(t[i])} after {self._at(before[i])}')
-        return t > before
-
-    def _gaps(self, times: np.ndarray) -> None:
+    def _gaps(self, times: np.ndarray, first_block: bool) -> None:
+        """Intervals longer than GAP_FACTOR nominal periods, between each stamp and the
+        newest before it (a repeated or backwards stamp is not a gap)."""
         stats = self.stats
-        previous = np.concatenate(([self.last_t], times[:-1])) if stats.first_t_ns is not None \
-            else np.concatenate(([times[0]], times[:-1]))
+        first = times[0] if first_block else self.newest
+        previous = np.maximum.accumulate(np.concatenate(([first], times[:-1])))
         intervals = times - previous
         if stats.nominal_period_s is None:
             self.intervals.extend(intervals[intervals > 0][:_NOMINAL_INTERVALS].tolist())
@@ -329,38 +299,22 @@ class _Samples:
         """One sentence per kind of irregularity, with the first few examples."""
         stats = self.stats
         out = ([self.log._note] if self.log._note else []) + self.notes
-        labels = {'duplicates': 'duplicated stamps dropped',
-                  'backwards': 'stamps going backwards dropped',
-                  'non_finite': 'non-finite samples dropped',
-                  'undecodable': 'undecodable messages skipped',
+        labels = {'undecodable': 'undecodable messages skipped',
                   'gaps': f'gaps longer than {GAP_FACTOR:g} sample periods'}
         for kind, label in labels.items():
             count = getattr(stats, kind)
             if count:
                 out.append(f'{count} {label} (e.g. ' + '; '.join(stats.examples[kind]) + ')')
-        return out + self._gravity_hint()
-
-    def _gravity_hint(self) -> list[str]:
-        mean, log = self.stats.raw_mean, self.log
-        if mean is None or log.component != 2:
-            return []
-        if log.remove_gravity and abs(mean) < 0.5 * GRAVITY:
-            return [f'the seat acceleration averages {mean:.3g} m/s^2 before gravity removal: '
-                    'the log seems gravity-free already (replay it keeping gravity)']
-        if not log.remove_gravity and abs(mean - GRAVITY) < 0.25 * GRAVITY:
-            return [f'the seat acceleration averages {mean:.3g} m/s^2: the log seems to include '
-                    'gravity (replay it removing gravity)']
-        return []
+        return out
 
 
-def read_seat_motion(path: str | Path, topic: str | None = None, axis: str = 'z',
-                     remove_gravity: bool = True, **options) -> SeatMotionLog:
+def read_seat_motion(path: str | Path, topic: str | None = None, **options) -> SeatMotionLog:
     """Open a log's seat motion for streaming. ``topic=None`` picks the seat-motion topic
     (/seat/imu, then /occupant/seat_input, then any seat-motion type). ``path``: an MCAP or
     .db3 file, a bag directory or its metadata.yaml. Raises SeatMotionError at once when the
     path or the summary already shows there is nothing to replay, otherwise while iterating;
     ``options``: time_source ('header' | 'log'), block_size."""
-    return SeatMotionLog(path, topic, axis, remove_gravity, **options)
+    return SeatMotionLog(path, topic, **options)
 
 
 def _absolute(topic: str) -> str:

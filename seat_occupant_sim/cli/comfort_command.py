@@ -179,11 +179,13 @@ def _load_seat(args: argparse.Namespace) -> tuple[Chunks, float | None, str, tup
     if args.column is not None or args.rate is not None or args.scale != 1.0:
         raise InputError('--column, --rate and --scale are for --csv, not a log')
     from seat_occupant_sim.bag import read_seat_motion   # mcap is loaded for logs only
-    from seat_occupant_sim.seat_motion import SeatFrame
+    from seat_occupant_sim.seat_motion import SampleCleaner, SeatFrame
     frame = SeatFrame(args.axis, args.forward, not args.keep_gravity)
-    log = read_seat_motion(args.log, topic=args.topic, remove_gravity=not args.keep_gravity)
+    log = read_seat_motion(args.log, topic=args.topic)
+    cleaner = SampleCleaner()
     chunks = []
-    for t_ns, xyz in ((b.t_ns, b.xyz) for b in log.blocks()):
+    for t_ns, xyz in log:
+        t_ns, xyz, _ = cleaner.clean(t_ns, xyz)
         seat = frame.transform(t_ns, xyz)
         if seat is None:
             raise InputError(frame.failure)
@@ -191,7 +193,7 @@ def _load_seat(args: argparse.Namespace) -> tuple[Chunks, float | None, str, tup
     if not chunks:
         raise InputError(f'{args.log} holds no seat samples')
     return (chunks, None, f'{args.log} topic {log.topic} ({frame.describe()})',
-            tuple(log.problems))
+            tuple(log.problems + cleaner.problems() + ([frame.notice] if frame.notice else [])))
 
 
 def _screen(chunks: Chunks, notes: tuple[str, ...]) -> tuple[Chunks, tuple[str, ...]]:

@@ -20,7 +20,6 @@ Same log and options give the same file, byte for byte: nothing depends on the w
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import time
@@ -246,7 +245,7 @@ def run_replay(path: str | Path, params: ModelParams, integration: IntegrationPa
     exists (and ``overwrite`` is off) and ValueError when OUT would be the log itself.
     """
     frame = SeatFrame(axis, options.forward, remove_gravity)
-    log = SeatMotionLog(path, topic, 'z', remove_gravity, time_source=time_source)
+    log = SeatMotionLog(path, topic, time_source=time_source)
     if options.out is not None and _same_file(options.out, log.path):
         raise ValueError(f'{options.out} is the log being replayed: refusing to write over it')
     started = time.perf_counter()
@@ -280,6 +279,7 @@ class _Replay:
         self.meters = SubstepComfort(options.weighting, sim.dt, horizontal=True)
         self.driver_problems: list[str] = []
         self.unanswered = 0
+        self.rows_done = 0                            # input rows answered or skipped
         self.samples = 0
         self.origin: int | None = None
         self.last_row: tuple[int, int] | None = None     # (state stamp, log time) of last row
@@ -304,37 +304,30 @@ class _Replay:
             self.pending.append(block)
             yield block.t_ns, block.xyz
 
-    def _rows(self, t_ns: np.ndarray) -> tuple[np.ndarray, list[bytes] | None, np.ndarray]:
-        """Log times and payloads of the pending input rows with these stamps (FIFO)."""
+    def _rows(self, rows: np.ndarray) -> tuple[np.ndarray, list[bytes] | None]:
+        """Log times and payloads of the input rows the driver answered (its row numbers);
+        the rows it skipped (its cleaner dropped them) are counted and forgotten."""
+        first = self.rows_done
         pending = self.pending
-        stamps = np.concatenate([b.t_ns for b in pending])
-        found = np.searchsorted(stamps, t_ns)
-        matched = (found < len(stamps)) & (stamps[np.minimum(found, len(stamps) - 1)] == t_ns)
-        found = found[matched]
-        used = int(found[-1]) + 1 if len(found) else 0
-        self.unanswered += used - len(found)           # rows the driver's gate rejected
-        log_times = np.concatenate([b.log_time_ns for b in pending])[found]
+        index = rows - first
+        log_times = np.concatenate([b.log_time_ns for b in pending])[index]
         payloads = None
         if pending[0].payloads is not None:
             every = [p for b in pending for p in b.payloads]
-            payloads = [every[i] for i in found.tolist()]
-        self._drop_pending(used)
-        return log_times, payloads, matched
-
-    def _drop_pending(self, count: int) -> None:
-        while self.pending and count >= len(self.pending[0].t_ns):
-            count -= len(self.pending.pop(0).t_ns)
-        if self.pending and count:
-            self.pending[0] = self.pending[0].tail(count)
+            payloads = [every[i] for i in index.tolist()]
+        used = int(index[-1]) + 1
+        self.unanswered += used - len(rows)
+        self.rows_done += used
+        while pending and used >= len(pending[0].t_ns):
+            used -= len(pending.pop(0).t_ns)
+        if pending and used:
+            pending[0] = pending[0].tail(used)
+        return log_times, payloads
 
     def _answer(self, r) -> None:
-        log_times, payloads, matched = self._rows(r.t_ns)
-        if not matched.all():
-            r = dataclasses.replace(r, **{f.name: getattr(r, f.name)[matched]
-                                          for f in dataclasses.fields(r)
-                                          if f.name != 'substeps'})
         if not len(r.t_ns):
             return
+        log_times, payloads = self._rows(r.row)
         if not (np.isfinite(r.acceleration).all() and np.isfinite(r.seat_acceleration).all()):
             self.driver_problems.append('the model output became non-finite; replay stopped '
                                         'there')
@@ -439,7 +432,7 @@ class _Replay:
                 source=f'{log.path.name} {log.topic}', notes=comfort_notes(self.meters,
                                                                             bandwidth))
         problems = log.problems + self.driver_problems
-        if self.unanswered:
+        if self.unanswered and self.outputs is not None:
             problems.append(f'{self.unanswered} input samples were not answered by the model '
                             '(see the dropped samples above); they are not in OUT')
         writer = self.outputs.writer if self.outputs is not None else None

@@ -7,6 +7,7 @@ from seat_occupant_sim.seat_motion.chirp import Chirp
 from seat_occupant_sim.seat_motion.offline import (
     SampleResponse, SampleSimulation, simulate_samples, Substeps)
 from seat_occupant_sim.seat_motion.random_ride import RandomRide
+from seat_occupant_sim.seat_motion.sample_cleaner import SampleCleaner
 from seat_occupant_sim.seat_motion.sample_gate import Rejection, SampleGate
 from seat_occupant_sim.seat_motion.sample_stream import PointCounts, SampleStream
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame, signed_axis
@@ -15,7 +16,7 @@ from seat_occupant_sim.seat_motion.sources import Sinusoid, Source, STANDARD_GRA
 from seat_occupant_sim.seat_motion.topic_input import InputState, TopicInput
 
 __all__ = [
-    'Chirp', 'InputState', 'PointCounts', 'RandomRide', 'Rejection', 'SampleGate',
+    'Chirp', 'InputState', 'PointCounts', 'RandomRide', 'Rejection', 'SampleCleaner', 'SampleGate',
     'SampleResponse', 'SampleSimulation', 'SampleStream', 'SeatFrame', 'SeatIntegrator',
     'signed_axis', 'Sinusoid', 'Source', 'Substeps',
     'STANDARD_GRAVITY', 'SteppedSweep', 'TopicInput', 'simulate_samples',

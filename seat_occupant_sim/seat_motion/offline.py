@@ -6,9 +6,10 @@ a SeatFrame (the node's vertical rule, after the checks below), or (n,) vertical
 acceleration already gravity-free; memory stays flat in the log length because the driver keeps only what it has
 not emitted yet. How it proceeds, deterministically:
 
-- Samples that could not be real are dropped before anything else sees them: non-finite or
-  an axis above max_abs_accel_m_s2 (the node's gate rule), a stamp equal to an earlier one (the first is kept) or older
-  than it. Each kind is counted in ``problems``.
+- Samples that could not be real are dropped before anything else sees them, by the
+  SampleCleaner (sample_cleaner.py: non-finite, an axis above the node's gate limit, a stamp
+  equal to an earlier one or older), counted in ``problems``; each answer carries the input
+  row number of its sample.
 - The model time 0 is the first sample's stamp; the model steps on its own dt grid, the
   seat acceleration at each grid point taken from a SampleStream with the live node's rule
   (linear interpolation by stamp; a gap longer than stale_after_s is held that long and then
@@ -37,6 +38,7 @@ import numpy as np
 
 from seat_occupant_sim import contract
 from seat_occupant_sim.model.topology import BODY_NAMES
+from seat_occupant_sim.seat_motion.sample_cleaner import SampleCleaner
 from seat_occupant_sim.seat_motion.sample_stream import SampleStream
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
 from seat_occupant_sim.seat_motion.seat_integrator import SeatIntegrator
@@ -69,6 +71,7 @@ class SampleResponse:
     """The model's answer to a batch of consecutive samples (arrays of one length k)."""
 
     t_ns: np.ndarray                  # (k,) int64 sample stamps
+    row: np.ndarray                   # (k,) int64 row of each sample in the input fed
     state_t_ns: np.ndarray            # (k,) int64 instant of the state (nearest grid point)
     sample_acceleration: np.ndarray   # (k,) the samples' own values, m/s^2
     seat_acceleration: np.ndarray     # (k,) seat acceleration driving the model there, m/s^2
@@ -116,7 +119,7 @@ class SampleSimulation:
         self._sim = sim
         self._chunks = chunks
         self._dt = float(sim.dt)
-        self._max_abs = float(max_abs_accel_m_s2)
+        self._cleaner = SampleCleaner(max_abs_accel_m_s2)
         self._gap_reset_s = float(gap_reset_s)
         self.frame = frame
         self._substeps = substeps
@@ -124,15 +127,12 @@ class SampleSimulation:
         self._horizontal: tuple[SampleStream, ...] | None = None     # set by the first chunk
         self._integrator = SeatIntegrator(self._dt, corner_hz)
         self._reset_model = reset
-        self._dropped = {'non-finite acceleration': 0,
-                         f'an axis of |acceleration| above {self._max_abs:g} m/s^2': 0,
-                         'a duplicated stamp (the first was kept)': 0,
-                         'a stamp older than an earlier sample': 0}
         self._gaps = 0
         self._log_origin_ns: int | None = None
         self._last_stamp: int | None = None
         self._pending_t = np.empty(0, dtype=np.int64)
         self._pending_a = np.empty(0)
+        self._pending_row = np.empty(0, dtype=np.int64)
         self._k = 0
         self._current: tuple[float, float, float, np.ndarray] | None = None
         self._used = False
@@ -154,10 +154,11 @@ class SampleSimulation:
                                          for _ in range(2))
             for start in range(0, t_ns.size, _SUBCHUNK):
                 stop = start + _SUBCHUNK
-                t_part, seat = self._seat(*self._clean(t_ns[start:stop], values[start:stop]))
+                t_part, kept, rows = self._cleaner.clean(t_ns[start:stop], values[start:stop])
+                t_part, seat = self._seat(t_part, kept)
                 if t_part is None:
                     break
-                yield from self._take(t_part, seat)
+                yield from self._take(t_part, seat, rows)
             if self.frame.failure is not None:
                 break
         yield from self._emit(flush=True)
@@ -171,24 +172,8 @@ class SampleSimulation:
         seat = self.frame.transform(t_ns, values)
         return (None, None) if seat is None else (t_ns, seat)
 
-    def _clean(self, t_ns: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Drop impossible samples (counted); the rest is strictly increasing in stamp."""
-        finite = np.isfinite(values).all(axis=1)
-        absurd = finite & (np.abs(np.where(np.isfinite(values), values, 0.0)).max(axis=1)
-                           > self._max_abs)
-        valid = finite & ~absurd
-        t_ns, accel = t_ns[valid], values[valid]
-        previous = np.iinfo(np.int64).min if self._last_stamp is None else self._last_stamp
-        running = np.maximum.accumulate(np.concatenate(([previous], t_ns)))[:-1]
-        keep = t_ns > running
-        names = list(self._dropped)
-        for name, count in zip(names, (np.count_nonzero(~finite), np.count_nonzero(absurd),
-                                       np.count_nonzero(t_ns == running),
-                                       np.count_nonzero(t_ns < running))):
-            self._dropped[name] += int(count)
-        return t_ns[keep], accel[keep]
-
-    def _take(self, t_ns: np.ndarray, seat: np.ndarray) -> Iterator[SampleResponse]:
+    def _take(self, t_ns: np.ndarray, seat: np.ndarray,
+              rows: np.ndarray) -> Iterator[SampleResponse]:
         """Queue accepted samples, restarting at long gaps, and emit what can be answered."""
         if t_ns.size == 0:
             return
@@ -212,6 +197,7 @@ class SampleSimulation:
                     stream.extend(t_ns[lo:hi], seat[lo:hi, column])
             self._pending_t = np.concatenate((self._pending_t, t_ns[lo:hi]))
             self._pending_a = np.concatenate((self._pending_a, accel[lo:hi]))
+            self._pending_row = np.concatenate((self._pending_row, rows[lo:hi]))
             self._last_stamp = int(t_ns[hi - 1])
             yield from self._emit(flush=False)
 
@@ -255,9 +241,11 @@ class SampleSimulation:
             if self._substeps:      # substeps held per batch bounded (100 Hz input: 100 each)
                 take = max(1, int(np.searchsorted(grid[:count], self._k + _MAX_BATCH_SUBSTEPS,
                                                   side='right')))
-            response = self._run(self._pending_t[:take], self._pending_a[:take], grid[:take])
+            response = self._run(self._pending_t[:take], self._pending_a[:take], grid[:take],
+                                 self._pending_row[:take])
             self._pending_t = self._pending_t[take:]
             self._pending_a = self._pending_a[take:]
+            self._pending_row = self._pending_row[take:]
             grid, count = grid[take:], count - take
             yield response
 
@@ -271,7 +259,8 @@ class SampleSimulation:
         return (seat, self._integrator.velocity, self._integrator.displacement,
                 self._sim.relative_acceleration + seat)
 
-    def _run(self, t_ns: np.ndarray, accel: np.ndarray, grid: np.ndarray) -> SampleResponse:
+    def _run(self, t_ns: np.ndarray, accel: np.ndarray, grid: np.ndarray,
+             rows_in: np.ndarray) -> SampleResponse:
         """Step the model through the grid points of these samples, recording each state.
 
         One Simulator.advance per block of grid steps (a call per sample would cost more in
@@ -320,7 +309,7 @@ class SampleSimulation:
             i = j
         origin = self._stream.origin_ns
         state_t_ns = origin + np.rint(grid * dt * 1e9).astype(np.int64)
-        return SampleResponse(t_ns.copy(), state_t_ns, accel.copy(), seat_a, seat_v, seat_d,
+        return SampleResponse(t_ns.copy(), rows_in.copy(), state_t_ns, accel.copy(), seat_a, seat_v, seat_d,
                               rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None], body_a,
                               None if rows is None else Substeps(rows[:done]))
 
@@ -328,14 +317,13 @@ class SampleSimulation:
         """Summaries of what was dropped and how many gaps were not listed one by one."""
         if self.frame.failure is not None:
             self.problems.append(f'seat motion stopped: {self.frame.failure}')
+        if self.frame.notice:
+            self.problems.append(self.frame.notice)
         if self._log_origin_ns is None:
             self.problems.append('no valid sample in the log')
         if self._gaps > MAX_LISTED_GAPS:
             self.problems.append(f'{self._gaps - MAX_LISTED_GAPS} more gaps longer than '
                                  f'{self._stream.stale_after_s:g} s not listed')
-        for reason, count in self._dropped.items():
-            if count:
-                self.problems.append(f'dropped {count} sample{"s" if count > 1 else ""} '
-                                     f'with {reason}')
+        self.problems.extend(self._cleaner.problems())
         if not self._sim.is_finite():
             self.problems.append('the model state became non-finite')

@@ -75,6 +75,7 @@ class SeatFrame:
     def reset(self) -> None:
         """Forget the gravity estimate (a new ride)."""
         self.failure: str | None = None
+        self.notice: str | None = None        # set axis: the first readings' gravity check
         self._start_ns: int | None = None
         self._sums = np.zeros((2, 3))            # first and second half of the window
         self._counts = np.zeros(2)
@@ -144,6 +145,8 @@ class SeatFrame:
             return None
         if self.settled:
             seat = xyz @ self._axes.T
+            if self.notice is None and not self.automatic and len(seat):
+                self.notice = self._gravity_notice(float(np.mean(seat[:, 2])))
         else:
             seat = self._estimate(np.asarray(t_ns, dtype=np.int64).reshape(-1), xyz)
             if seat is None:
@@ -151,6 +154,18 @@ class SeatFrame:
         if self.remove_gravity:
             seat[:, 2] -= self.gravity
         return seat
+
+    def _gravity_notice(self, mean_vertical: float) -> str:
+        """With a set axis, what the first readings say of gravity (empty if they agree)."""
+        g = self.gravity
+        if self.remove_gravity and abs(mean_vertical) < 0.5 * g:
+            return (f'the vertical readings average {mean_vertical:.3g} m/s^2 before gravity '
+                    'removal: the input seems gravity-free already (keep gravity: '
+                    '--keep-gravity, input.remove_gravity: false)')
+        if not self.remove_gravity and abs(mean_vertical - g) < 0.25 * g:
+            return (f'the vertical readings average {mean_vertical:.3g} m/s^2: the input seems '
+                    'to include gravity (remove it: drop --keep-gravity, or vertical auto)')
+        return ''
 
     def _estimate(self, t_ns: np.ndarray, xyz: np.ndarray) -> np.ndarray | None:
         """Auto while the window fills: each sample on the running mean up to itself."""
