@@ -83,7 +83,7 @@ def test_replay_out_has_markers_that_rosbags_reads(tmp_path):
         states = {t: reader.deserialize(raw, c.msgtype) for c, t, raw in reader.messages(
             connections=[c for c in reader.connections if c.topic == '/occupant/state'])}
     assert connections[0].msgtype == 'visualization_msgs/msg/MarkerArray'
-    assert len(arrays) == 40                                 # 2 s at 20 Hz
+    assert len(arrays) == 39             # 2 s at 20 Hz, the first one period on (the node's)
     heads = []
     for log_time, array in arrays:
         head = next(m for m in array.markers if m.ns == 'bodies' and m.id == 0)

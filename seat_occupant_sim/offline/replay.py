@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from seat_occupant_sim import contract
+from seat_occupant_sim.cadence import Cadence
 from seat_occupant_sim.bag.definitions import MessageDefinition
 from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPANT_STATE_FIELDS,
                                              HeaderedLayout)
@@ -184,25 +185,6 @@ class _WholeLogRatios:
                     float(rms[0]))
 
 
-class _Cadence:
-    """Splits sample stamps into periods; a period ends before the first row of the next."""
-
-    def __init__(self, rate_hz: float) -> None:
-        self.period_ns = contract.period_ns(rate_hz)
-        self.origin: int | None = None
-        self.last_group: int | None = None
-
-    def starts(self, t_ns: np.ndarray) -> np.ndarray:
-        """Rows of ``t_ns`` that start a new period (a message is due just before them)."""
-        if self.origin is None:
-            self.origin = int(t_ns[0])
-        group = (t_ns - self.origin) // self.period_ns
-        previous = np.concatenate(([group[0] if self.last_group is None else self.last_group],
-                                   group[:-1]))
-        self.last_group = int(group[-1])
-        return np.flatnonzero(group != previous)
-
-
 class _Outputs:
     """The OUT file: topics, fast state rows, ratio and comfort messages in log-time order."""
 
@@ -274,8 +256,8 @@ class _Replay:
         self.pending: list[SeatBlock] = []
         self.whole = _WholeLogRatios()
         self.ratios = RunningRatios(options.ratios_window_s)
-        self.ratio_cadence = _Cadence(options.ratios_rate_hz)
-        self.comfort_cadence = _Cadence(options.comfort_rate_hz)
+        self.ratio_cadence = Cadence(contract.period_ns(options.ratios_rate_hz))
+        self.comfort_cadence = Cadence(contract.period_ns(options.comfort_rate_hz))
         self.meters = SubstepComfort(options.weighting, sim.dt, horizontal=True)
         self.driver_problems: list[str] = []
         self.unanswered = 0

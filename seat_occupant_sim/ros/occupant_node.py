@@ -473,16 +473,17 @@ class OccupantNode(Node):
                 self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
         else:
             self.pacer.set_period(self._period())
-        self.outputs.set('ratios', 1.0 / s['ratios.rate_hz'], self._publish_ratios)
-        self.outputs.set('comfort', 1.0 / s['comfort.rate_hz'], self._publish_comfort)
-        self.outputs.set('comfort_filter', COMFORT_FILTER_PERIOD_S, self._filter_comfort)
-        self.outputs.set('listeners', LISTENERS_PERIOD_S, self._count_listeners)
-        self.outputs.set('diagnostics', 1.0 / s['diagnostics.rate_hz'],
+        rated = contract.period_ns
+        self.outputs.set('ratios', rated(s['ratios.rate_hz']), self._publish_ratios)
+        self.outputs.set('comfort', rated(s['comfort.rate_hz']), self._publish_comfort)
+        self.outputs.set('comfort_filter', _ns(COMFORT_FILTER_PERIOD_S), self._filter_comfort)
+        self.outputs.set('listeners', _ns(LISTENERS_PERIOD_S), self._count_listeners)
+        self.outputs.set('diagnostics', rated(s['diagnostics.rate_hz']),
                          self._publish_diagnostics)
-        self.outputs.set('log', s['log.ratios_period_s'], self._log_ratios)
-        self.outputs.set('markers', 1.0 / s['markers.rate_hz'], self._publish_markers)
+        self.outputs.set('log', _ns(s['log.ratios_period_s']), self._log_ratios)
+        self.outputs.set('markers', rated(s['markers.rate_hz']), self._publish_markers)
         if not gc.isenabled():
-            self.outputs.set('gc', GC_PERIOD_S, lambda: gc.collect(1))
+            self.outputs.set('gc', _ns(GC_PERIOD_S), lambda: gc.collect(1))
 
     def collect_garbage_between_ticks(self) -> None:
         """Python's collector runs whenever allocations trigger it, i.e. inside ticks: a
@@ -553,6 +554,11 @@ class OccupantNode(Node):
 
 
 MODEL_OPTIONS_NAMES = frozenset(o.name for o in MODEL_OPTIONS)
+
+
+def _ns(seconds: float) -> int:
+    """A period in seconds as the OutputSchedule counts it."""
+    return round(seconds * 1e9)
 
 
 def model_for(values: dict):

@@ -4,37 +4,35 @@ Run on the same thread as the tick, right after it, they fill the slack of the p
 instead of waking the executor: on a ROS timer each one held the node's lock while the
 stepping thread waited, and those waits (0.4 ms for the 10 Hz ratios) were the largest
 period errors at 1 kHz. Times are the tick's clock (wall, or /clock under use_sim_time).
-No ROS import: the arithmetic is tested alone.
+No ROS import: the cadence (seat_occupant_sim.cadence, shared with the offline engine) is
+tested alone.
 """
 
 from collections.abc import Callable
+
+from seat_occupant_sim.cadence import Cadence
 
 NS = 1_000_000_000
 
 
 class OutputSchedule:
-    """Named callbacks, each due every period; ``run_due`` calls those whose time has come."""
+    """Named callbacks, each on its own Cadence; ``run_due`` calls those whose time has come."""
 
     def __init__(self) -> None:
-        self._entries: dict[str, list] = {}  # name -> [period_ns, next_ns, callback]
+        self._entries: dict[str, tuple[Cadence, Callable[[], None]]] = {}
 
-    def set(self, name: str, period_s: float, callback: Callable[[], None]) -> None:
+    def set(self, name: str, period_ns: int, callback: Callable[[], None]) -> None:
         """Add or re-time an output; a period <= 0 removes it. First due one period on."""
-        if period_s <= 0.0:
+        if period_ns <= 0:
             self._entries.pop(name, None)
             return
-        self._entries[name] = [round(period_s * NS), None, callback]
+        self._entries[name] = (Cadence(period_ns), callback)
 
     def names(self) -> list[str]:
         return sorted(self._entries)
 
     def run_due(self, now_ns: int) -> None:
         """Call each output that is due (at most once: missed periods are not made up)."""
-        for entry in self._entries.values():
-            period, due, callback = entry
-            if due is None or due - now_ns > period:  # new, or the clock went back
-                entry[1] = now_ns + period
-                continue
-            if now_ns >= due:
-                entry[1] = due + period if due + period > now_ns else now_ns + period
+        for cadence, callback in self._entries.values():
+            if cadence.due(now_ns):
                 callback()

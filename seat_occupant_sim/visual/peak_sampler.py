@@ -8,19 +8,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from seat_occupant_sim import contract
+from seat_occupant_sim.cadence import Cadence
 from seat_occupant_sim.model.running_ratios import RunningRatios
 
 
 class PeakSampler:
-    """Feeds a RunningRatios with blocks of samples; says at which rows a reading is due."""
+    """Feeds a RunningRatios with blocks of samples; says at which rows a reading is due (the
+    node's output cadence, seat_occupant_sim.cadence)."""
 
     def __init__(self, window_s: float, rate_hz: float) -> None:
         if not rate_hz > 0:
             raise ValueError(f'rate_hz must be positive, got {rate_hz!r}')
         self.ratios = RunningRatios(window_s)
-        self.period_ns = round(1e9 / rate_hz)
+        self.cadence = Cadence(contract.period_ns(rate_hz))
         self.origin: int | None = None
-        self.group: int | None = None
 
     def take(self, t_ns: np.ndarray, seat: np.ndarray,
              body: np.ndarray) -> list[tuple[int, np.ndarray]]:
@@ -30,11 +32,8 @@ class PeakSampler:
             return []
         if self.origin is None:
             self.origin = int(t_ns[0])
-        group = (np.asarray(t_ns, np.int64) - self.origin) // self.period_ns
-        previous = np.concatenate(([-1 if self.group is None else self.group], group[:-1]))
-        self.group = int(group[-1])
         readings, lo = [], 0
-        for row in np.flatnonzero(group != previous).tolist():
+        for row in self.cadence.starts(t_ns).tolist():
             self._update(t_ns, seat, body, lo, row + 1)
             readings.append((row, self.ratios.peak().copy()))
             lo = row + 1
