@@ -4,10 +4,11 @@ The ISO weightings need a sample rate of their own (>= 2.5 f2, 250 Hz for Wk), n
 input's or the publish rate's. The model steps at 1/dt (10 kHz) whatever the input rate,
 so every location is rated from the substeps: the seat as the model sees it (the
 interpolated input), head and torso as the model computes them. The substep rows are
-decimated to the analysis rate (contract.COMFORT_ANALYSIS_RATE_HZ, 1 kHz: Wk within 0.35 %
-of the analogue definition) through an anti-alias low pass (scipy's decimate filter: order-8
-Chebyshev I, 0.05 dB ripple, corner 0.8 x the new Nyquist, designed in closed form by
-comfort.chebyshev and run by the compiled sosfilt, so the node never imports scipy.signal)
+decimated to the analysis rate (contract.COMFORT_ANALYSIS_RATE_HZ, 1 kHz: the digital Wk is
+within 0.35 % of the analogue definition over 0.5-40 Hz, 1.4 % to 80 Hz; docs/comfort.md)
+through an anti-alias low pass (scipy's decimate filter: order-8 Chebyshev I, 0.05 dB
+ripple, corner 0.8 x the new Nyquist, designed in closed form by comfort.chebyshev, its gain
+set to 1 at DC, and run by the compiled sosfilt, so the node never imports scipy.signal)
 that keeps its state between blocks, so blocks of any size give the same figures. What the input cannot show (above half
 its rate) the interpolated seat does not hold either: the caller reports that bandwidth.
 
@@ -43,6 +44,18 @@ def decimation_factor(substep_rate_hz: float,
     return max(1, int(substep_rate_hz / analysis_rate_hz + 1e-9))
 
 
+def unity_dc(sos: np.ndarray) -> np.ndarray:
+    """The sections with their gain set for 1 at DC. An even-order Chebyshev I (scipy's
+    decimate filter) passes DC its ripple low, 0.05 dB = 0.57 %, and stays there to ~20 Hz,
+    where Wk and Wd weigh most: figures rated from the decimated rows read that much low.
+    Set to 1 at DC, the gain is within 0.1 % to 20 Hz and its ripple peak, +0.58 %, falls at
+    ~80 Hz, the top of the comfort band."""
+    dc = float(np.prod(sos[:, :3].sum(axis=1) / sos[:, 3:].sum(axis=1)))
+    out = sos.copy()
+    out[0, :3] /= dc
+    return out
+
+
 class Decimator:
     """Streaming anti-aliased decimation by a whole factor, rows of ``channels`` at a time."""
 
@@ -51,7 +64,7 @@ class Decimator:
         self.channels = int(channels)
         if self.factor > 1:
             order, ripple_db, corner = ANTI_ALIAS
-            self.sos = cheby1_lowpass_sos(order, ripple_db, corner / self.factor)
+            self.sos = unity_dc(cheby1_lowpass_sos(order, ripple_db, corner / self.factor))
             self._zi = np.zeros((self.sos.shape[0], 2, self.channels))
             self._sosfilt = aot.kernel('sosfilt')
         self.reset()
