@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from seat_occupant_sim.bag.marker_cdr import encode_marker_array
+from seat_occupant_sim.bag.marker_cdr import encode_marker_array, MarkerArrayEncoder
 from seat_occupant_sim.offline.replay import ReplayOptions, run_replay
 from seat_occupant_sim.bag.writer import Ros2McapWriter
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, load_preset
@@ -69,6 +69,20 @@ def test_marker_bytes_are_what_mcap_ros2_encodes(tmp_path):
             reference = writer.encode('visualization_msgs/msg/MarkerArray',
                                       marker_array_dict(specs, stamp, frame, life))
             assert encode_marker_array(specs, stamp, frame, life) == reference
+
+
+def test_the_stream_encoder_gives_the_same_bytes_as_each_array_alone():
+    """MarkerArrayEncoder reuses the bytes of a layout: poses, colours, points, labels and
+    stamps must all be rewritten (the same layout twice), a new label length a new layout."""
+    geometry = OccupantMarkers(PARAMS)
+    encoder = MarkerArrayEncoder('seat', 0.1)
+    rng = np.random.default_rng(5)
+    for k, peaks in enumerate(([1.0, 0.5, 2.0, 3.5, 1.1, 1.2], [0.7, 0.9, 2.5, 1.5, 1.0, 2.2],
+                               [10.25, math.nan, 0.5, 0.25, 1.0, 2.0])):
+        specs = geometry.build(rng.normal(scale=1e-3, size=6), 0.01 * k, peaks)
+        stamp = 1_700_000_000_000_000_000 + 33_333_333 * k
+        assert encoder.encode(specs, stamp) == encode_marker_array(specs, stamp, 'seat', 0.1)
+    assert len(encoder._templates) == 2
 
 
 def test_replay_out_has_markers_that_rosbags_reads(tmp_path):

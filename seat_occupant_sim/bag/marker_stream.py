@@ -6,7 +6,7 @@ it is written after and the running peak AR through that row.
 
 from __future__ import annotations
 
-from seat_occupant_sim.bag.marker_cdr import encode_marker_array
+from seat_occupant_sim.bag.marker_cdr import MarkerArrayEncoder
 from seat_occupant_sim.visual.markers import (DEFAULT_SCALE, MARKER_TYPE, MOTIONS,
                                               OccupantMarkers, lifetime_s)
 from seat_occupant_sim.visual.peak_sampler import PeakSampler
@@ -22,12 +22,11 @@ class MarkerStream:
         self.channel = writer.add_topic(MARKERS_TOPIC, MARKER_TYPE)
         self.geometry = OccupantMarkers(params, scale, motion)
         self.sampler = PeakSampler(window_s, rate_hz)
-        self.frame_id = frame_id
-        self.lifetime = lifetime_s(rate_hz)
+        self.encoder = MarkerArrayEncoder(frame_id, lifetime_s(rate_hz))
 
     def inserts(self, r) -> list[tuple[int, int, bytes]]:
         """Marker messages due in the response block ``r`` (a SampleResponse)."""
         readings = self.sampler.take(r.state_t_ns, r.sample_acceleration, r.acceleration)
-        return [(row, self.channel, encode_marker_array(
+        return [(row, self.channel, self.encoder.encode(
             self.geometry.build(r.relative_displacement[row], r.seat_displacement[row], peak),
-            int(r.state_t_ns[row]), self.frame_id, self.lifetime)) for row, peak in readings]
+            int(r.state_t_ns[row]))) for row, peak in readings]
