@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
 
 from seat_occupant_sim.model.params import ModelParams
 from seat_occupant_sim.model.topology import BODY_NAMES, FRICTION_BODIES, PELVIS
@@ -59,9 +61,9 @@ def ar_colour(ratio: float) -> tuple[float, float, float, float]:
     return (*AR_COLOURS[-1][1], 1.0)
 
 
-@dataclass(frozen=True)
-class MarkerSpec:
-    """One marker: what the message needs beyond header, action and lifetime."""
+class MarkerSpec(NamedTuple):
+    """One marker: what the message needs beyond header, action and lifetime (a tuple: a
+    replay builds one array per marker period, and a frozen dataclass cost 5x to create)."""
 
     ns: str
     id: int
@@ -90,8 +92,9 @@ class OccupantMarkers:
         """Markers for one state: body displacements relative to the seat (m), the seat's own
         (m, used when motion is 'absolute') and the running peak AR of each body."""
         seat_z = self.scale * float(seat_displacement) if self.motion == 'absolute' else 0.0
-        z = {name: NOMINAL_XZ[name][1] + seat_z + self.scale * float(d)
-             for name, d in zip(BODY_NAMES, relative_displacement)}
+        z = {name: NOMINAL_XZ[name][1] + seat_z + self.scale * d
+             for name, d in zip(BODY_NAMES, np.asarray(relative_displacement, float).tolist())}
+        peak_ratio = np.asarray(peak_ratio, float).tolist()
         specs = [MarkerSpec('seat', 0, CUBE, (0.0, 0.0, seat_z - SEAT_SIZE[2] / 2), SEAT_SIZE,
                             SEAT_RGBA)]
         for i, (name, ratio) in enumerate(zip(BODY_NAMES, peak_ratio)):
