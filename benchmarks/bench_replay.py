@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import signal
 import subprocess
@@ -41,6 +42,7 @@ IMU_FIELDS = (('orientation', '<f8', 4), ('orientation_covariance', '<f8', 9),
               ('angular_velocity', '<f8', 3), ('angular_velocity_covariance', '<f8', 9),
               ('linear_acceleration', '<f8', 3), ('linear_acceleration_covariance', '<f8', 9))
 DOMAIN = 159
+MODEL_US = [math.nan]                # substep_us() of this run, set by main()
 
 
 def make_log(path: Path, seconds: float, rate_hz: float = 1000.0, seed: int = 0,
@@ -114,14 +116,32 @@ def replay(log: Path, out: Path | None) -> dict:
     return result
 
 
+def substep_us() -> float:
+    """This machine's model cost now: best of 3 of 100 000 RK4 substeps in one call, the
+    replay's kernel (the figure bench_model prints; 0.13 us on a quiet machine here)."""
+    from seat_occupant_sim.model import model_from_options, Simulator
+    sim = Simulator(*model_from_options({}))
+    seat = np.sin(np.arange(200_001) * 1e-3)
+    times = []
+    for _ in range(4):
+        started = time.perf_counter()
+        sim.advance(seat)
+        times.append(time.perf_counter() - started)
+    return min(times[1:]) / 100_000 * 1e6
+
+
 def report_replay(label: str, r: dict) -> None:
+    model_s = r['log_duration_s'] * 1e4 * MODEL_US[0] * 1e-6        # dt = 1e-4 s
     print(f'  {label}: {r["log_duration_s"]:.0f} s of log, {r["samples"]} samples in '
           f'{r["wall_s"]:.2f} s = {r["times_real_time"]:.0f}x real time '
           f'({r["times_real_time_after_startup"]:.0f}x after the {r["startup_s"]:.2f} s '
           f'model start-up); peak RSS {r["peak_rss_mib"]:.0f} MiB; reading alone '
           f'{r["read_s"]:.2f} s ({r["samples"] / r["read_s"] / 1e6:.2f} M samples/s)'
           + (f'; wrote {r["messages_written"]} messages' if r['out'] else '')
-          + (f'; offline driver + model alone {r["driver_s"]:.2f} s' if r['driver_s'] else ''))
+          + (f'; offline driver + model alone {r["driver_s"]:.2f} s' if r['driver_s'] else '')
+          + f'; the model kernel alone would take {model_s:.2f} s '
+          f'({r["log_duration_s"] / model_s:.0f}x real time): the replay costs '
+          f'{r["wall_s"] / model_s:.2f}x the model')
 
 
 def bench_replay(minutes: float, directory: Path) -> None:
@@ -224,6 +244,9 @@ def main() -> None:
     parser.add_argument('--skip-replay', action='store_true')
     parser.add_argument('--skip-drive', action='store_true')
     args = parser.parse_args()
+    MODEL_US[0] = substep_us()
+    print(f'model kernel now: {MODEL_US[0]:.3f} us a substep (the replay steps 10 000 a second '
+          'of log)')
     with tempfile.TemporaryDirectory(prefix='bench_replay_') as directory:
         if not args.skip_replay:
             bench_replay(args.minutes, Path(directory))
