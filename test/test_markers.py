@@ -71,17 +71,23 @@ def test_marker_bytes_are_what_mcap_ros2_encodes(tmp_path):
             assert encode_marker_array(specs, stamp, frame, life) == reference
 
 
-def test_the_stream_encoder_gives_the_same_bytes_as_each_array_alone():
-    """MarkerArrayEncoder reuses the bytes of a layout: poses, colours, points, labels and
-    stamps must all be rewritten (the same layout twice), a new label length a new layout."""
-    geometry = OccupantMarkers(PARAMS)
+def test_the_block_encoder_gives_the_same_bytes_as_each_array_alone():
+    """MarkerArrayEncoder writes many states into copies of a layout: stamps, poses, colours,
+    points and labels must all be rewritten (two states of one layout), a new label length
+    makes a new layout, and the geometry of many states is the geometry of each."""
+    geometry = OccupantMarkers(PARAMS, motion='absolute')
     encoder = MarkerArrayEncoder('seat', 0.1)
     rng = np.random.default_rng(5)
-    for k, peaks in enumerate(([1.0, 0.5, 2.0, 3.5, 1.1, 1.2], [0.7, 0.9, 2.5, 1.5, 1.0, 2.2],
-                               [10.25, math.nan, 0.5, 0.25, 1.0, 2.0])):
-        specs = geometry.build(rng.normal(scale=1e-3, size=6), 0.01 * k, peaks)
-        stamp = 1_700_000_000_000_000_000 + 33_333_333 * k
-        assert encoder.encode(specs, stamp) == encode_marker_array(specs, stamp, 'seat', 0.1)
+    peaks = np.array([[1.0, 0.5, 2.0, 3.5, 1.1, 1.2], [0.7, 0.9, 2.5, 1.5, 1.0, 2.2],
+                      [10.25, math.nan, 0.5, 0.25, 1.0, 2.0]])
+    displacement, seat = rng.normal(scale=1e-3, size=(3, 6)), np.array([0.0, 0.01, -0.02])
+    stamps = 1_700_000_000_000_000_000 + 33_333_333 * np.arange(3)
+    frames = geometry.frames(displacement, seat, peaks)
+    payloads = encoder.encode(frames, stamps)
+    for k in range(3):
+        specs = geometry.build(displacement[k], seat[k], peaks[k])
+        assert frames.specs(k) == specs
+        assert payloads[k] == encode_marker_array(specs, int(stamps[k]), 'seat', 0.1)
     assert len(encoder._templates) == 2
 
 

@@ -1,7 +1,8 @@
 """CDR bytes of a visualization_msgs/MarkerArray built from visual.markers specs.
 
 mcap_ros2's dynamic encoder takes ~3 ms for the occupant's 15 markers, which would make the
-markers of a replayed hour (30 Hz) cost minutes; this writes the same bytes in ~0.1 ms. XCDR1
+markers of a replayed hour (30 Hz) cost minutes; this writes the same bytes in ~0.1 ms, and
+MarkerArrayEncoder a replay's many arrays in a few us each. XCDR1
 little endian as in fixed_cdr.py: each field aligned to its size from the end of the 4-byte
 encapsulation header. The tests compare the bytes with mcap_ros2's encoder.
 """
@@ -11,8 +12,10 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
+import numpy as np
+
 from seat_occupant_sim.bag.fixed_cdr import CDR_LE
-from seat_occupant_sim.visual.markers import MarkerSpec
+from seat_occupant_sim.visual.markers import MarkerFrames, MarkerSpec
 
 
 _STAMP = struct.Struct('<iI')
@@ -90,33 +93,57 @@ def _layout(specs: Sequence[MarkerSpec], stamp_ns: int, frame_id: str,
 
 
 class MarkerArrayEncoder:
-    """encode_marker_array for a stream of arrays of one frame and lifetime, ~10x faster.
+    """encode_marker_array for many arrays of one frame and lifetime at once (a replay's).
 
-    Only poses, colours, points and label digits change from one array of the occupant to
-    the next, so the bytes of each layout (the markers' namespaces, ids, types, point counts
-    and text lengths) are kept and those fields written into a copy.
+    Only stamps, poses, colours, points and label digits change from one array of the
+    occupant to the next, so each layout (texts of one length) is encoded once and those
+    fields are written into copies of it with numpy, every array of the layout together:
+    ~100x faster than encoding each (the tests compare the bytes).
     """
 
     def __init__(self, frame_id: str, lifetime: float) -> None:
         self.frame_id, self.lifetime = frame_id, lifetime
-        self.life = divmod(round(lifetime * 1e9), 1_000_000_000)
-        self._templates: dict[tuple, tuple[bytes, list[tuple[int, int, int, int]]]] = {}
+        self._templates: dict[tuple, tuple[np.ndarray, list[tuple[int, int, int, int]]]] = {}
 
-    def encode(self, specs: Sequence[MarkerSpec], stamp_ns: int) -> bytes:
-        """The bytes encode_marker_array gives for these specs at ``stamp_ns``."""
-        texts = [spec.text.encode() for spec in specs]
-        key = tuple((spec.ns, spec.id, spec.type, len(spec.points), len(text))
-                    for spec, text in zip(specs, texts))
+    def encode(self, frames: MarkerFrames, stamps_ns: np.ndarray) -> list[bytes]:
+        """The serialized MarkerArray of each state of ``frames``, stamped ``stamps_ns``."""
+        texts = [[t.encode() for t in row] for row in frames.texts]
+        keys = [tuple(len(t) for t in row) for row in texts]
+        out: list[bytes | None] = [None] * len(keys)
+        for key in dict.fromkeys(keys):
+            rows = [i for i, k in enumerate(keys) if k == key]
+            for i, payload in zip(rows, self._encode_layout(frames, rows, texts, stamps_ns)):
+                out[i] = payload
+        return out
+
+    def _encode_layout(self, frames: MarkerFrames, rows: list[int], texts: list[list[bytes]],
+                       stamps_ns: np.ndarray) -> list[bytes]:
+        key = (tuple(frames.layout), tuple(len(t) for t in texts[rows[0]]))
         if key not in self._templates:
-            self._templates[key] = _layout(specs, stamp_ns, self.frame_id, self.lifetime)
+            data, offsets = _layout(frames.specs(rows[0]), 0, self.frame_id, self.lifetime)
+            self._templates[key] = (np.frombuffer(data, np.uint8), offsets)
         template, offsets = self._templates[key]
-        out = bytearray(template)
-        sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
-        for spec, text, (at_stamp, at_pose, at_points, at_text) in zip(specs, texts, offsets):
-            _STAMP.pack_into(out, at_stamp, sec, nanosec)
-            _POSE.pack_into(out, at_pose, *spec.position, 0.0, 0.0, 0.0, 1.0, *spec.scale,
-                            *spec.rgba, *self.life, False)
-            for k, point in enumerate(spec.points):
-                _POINT.pack_into(out, at_points + k * _POINT.size, *point)
-            out[at_text:at_text + len(text)] = text
-        return bytes(out)
+        out = np.tile(template, (len(rows), 1))
+        stamps = np.asarray(stamps_ns, dtype=np.int64)[rows]
+        stamp = np.empty(len(rows), dtype=[('sec', '<i4'), ('nanosec', '<u4')])
+        stamp['sec'], stamp['nanosec'] = np.divmod(stamps, 1_000_000_000)
+        stamp_bytes = stamp.view(np.uint8).reshape(len(rows), 8)
+        positions = np.ascontiguousarray(frames.positions[rows], dtype='<f8')
+        rgba = np.ascontiguousarray(frames.rgba[rows], dtype='<f4')
+        points = np.ascontiguousarray(frames.points[rows], dtype='<f8')
+        first = 0
+        for m, (spec, (at_stamp, at_pose, at_points, at_text)) in enumerate(
+                zip(frames.layout, offsets)):
+            out[:, at_stamp:at_stamp + 8] = stamp_bytes
+            out[:, at_pose:at_pose + 24] = positions[:, m].view(np.uint8)
+            out[:, at_pose + 80:at_pose + 96] = rgba[:, m].view(np.uint8)
+            count = len(spec.points)
+            if count:
+                out[:, at_points:at_points + 24 * count] = \
+                    points[:, first:first + count].reshape(len(rows), -1).view(np.uint8)
+                first += count
+            size = len(texts[rows[0]][m])
+            if size:
+                out[:, at_text:at_text + size] = np.frombuffer(
+                    b''.join(texts[i][m] for i in rows), np.uint8).reshape(len(rows), size)
+        return [row.tobytes() for row in out]

@@ -50,20 +50,26 @@ AR_COLOURS = ((0.0, (0.0, 0.2, 1.0)), (1.0, (0.0, 0.8, 0.2)), (2.0, (1.0, 0.85, 
 seat), yellow (2), red (3 and above, strongly amplified); grey while undefined."""
 
 
+def ar_colours(ratios: np.ndarray) -> np.ndarray:
+    """RGBA (..., 4) of peak acceleration ratios (...) on the AR_COLOURS map."""
+    ratios = np.asarray(ratios, dtype=float)
+    stops = np.array([a for a, _ in AR_COLOURS])
+    rgb = np.array([c for _, c in AR_COLOURS])
+    clipped = np.clip(np.where(np.isfinite(ratios), ratios, 0.0), stops[0], stops[-1])
+    out = np.ones(ratios.shape + (4,))
+    for channel in range(3):
+        out[..., channel] = np.interp(clipped, stops, rgb[:, channel])
+    out[~np.isfinite(ratios)] = UNDEFINED_RGBA
+    return out
+
+
 def ar_colour(ratio: float) -> tuple[float, float, float, float]:
-    """RGBA of a peak acceleration ratio on the AR_COLOURS map."""
-    if not math.isfinite(ratio):
-        return UNDEFINED_RGBA
-    for (a, rgb_a), (b, rgb_b) in zip(AR_COLOURS, AR_COLOURS[1:]):
-        if ratio < b:
-            w = max(0.0, (ratio - a) / (b - a))
-            return (*(ca + w * (cb - ca) for ca, cb in zip(rgb_a, rgb_b)), 1.0)
-    return (*AR_COLOURS[-1][1], 1.0)
+    """RGBA of one peak acceleration ratio on the AR_COLOURS map."""
+    return tuple(ar_colours(np.array([ratio]))[0].tolist())
 
 
 class MarkerSpec(NamedTuple):
-    """One marker: what the message needs beyond header, action and lifetime (a tuple: a
-    replay builds one array per marker period, and a frozen dataclass cost 5x to create)."""
+    """One marker: what the message needs beyond header, action and lifetime."""
 
     ns: str
     id: int
@@ -75,8 +81,36 @@ class MarkerSpec(NamedTuple):
     text: str = ''
 
 
+class MarkerFrames(NamedTuple):
+    """The markers of k states at once: ``layout`` (the specs of the first state: names,
+    types, scales, point counts) and what moves, per state: positions (k, M, 3), colours
+    (k, M, 4), the points of all markers in order (k, P, 3) and the texts (k lists of M)."""
+
+    layout: list[MarkerSpec]
+    positions: np.ndarray
+    rgba: np.ndarray
+    points: np.ndarray
+    texts: list[list[str]]
+
+    def specs(self, row: int) -> list[MarkerSpec]:
+        """The markers of state ``row``."""
+        out, first = [], 0
+        for m, spec in enumerate(self.layout):
+            count = len(spec.points)
+            out.append(spec._replace(
+                position=tuple(self.positions[row, m].tolist()),
+                rgba=tuple(self.rgba[row, m].tolist()),
+                points=tuple(map(tuple, self.points[row, first:first + count].tolist())),
+                text=self.texts[row][m]))
+            first += count
+        return out
+
+
 class OccupantMarkers:
-    """The marker set of one model: the joins follow its elements (and thorax anchor)."""
+    """The marker set of one model: the joins follow its elements (and thorax anchor).
+
+    Markers in order: the seat, each body and its label, the joins, the friction contact.
+    """
 
     def __init__(self, params: ModelParams, scale: float = DEFAULT_SCALE,
                  motion: str = MOTIONS[0]) -> None:
@@ -86,41 +120,63 @@ class OccupantMarkers:
         self.motion = motion
         self.joins = tuple(sorted({(e.a, e.b) for e in params.elements}))
         self.friction = params.friction.force > 0.0
+        lines = [('joins', LINE_WIDTH, JOIN_RGBA, [i for join in self.joins for i in join])]
+        if self.friction:
+            lines.append(('friction', 2 * LINE_WIDTH, FRICTION_RGBA, list(FRICTION_BODIES)))
+        self._lines = lines
+        ends = [i for *_, line in lines for i in line]
+        self._end_x = np.array([0.0 if i == PELVIS else NOMINAL_XZ[BODY_NAMES[i]][0]
+                                for i in ends])
+        self._end_body = np.array([i for i in ends])         # PELVIS (-1): the seat
 
     def build(self, relative_displacement: Sequence[float], seat_displacement: float,
               peak_ratio: Sequence[float]) -> list[MarkerSpec]:
         """Markers for one state: body displacements relative to the seat (m), the seat's own
         (m, used when motion is 'absolute') and the running peak AR of each body."""
-        seat_z = self.scale * float(seat_displacement) if self.motion == 'absolute' else 0.0
-        z = {name: NOMINAL_XZ[name][1] + seat_z + self.scale * d
-             for name, d in zip(BODY_NAMES, np.asarray(relative_displacement, float).tolist())}
-        peak_ratio = np.asarray(peak_ratio, float).tolist()
-        specs = [MarkerSpec('seat', 0, CUBE, (0.0, 0.0, seat_z - SEAT_SIZE[2] / 2), SEAT_SIZE,
-                            SEAT_RGBA)]
-        for i, (name, ratio) in enumerate(zip(BODY_NAMES, peak_ratio)):
+        return self.frames(np.asarray(relative_displacement, float)[None],
+                           np.array([float(seat_displacement)]),
+                           np.asarray(peak_ratio, float)[None]).specs(0)
+
+    def frames(self, relative_displacement: np.ndarray, seat_displacement: np.ndarray,
+               peak_ratio: np.ndarray) -> MarkerFrames:
+        """The markers of k states: (k, 6), (k,), (k, 6) as in build()."""
+        k = relative_displacement.shape[0]
+        seat_z = (self.scale * seat_displacement if self.motion == 'absolute'
+                  else np.zeros(k))
+        nominal = np.array([NOMINAL_XZ[name] for name in BODY_NAMES])    # (6, 2): x, z
+        z = nominal[:, 1] + seat_z[:, None] + self.scale * relative_displacement
+        count = 1 + 2 * len(BODY_NAMES) + len(self._lines)
+        positions = np.zeros((k, count, 3))
+        rgba = np.empty((k, count, 4))
+        positions[:, 0, 2] = seat_z - SEAT_SIZE[2] / 2
+        rgba[:, 0] = SEAT_RGBA
+        positions[:, 1:13:2, 0] = nominal[:, 0]
+        positions[:, 1:13:2, 2] = z
+        rgba[:, 1:13:2] = ar_colours(peak_ratio)
+        positions[:, 2:13:2, 0] = LABEL_DX
+        positions[:, 2:13:2, 2] = z
+        rgba[:, 2:13:2] = (1.0, 1.0, 1.0, 1.0)
+        for m, (_, _, colour, _) in enumerate(self._lines, 13):
+            rgba[:, m] = colour
+        points = np.zeros((k, self._end_body.size, 3))
+        points[:, :, 0] = self._end_x
+        body = self._end_body >= 0
+        points[:, body, 2] = z[:, self._end_body[body]]
+        points[:, ~body, 2] = (seat_z + PELVIS_Z)[:, None]
+        texts = [[''] + [t for name, ratio in zip(BODY_NAMES, row)
+                         for t in ('', f'{name} {ratio:.2f}' if math.isfinite(ratio)
+                                   else f'{name} -')] + [''] * len(self._lines)
+                 for row in np.asarray(peak_ratio, float).tolist()]
+        layout = [MarkerSpec('seat', 0, CUBE, (0.0, 0.0, 0.0), SEAT_SIZE, SEAT_RGBA)]
+        for i, name in enumerate(BODY_NAMES):
             shape, size = SHAPES[name]
-            x = NOMINAL_XZ[name][0]
-            specs.append(MarkerSpec('bodies', i, shape, (x, 0.0, z[name]), size,
-                                    ar_colour(float(ratio))))
-            label = f'{name} {ratio:.2f}' if math.isfinite(ratio) else f'{name} -'
-            specs.append(MarkerSpec('labels', i, TEXT_VIEW_FACING, (LABEL_DX, 0.0, z[name]),
-                                    (0.0, 0.0, 0.05), (1.0, 1.0, 1.0, 1.0), text=label))
-
-        def point(index: int) -> tuple[float, float, float]:
-            if index == PELVIS:
-                return (0.0, 0.0, seat_z + PELVIS_Z)
-            name = BODY_NAMES[index]
-            return (NOMINAL_XZ[name][0], 0.0, z[name])
-
-        joins = tuple(p for a, b in self.joins for p in (point(a), point(b)))
-        specs.append(MarkerSpec('joins', 0, LINE_LIST, (0.0, 0.0, 0.0),
-                                (LINE_WIDTH, 0.0, 0.0), JOIN_RGBA, joins))
-        if self.friction:
-            a, b = FRICTION_BODIES
-            specs.append(MarkerSpec('friction', 0, LINE_LIST, (0.0, 0.0, 0.0),
-                                    (2 * LINE_WIDTH, 0.0, 0.0), FRICTION_RGBA,
-                                    (point(a), point(b))))
-        return specs
+            layout.append(MarkerSpec('bodies', i, shape, (0.0, 0.0, 0.0), size, SEAT_RGBA))
+            layout.append(MarkerSpec('labels', i, TEXT_VIEW_FACING, (0.0, 0.0, 0.0),
+                                     (0.0, 0.0, 0.05), SEAT_RGBA))
+        for ns, width, colour, line in self._lines:
+            layout.append(MarkerSpec(ns, 0, LINE_LIST, (0.0, 0.0, 0.0), (width, 0.0, 0.0),
+                                     colour, ((0.0, 0.0, 0.0),) * len(line)))
+        return MarkerFrames(layout, positions, rgba, points, texts)
 
 
 def lifetime_s(rate_hz: float) -> float:
