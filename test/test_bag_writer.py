@@ -11,8 +11,9 @@ from mcap_ros2._dynamic import serialize_dynamic
 from rosbags.highlevel import AnyReader
 
 from seat_occupant_sim.bag.definitions import DefinitionSource
+from seat_occupant_sim import contract
 from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPANT_STATE_FIELDS,
-                                             HeaderedLayout)
+                                             HeaderedLayout, ride_comfort_fields)
 from seat_occupant_sim.bag.qos import QosProfile, parse_profiles
 from seat_occupant_sim.bag.writer import Ros2McapWriter
 from test_bag_fixtures import T0_NS, TYPESTORE, imu, occupant_msgs, serialize
@@ -163,6 +164,21 @@ def test_ratio_layout_with_its_constant_string_encodes_like_mcap_ros2():
         'definition': 'sliding_window_abs_accel', 'window_s': 2.0,
         'peak': [0.0, 1.0, 2.0, 3.0, 4.0, 5.0], 'rms': [1.0] * 6, 'seat_peak': 1.5,
         'seat_rms': 0.5, 'sample_count': 123}))
+
+
+@pytest.mark.parametrize('location, weighting, comfort', [
+    ('seat', 'Wk', 'not uncomfortable'), ('seat_total', 'Wd+Wd+Wk', 'fairly uncomfortable'),
+    ('h', 'W', '')])
+def test_ride_comfort_layout_encodes_like_mcap_ros2(location, weighting, comfort):
+    """A RideComfort per (location, class) layout: strings of every length and alignment."""
+    values = dict(zip(contract.COMFORT_FIELDS, (0.5, 0.25, 1.5, 2.0, 3.0, 1.25, 1.75, 60.0)))
+    layout = HeaderedLayout('seat', ride_comfort_fields(location, weighting, comfort))
+    row = layout.encode([7 * 10**9 + 11], **{k: [v] for k, v in values.items()})
+    name = 'seat_occupant_msgs/msg/RideComfort'
+    encode = serialize_dynamic(name, DefinitionSource().get(name).text)[name]
+    assert row[0].tobytes() == bytes(encode({
+        'header': {'stamp': {'sec': 7, 'nanosec': 11}, 'frame_id': 'seat'},
+        'location': location, 'weighting': weighting, 'comfort': comfort, **values}))
 
 
 def test_fixed_layout_encodes_the_bytes_of_mcap_ros2_and_rosbags():

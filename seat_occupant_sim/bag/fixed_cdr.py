@@ -21,6 +21,16 @@ CDR_LE = b'\x00\x01\x00\x00'
 # After the header, in .msg order: (field, numpy type, count) or (field, 'string', the text).
 OCCUPANT_STATE_FIELDS = tuple((name, '<f8', 6 if name in contract.BODY_ARRAY_FIELDS else 1)
                               for name in contract.STATE_FIELDS)
+
+
+def ride_comfort_fields(location: str, weighting: str, comfort: str) -> tuple:
+    """RideComfort's fields: its strings are constant for one location and comfort class, so
+    a layout per (location, weighting, class) encodes it like the fixed-size messages."""
+    numbers = [(name, '<f8', 1) for name in contract.COMFORT_FIELDS]
+    return (('location', 'string', location), ('weighting', 'string', weighting),
+            *numbers[:-1], ('comfort', 'string', comfort), numbers[-1])
+
+
 ACCELERATION_RATIOS_FIELDS = (
     ('definition', 'string', contract.RATIOS_DEFINITION), ('window_s', '<f8', 1),
     ('peak', '<f8', 6), ('rms', '<f8', 6), ('seat_peak', '<f8', 1), ('seat_rms', '<f8', 1),

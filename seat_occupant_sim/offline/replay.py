@@ -33,7 +33,7 @@ from seat_occupant_sim import contract
 from seat_occupant_sim.cadence import Cadence
 from seat_occupant_sim.bag.definitions import MessageDefinition
 from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPANT_STATE_FIELDS,
-                                             HeaderedLayout)
+                                             HeaderedLayout, ride_comfort_fields)
 from seat_occupant_sim.bag.marker_stream import MarkerStream
 from seat_occupant_sim.bag.qos import parse_profiles
 from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog
@@ -206,11 +206,20 @@ class _Outputs:
         self.layout = HeaderedLayout(options.frame_id, OCCUPANT_STATE_FIELDS)
         self.ratios_layout = HeaderedLayout(options.frame_id, ACCELERATION_RATIOS_FIELDS)
         self.frame_id = options.frame_id
+        self._comfort_layouts: dict[tuple[str, str, str], HeaderedLayout] = {}
         self.markers = None
         if options.markers_rate_hz > 0:
             self.markers = MarkerStream(self.writer, params, options.frame_id,
                                         options.markers_rate_hz, options.ratios_window_s,
                                         options.markers_scale, options.markers_motion)
+
+    def comfort_layout(self, location: str, weighting: str, comfort: str) -> HeaderedLayout:
+        """The RideComfort layout of one location and comfort class (its strings)."""
+        key = (location, weighting, comfort)
+        if key not in self._comfort_layouts:
+            self._comfort_layouts[key] = HeaderedLayout(self.frame_id,
+                                                        ride_comfort_fields(*key))
+        return self._comfort_layouts[key]
 
 
 def run_replay(path: str | Path, params: ModelParams, integration: IntegrationParams, *,
@@ -379,15 +388,12 @@ class _Replay:
                 rms=[_finite(ratios.rms())], seat_peak=[_finite(ratios.seat_peak)],
                 seat_rms=[_finite(ratios.seat_rms)], sample_count=[ratios.sample_count])
             return [(out.ratios_id, row[0].tobytes())]
-        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-        header = {'stamp': {'sec': sec, 'nanosec': nanosec}, 'frame_id': out.frame_id}
         messages = []
         for location, figures in self.meters.figures().items():
-            fields = {name: contract.published(getattr(figures, name))
-                      for name in contract.COMFORT_FIELDS}
-            messages.append((out.comfort_id, out.writer.encode(COMFORT_TYPE, {
-                'header': header, 'location': location, 'weighting': figures.weighting,
-                'comfort': figures.comfort_text, **fields})))
+            layout = out.comfort_layout(location, figures.weighting, figures.comfort_text)
+            row = layout.encode([stamp_ns], **{name: [contract.published(getattr(figures, name))]
+                                               for name in contract.COMFORT_FIELDS})
+            messages.append((out.comfort_id, row[0].tobytes()))
         return messages
 
     def _flush_periodic(self) -> None:
