@@ -31,8 +31,10 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
     graph = rclpy.create_node('parity_probe', context=context)
     path = tmp_path / 'drive.mcap'
     try:
+        # stalls of a loaded machine are caught up, not dropped: a dropped backlog is a gap in
+        # the recording that the replay steps through at rest, and its a_w then differs
         with NodeProcess(tmp_path, recording__enabled=True, recording__path=str(path),
-                         excitation__frequency_hz=4.0) as node:
+                         excitation__frequency_hz=4.0, stepping__max_catchup_s=1.0) as node:
             deadline = time.monotonic() + 40
             while time.monotonic() < deadline and not graph.count_subscribers('/occupant/state'):
                 time.sleep(0.2)
