@@ -20,7 +20,6 @@ Same log and options give the same file, byte for byte: nothing depends on the w
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import time
@@ -31,9 +30,10 @@ from pathlib import Path
 import numpy as np
 
 from seat_occupant_sim import contract
+from seat_occupant_sim.cadence import Cadence
 from seat_occupant_sim.bag.definitions import MessageDefinition
 from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPANT_STATE_FIELDS,
-                                             HeaderedLayout)
+                                             HeaderedLayout, ride_comfort_fields)
 from seat_occupant_sim.bag.marker_stream import MarkerStream
 from seat_occupant_sim.bag.qos import parse_profiles
 from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog
@@ -46,7 +46,6 @@ from seat_occupant_sim.model.step import step_end_problems
 from seat_occupant_sim.seat_motion import SeatFrame, simulate_samples
 from seat_occupant_sim.visual.markers import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
-COMFORT_BODIES = [BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES]
 STATE_TOPIC = '/occupant/state'
 RATIOS_TOPIC = '/occupant/acceleration_ratios'
 COMFORT_TOPIC = '/occupant/ride_comfort'
@@ -186,25 +185,6 @@ class _WholeLogRatios:
                     float(rms[0]))
 
 
-class _Cadence:
-    """Splits sample stamps into periods; a period ends before the first row of the next."""
-
-    def __init__(self, rate_hz: float) -> None:
-        self.period_ns = contract.period_ns(rate_hz)
-        self.origin: int | None = None
-        self.last_group: int | None = None
-
-    def starts(self, t_ns: np.ndarray) -> np.ndarray:
-        """Rows of ``t_ns`` that start a new period (a message is due just before them)."""
-        if self.origin is None:
-            self.origin = int(t_ns[0])
-        group = (t_ns - self.origin) // self.period_ns
-        previous = np.concatenate(([group[0] if self.last_group is None else self.last_group],
-                                   group[:-1]))
-        self.last_group = int(group[-1])
-        return np.flatnonzero(group != previous)
-
-
 class _Outputs:
     """The OUT file: topics, fast state rows, ratio and comfort messages in log-time order."""
 
@@ -226,11 +206,20 @@ class _Outputs:
         self.layout = HeaderedLayout(options.frame_id, OCCUPANT_STATE_FIELDS)
         self.ratios_layout = HeaderedLayout(options.frame_id, ACCELERATION_RATIOS_FIELDS)
         self.frame_id = options.frame_id
+        self._comfort_layouts: dict[tuple[str, str, str], HeaderedLayout] = {}
         self.markers = None
         if options.markers_rate_hz > 0:
             self.markers = MarkerStream(self.writer, params, options.frame_id,
                                         options.markers_rate_hz, options.ratios_window_s,
                                         options.markers_scale, options.markers_motion)
+
+    def comfort_layout(self, location: str, weighting: str, comfort: str) -> HeaderedLayout:
+        """The RideComfort layout of one location and comfort class (its strings)."""
+        key = (location, weighting, comfort)
+        if key not in self._comfort_layouts:
+            self._comfort_layouts[key] = HeaderedLayout(self.frame_id,
+                                                        ride_comfort_fields(*key))
+        return self._comfort_layouts[key]
 
 
 def run_replay(path: str | Path, params: ModelParams, integration: IntegrationParams, *,
@@ -247,7 +236,7 @@ def run_replay(path: str | Path, params: ModelParams, integration: IntegrationPa
     exists (and ``overwrite`` is off) and ValueError when OUT would be the log itself.
     """
     frame = SeatFrame(axis, options.forward, remove_gravity)
-    log = SeatMotionLog(path, topic, 'z', remove_gravity, time_source=time_source)
+    log = SeatMotionLog(path, topic, time_source=time_source)
     if options.out is not None and _same_file(options.out, log.path):
         raise ValueError(f'{options.out} is the log being replayed: refusing to write over it')
     started = time.perf_counter()
@@ -276,11 +265,12 @@ class _Replay:
         self.pending: list[SeatBlock] = []
         self.whole = _WholeLogRatios()
         self.ratios = RunningRatios(options.ratios_window_s)
-        self.ratio_cadence = _Cadence(options.ratios_rate_hz)
-        self.comfort_cadence = _Cadence(options.comfort_rate_hz)
+        self.ratio_cadence = Cadence(contract.period_ns(options.ratios_rate_hz))
+        self.comfort_cadence = Cadence(contract.period_ns(options.comfort_rate_hz))
         self.meters = SubstepComfort(options.weighting, sim.dt, horizontal=True)
         self.driver_problems: list[str] = []
         self.unanswered = 0
+        self.rows_done = 0                            # input rows answered or skipped
         self.samples = 0
         self.origin: int | None = None
         self.last_row: tuple[int, int] | None = None     # (state stamp, log time) of last row
@@ -305,37 +295,30 @@ class _Replay:
             self.pending.append(block)
             yield block.t_ns, block.xyz
 
-    def _rows(self, t_ns: np.ndarray) -> tuple[np.ndarray, list[bytes] | None, np.ndarray]:
-        """Log times and payloads of the pending input rows with these stamps (FIFO)."""
+    def _rows(self, rows: np.ndarray) -> tuple[np.ndarray, list[bytes] | None]:
+        """Log times and payloads of the input rows the driver answered (its row numbers);
+        the rows it skipped (its cleaner dropped them) are counted and forgotten."""
+        first = self.rows_done
         pending = self.pending
-        stamps = np.concatenate([b.t_ns for b in pending])
-        found = np.searchsorted(stamps, t_ns)
-        matched = (found < len(stamps)) & (stamps[np.minimum(found, len(stamps) - 1)] == t_ns)
-        found = found[matched]
-        used = int(found[-1]) + 1 if len(found) else 0
-        self.unanswered += used - len(found)           # rows the driver's gate rejected
-        log_times = np.concatenate([b.log_time_ns for b in pending])[found]
+        index = rows - first
+        log_times = np.concatenate([b.log_time_ns for b in pending])[index]
         payloads = None
         if pending[0].payloads is not None:
             every = [p for b in pending for p in b.payloads]
-            payloads = [every[i] for i in found.tolist()]
-        self._drop_pending(used)
-        return log_times, payloads, matched
-
-    def _drop_pending(self, count: int) -> None:
-        while self.pending and count >= len(self.pending[0].t_ns):
-            count -= len(self.pending.pop(0).t_ns)
-        if self.pending and count:
-            self.pending[0] = self.pending[0].tail(count)
+            payloads = [every[i] for i in index.tolist()]
+        used = int(index[-1]) + 1
+        self.unanswered += used - len(rows)
+        self.rows_done += used
+        while pending and used >= len(pending[0].t_ns):
+            used -= len(pending.pop(0).t_ns)
+        if pending and used:
+            pending[0] = pending[0].tail(used)
+        return log_times, payloads
 
     def _answer(self, r) -> None:
-        log_times, payloads, matched = self._rows(r.t_ns)
-        if not matched.all():
-            r = dataclasses.replace(r, **{f.name: getattr(r, f.name)[matched]
-                                          for f in dataclasses.fields(r)
-                                          if f.name != 'substeps'})
         if not len(r.t_ns):
             return
+        log_times, payloads = self._rows(r.row)
         if not (np.isfinite(r.acceleration).all() and np.isfinite(r.seat_acceleration).all()):
             self.driver_problems.append('the model output became non-finite; replay stopped '
                                         'there')
@@ -365,10 +348,9 @@ class _Replay:
 
     def _periodic(self, r, log_times: np.ndarray) -> list[tuple[int, int, bytes]]:
         """Update ratios and comfort meters; messages due, as (after row, channel, payload)."""
-        sub = r.substeps
-        comfort = np.column_stack((sub.seat, sub.body[:, COMFORT_BODIES], sub.seat_xy))
+        comfort = r.substeps.rows
         # substep k ends at grid point k0 + k + 1; sample row i sits on grid point of state_t_ns
-        sub_end_ns = int(r.state_t_ns[-1]) - (len(sub.seat) - 1 - np.arange(len(sub.seat))) \
+        sub_end_ns = int(r.state_t_ns[-1]) - (len(comfort) - 1 - np.arange(len(comfort))) \
             * round(self.sim.dt * 1e9)
         sub_lo, half_step = 0, round(self.sim.dt * 0.5e9)
         inserts: list[tuple[int, int, bytes]] = []
@@ -406,15 +388,12 @@ class _Replay:
                 rms=[_finite(ratios.rms())], seat_peak=[_finite(ratios.seat_peak)],
                 seat_rms=[_finite(ratios.seat_rms)], sample_count=[ratios.sample_count])
             return [(out.ratios_id, row[0].tobytes())]
-        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-        header = {'stamp': {'sec': sec, 'nanosec': nanosec}, 'frame_id': out.frame_id}
         messages = []
         for location, figures in self.meters.figures().items():
-            fields = {name: contract.published(getattr(figures, name))
-                      for name in contract.COMFORT_FIELDS}
-            messages.append((out.comfort_id, out.writer.encode(COMFORT_TYPE, {
-                'header': header, 'location': location, 'weighting': figures.weighting,
-                'comfort': figures.comfort_text, **fields})))
+            layout = out.comfort_layout(location, figures.weighting, figures.comfort_text)
+            row = layout.encode([stamp_ns], **{name: [contract.published(getattr(figures, name))]
+                                               for name in contract.COMFORT_FIELDS})
+            messages.append((out.comfort_id, row[0].tobytes()))
         return messages
 
     def _flush_periodic(self) -> None:
@@ -441,7 +420,7 @@ class _Replay:
                 source=f'{log.path.name} {log.topic}', notes=comfort_notes(self.meters,
                                                                             bandwidth))
         problems = log.problems + self.driver_problems
-        if self.unanswered:
+        if self.unanswered and self.outputs is not None:
             problems.append(f'{self.unanswered} input samples were not answered by the model '
                             '(see the dropped samples above); they are not in OUT')
         writer = self.outputs.writer if self.outputs is not None else None
