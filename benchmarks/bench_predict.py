@@ -63,7 +63,7 @@ def timed(work) -> tuple[float, float]:
 
 def core_figures() -> None:
     model = load_config_file(ROOT / 'config' / 'occupant.yaml')
-    first, _ = timed(lambda: predict_comfort(candidates(2), RATE, *model))
+    first, _ = timed(lambda: predict_comfort(candidates(2), RATE_HZ, *model))
     print(f'core, first call (imports numba, loads the compiled kernels): {first:.2f} s')
     sim = Simulator(*model)
     still = np.zeros(2 * round(SECONDS / model[1].dt) + 1)
@@ -71,7 +71,7 @@ def core_figures() -> None:
         seats = candidates(count)
         runs, plain = [], []
         for _ in range(repeats):
-            runs.append(timed(lambda: predict_comfort(seats, RATE, *model)))
+            runs.append(timed(lambda: predict_comfort(seats, RATE_HZ, *model)))
             plain.append(timed(lambda: sim.advance(still)))
         wall, cpu = np.array(runs).T * 1e3
         reference = min(w for w, _ in plain) * 1e3
