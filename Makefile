@@ -18,13 +18,14 @@ PKG_SOURCES := package.xml setup.py setup.cfg $(wildcard config/*.yaml config/pr
 help:
 	@echo 'make demo   - set up, then run the node ~10 s on config/occupant.yaml'
 	@echo 'make test   - set up, then run the whole test suite against real rclpy + Fast DDS'
-	@echo 'make setup  - .venv with pinned wheels, CMake export fixes, colcon build into install/, AOT sweep kernels,'
+	@echo 'make setup  - .venv with pinned wheels, CMake export fixes, colcon build into install/, AOT sweep kernels, the prediction kernel in numba'\''s cache,'
 	@echo '             chromium for the report test (apt-get, when root and missing)'
 	@echo 'make bench  - run the benchmark scripts (prints figures)'
 	@echo 'make pin    - re-resolve requirements.in into requirements.txt'
 
 setup: $(BUILT)
 	$(RUN) python tools/build_aot_kernels.py
+	$(RUN) python tools/warm_prediction_kernel.py
 	tools/ensure_chromium.sh
 
 $(INSTALLED): requirements.txt tools/fix_cmake_exports.py
