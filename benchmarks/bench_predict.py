@@ -21,6 +21,7 @@ ticks while requests run.
 
 import argparse
 import math
+import os
 import subprocess
 import time
 from pathlib import Path
@@ -74,12 +75,11 @@ def core_figures() -> None:
             runs.append(timed(lambda: predict_comfort(seats, RATE_HZ, *model)))
             plain.append(timed(lambda: sim.advance(still)))
         wall, cpu = np.array(runs).T * 1e3
-        reference = min(w for w, _ in plain) * 1e3
+        plain_wall, plain_cpu = np.array(plain).T.min(axis=1) * 1e3
         print(f'core, {count:2d} x 10 s at 100 Hz: best {wall.min():7.1f} ms, median '
-              f'{np.median(wall):7.1f} ms (CPU, all threads: best {cpu.min():7.1f} ms); '
-              f'plain 10 s advance meanwhile best {reference:5.1f} ms: ratio '
-              f'{wall.min() / reference:5.2f} (x 13 ms = {wall.min() / reference * 13:5.0f} ms '
-              'on the quiet VM)')
+              f'{np.median(wall):7.1f} ms, CPU (all threads) best {cpu.min():7.1f} ms; a plain '
+              f'10 s advance meanwhile {plain_wall:5.1f} ms, CPU {plain_cpu:5.1f} ms: ratio '
+              f'{wall.min() / plain_wall:5.2f} wall, {cpu.min() / plain_cpu:5.2f} CPU')
 
 
 class Client:
@@ -151,6 +151,8 @@ def main() -> None:
     parser.add_argument('--rate', type=float, default=500.0, help='node publish_rate_hz')
     parser.add_argument('--seconds', type=float, default=10.0, help='quiet and burst windows')
     args = parser.parse_args()
+    print('load average (1, 5, 15 min): ' + ', '.join(f'{v:.2f}' for v in os.getloadavg())
+          + f' on {os.cpu_count()} cores')
     core_figures()
     rclpy.init()
     client = Client()
