@@ -56,14 +56,14 @@ def test_groups_fill_the_threads_and_small_ones_step_one_by_one():
     assert lanes_per_group(2 * MIN_LANES - 1, 2) == MIN_LANES
     assert lanes_per_group(32, 2) == 16 == MAX_LANES
     assert lanes_per_group(256, 2) == MAX_LANES
-    assert lanes_per_group(20, 2) == 10
+    assert lanes_per_group(24, 2) == 12
 
 
 def test_a_lockstep_batch_gives_each_candidate_what_it_gives_alone():
     params, integration = model_from_options({})
     t = np.arange(501) / 100.0
     seats = np.stack([(1.0 + 0.1 * c) * np.sin(2 * math.pi * (1.5 + 0.7 * c) * t)
-                      for c in range(2 * MAX_LANES + 3)])            # groups of 16, 16, 3
+                      for c in range(2 * MAX_LANES + 3)])   # lockstep 16, 16; 3 one by one
     batch = predict_comfort(seats, 100.0, params, integration)
     for c in (0, 7, MAX_LANES, 2 * MAX_LANES + 2):
         alone = predict_comfort(seats[c], 100.0, params, integration).candidates[0]

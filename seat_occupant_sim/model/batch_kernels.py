@@ -26,9 +26,10 @@ from seat_occupant_sim.model.lane_kernels import advance_lanes
 #: Substeps per call of kernels.advance (0.1 s at 1e-4 s): short calls cost an extra
 #: derivative and set-up each (blocks of 10 substeps made a candidate 1.5x a plain run).
 CHUNK_STEPS = 1000
-#: Lockstep groups: fewer lanes than MIN_LANES step no faster than one candidate after
-#: another (the SIMD loops' set-up); beyond MAX_LANES a group gains little and leaves cores idle.
-MIN_LANES = 8
+#: Lockstep groups. Measured (CPU time against one by one): 8 lanes 0.99x, 12 1.27x, 16
+#: 1.5-1.7x, 32 2.3x (the SIMD loops run whole vectors of 8 and the rest one by one), so
+#: fewer than MIN_LANES step one after another; MAX_LANES keeps 32 candidates on 2 cores.
+MIN_LANES = 12
 MAX_LANES = 16
 
 
@@ -42,7 +43,8 @@ def lanes_per_group(candidates: int, threads: int) -> int:
 def advance_candidates(x0, seat, samples_per_step, n_steps, every, phase0, heart_hz, dt,
                        method, q, anchor, bodies, sos, lanes, rows_out, seat_stats, body_stats,
                        finite):
-    """Run each candidate c from the state x0 (12,) for n_steps steps of dt, ``lanes`` a group.
+    """Run each candidate c from the state x0 (12,) for n_steps steps of dt, ``lanes`` a group
+    (in lockstep when at least MIN_LANES, else one by one).
 
     seat: (C, N) samples, sample k at time k / rate, so samples_per_step = rate * dt; the
     seat acceleration at a substep point is interpolated between the samples around it.
@@ -56,9 +58,16 @@ def advance_candidates(x0, seat, samples_per_step, n_steps, every, phase0, heart
     candidates = seat.shape[0]
     for g in prange((candidates + lanes - 1) // lanes):
         first = g * lanes
-        _run_group(x0, seat, first, min(lanes, candidates - first), samples_per_step,
-                   n_steps, every, phase0, heart_hz, dt, method, q, anchor, bodies, sos,
-                   rows_out, seat_stats, body_stats, finite)
+        count = min(lanes, candidates - first)
+        if count >= MIN_LANES:
+            _run_group(x0, seat, first, count, samples_per_step, n_steps, every, phase0,
+                       heart_hz, dt, method, q, anchor, bodies, sos, rows_out, seat_stats,
+                       body_stats, finite)
+        else:  # a group (or the last one's remainder) too small to gain: one by one
+            for c in range(first, first + count):
+                _run_group(x0, seat, c, 1, samples_per_step, n_steps, every, phase0,
+                           heart_hz, dt, method, q, anchor, bodies, sos, rows_out, seat_stats,
+                           body_stats, finite)
 
 
 @njit(cache=True, nogil=True, error_model='numpy')

@@ -4,8 +4,8 @@ Why: a comfort prediction steps many candidates through copies of one model. Ste
 after another, each RK stage is a short chain of dependent scalar operations and the heart
 pulses are evaluated again for every candidate. In lockstep, each operation of the equations
 runs over a row of lanes (arrays (12, lanes), lanes innermost), which the compiler turns
-into SIMD loops (AVX2 here: 16 lanes stepped ~2x faster than 16 scalar runs), and the pulse
-forces, the same for every lane (one heart phase), are evaluated once.
+into SIMD loops (AVX2 here: 16 lanes step 1.5-1.7x, 32 2.3x as fast as one by one), and
+the pulse forces, the same for every lane (one heart phase), are evaluated once.
 
 The operations and their order are kernels.py's, lane by lane, so every lane's results are
 those of kernels.advance bit for bit (test/test_lane_kernels.py checks it for each
