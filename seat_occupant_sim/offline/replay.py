@@ -276,7 +276,8 @@ class _Replay:
         self.last_row: tuple[int, int] | None = None     # (state stamp, log time) of last row
 
     def run(self) -> None:
-        run = simulate_samples(self.sim, self._feed(), frame=self.frame, substeps=True)
+        run = simulate_samples(self.sim, self._feed(), frame=self.frame, substeps=True,
+                               motion=self.options.out is not None)
         try:
             for response in run:
                 self._answer(response)

@@ -21,7 +21,7 @@ def rate_samples(chunks: Iterable[tuple[np.ndarray, np.ndarray]], params, integr
     (n,) vertical seat acceleration (m/s^2, gravity-free) or (n, 3) raw readings."""
     sim = Simulator(params, integration)
     sim.set_seat_frequency(None)                     # a recorded ride: the parameter heart rate
-    run = simulate_samples(sim, chunks, frame=frame, substeps=True)
+    run = simulate_samples(sim, chunks, frame=frame, substeps=True, motion=False)
     meters = None
     for response in run:
         rows = response.substeps.rows

@@ -21,7 +21,8 @@ not emitted yet. How it proceeds, deterministically:
 - Each sample is answered with the state at the grid point nearest its stamp (at most dt/2
   away): seat acceleration, velocity and displacement (SeatIntegrator, drift-controlled),
   body displacement (absolute and relative to the seat), absolute velocity and absolute
-  acceleration, as arrays per emitted batch.
+  acceleration, as arrays per emitted batch; with motion=False only the accelerations (what
+  ratios and comfort need: the seat integrator is then not run).
 - A gap longer than gap_reset_s is not stepped through: the occupant has long settled, so
   the model and the seat integrator restart at rest and the grid restarts at the next
   sample (reported). Shorter gaps are stepped through in bounded blocks.
@@ -68,18 +69,20 @@ class Substeps:
 
 @dataclass(frozen=True)
 class SampleResponse:
-    """The model's answer to a batch of consecutive samples (arrays of one length k)."""
+    """The model's answer to a batch of consecutive samples (arrays of one length k); the
+    seat's and bodies' velocity and displacement are None unless the run was asked for
+    ``motion`` (a summary needs accelerations only)."""
 
     t_ns: np.ndarray                  # (k,) int64 sample stamps
     row: np.ndarray                   # (k,) int64 row of each sample in the input fed
     state_t_ns: np.ndarray            # (k,) int64 instant of the state (nearest grid point)
     sample_acceleration: np.ndarray   # (k,) the samples' own values, m/s^2
     seat_acceleration: np.ndarray     # (k,) seat acceleration driving the model there, m/s^2
-    seat_velocity: np.ndarray         # (k,) m/s, drift-controlled
-    seat_displacement: np.ndarray     # (k,) m, drift-controlled
-    displacement: np.ndarray          # (k, 6) absolute body displacement, m
-    relative_displacement: np.ndarray  # (k, 6) body minus seat, m
-    velocity: np.ndarray              # (k, 6) absolute body velocity, m/s
+    seat_velocity: np.ndarray | None          # (k,) m/s, drift-controlled
+    seat_displacement: np.ndarray | None      # (k,) m, drift-controlled
+    displacement: np.ndarray | None           # (k, 6) absolute body displacement, m
+    relative_displacement: np.ndarray | None  # (k, 6) body minus seat, m
+    velocity: np.ndarray | None               # (k, 6) absolute body velocity, m/s
     acceleration: np.ndarray          # (k, 6) absolute body acceleration, m/s^2
     substeps: Substeps | None = None
 
@@ -93,7 +96,8 @@ def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
                      stale_policy: str = contract.DEFAULT_STALE_POLICY,
                      max_abs_accel_m_s2: float = contract.MAX_ABS_ACCEL_M_S2,
                      corner_hz: float = 0.1, gap_reset_s: float = DEFAULT_GAP_RESET_S,
-                     reset: bool = True, substeps: bool = False) -> SampleSimulation:
+                     reset: bool = True, substeps: bool = False,
+                     motion: bool = True) -> SampleSimulation:
     """Iterable of SampleResponse batches for the log ``chunks``; its .problems fill as it runs.
 
     sim is a seat_occupant_sim.model.Simulator; reset=True starts it from rest; ``frame``
@@ -102,7 +106,7 @@ def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
     return SampleSimulation(sim, chunks, frame=frame or SeatFrame(), stale_after_s=stale_after_s,
                             stale_policy=stale_policy, max_abs_accel_m_s2=max_abs_accel_m_s2,
                             corner_hz=corner_hz, gap_reset_s=gap_reset_s, reset=reset,
-                            substeps=substeps)
+                            substeps=substeps, motion=motion)
 
 
 class SampleSimulation:
@@ -111,7 +115,7 @@ class SampleSimulation:
     def __init__(self, sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
                  frame: SeatFrame, stale_after_s: float, stale_policy: str,
                  max_abs_accel_m_s2: float, corner_hz: float, gap_reset_s: float, reset: bool,
-                 substeps: bool):
+                 substeps: bool, motion: bool):
         if not gap_reset_s > stale_after_s:
             raise ValueError(f'gap_reset_s ({gap_reset_s!r}) must exceed stale_after_s '
                              f'({stale_after_s!r})')
@@ -123,6 +127,7 @@ class SampleSimulation:
         self._gap_reset_s = float(gap_reset_s)
         self.frame = frame
         self._substeps = substeps
+        self._motion = motion
         self._stream = SampleStream(_STREAM_CAPACITY, stale_after_s, stale_policy)
         self._horizontal: tuple[SampleStream, ...] | None = None     # set by the first chunk
         self._integrator = SeatIntegrator(self._dt, corner_hz)
@@ -267,8 +272,11 @@ class SampleSimulation:
         Python than the model does); each sample takes the state at the end of its step.
         """
         count = t_ns.size
-        seat_a, seat_v, seat_d = np.empty(count), np.empty(count), np.empty(count)
-        rel_d, rel_v, body_a = np.empty((count, 6)), np.empty((count, 6)), np.empty((count, 6))
+        motion = self._motion
+        seat_a, body_a = np.empty(count), np.empty((count, 6))
+        if motion:
+            seat_v, seat_d = np.empty(count), np.empty(count)
+            rel_d, rel_v = np.empty((count, 6)), np.empty((count, 6))
         sim, dt = self._sim, self._dt
         if self._current is None:
             self._current = self._seat_point()
@@ -277,8 +285,10 @@ class SampleSimulation:
             rows = np.empty((max(0, int(grid[-1]) - self._k),
                              len(COMFORT_BODIES) + 1 + (2 if self._horizontal else 0)))
         i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
-        seat_a[:i], seat_v[:i], seat_d[:i], body_a[:i] = self._current
-        rel_d[:i], rel_v[:i] = sim.displacement, sim.velocity
+        seat_a[:i], body_a[:i] = self._current[0], self._current[3]
+        if motion:
+            seat_v[:i], seat_d[:i] = self._current[1], self._current[2]
+            rel_d[:i], rel_v[:i] = sim.displacement, sim.velocity
         done = 0
         while i < count:
             first = self._k
@@ -287,7 +297,8 @@ class SampleSimulation:
             seat = self._stream.values_on_grid(first, 0.5, 2 * m + 1, dt)
             j = int(np.searchsorted(grid, last, side='right'))
             steps = grid[i:j] - first                               # 1 .. last - first
-            seat_v[i:j], seat_d[i:j] = self._integrator.update(seat, at=2 * steps)
+            if motion:
+                seat_v[i:j], seat_d[i:j] = self._integrator.update(seat, at=2 * steps)
             body = sim.advance(seat)
             if rows is not None:
                 block = rows[done:done + m]
@@ -299,8 +310,9 @@ class SampleSimulation:
                 done += m
             seat_a[i:j] = seat[2 * steps]
             body_a[i:j] = body[steps - 1]
-            rel_d[i:j] = sim.last_displacements[steps - 1]
-            rel_v[i:j] = sim.last_velocities[steps - 1]
+            if motion:
+                rel_d[i:j] = sim.last_displacements[steps - 1]
+                rel_v[i:j] = sim.last_velocities[steps - 1]
             self._k = last
             self._current = (float(seat[-1]), self._integrator.velocity,
                              self._integrator.displacement, body[-1].copy())
@@ -309,8 +321,10 @@ class SampleSimulation:
             i = j
         origin = self._stream.origin_ns
         state_t_ns = origin + np.rint(grid * dt * 1e9).astype(np.int64)
-        return SampleResponse(t_ns.copy(), rows_in.copy(), state_t_ns, accel.copy(), seat_a, seat_v, seat_d,
-                              rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None], body_a,
+        kinematics = ((seat_v, seat_d, rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None])
+                      if motion else (None,) * 5)
+        return SampleResponse(t_ns.copy(), rows_in.copy(), state_t_ns, accel.copy(), seat_a,
+                              *kinematics, body_a,
                               None if rows is None else Substeps(rows[:done]))
 
     def _finish(self) -> None:
