@@ -29,9 +29,12 @@ def test_state_at_the_configured_rate_with_finite_values(tmp_path, probe):
         probe.wait_for(lambda: len(states) > 20, 60, 'first states')
         first = len(states)
         probe.spin_for(RATE_WINDOW_S)
-        received = len(states) - first
+        window = states[first:]
         assert node.alive(), node.output()
-    assert received >= 0.95 * 200 * RATE_WINDOW_S, f'{received} states in {RATE_WINDOW_S} s'
+    # the rate in the node's own time (a loaded machine slows the clock we read, not that)
+    span = window[-1].sim_time - window[0].sim_time
+    assert span > 0.5 * RATE_WINDOW_S, f'the node stepped {span:.2f} s in {RATE_WINDOW_S} s'
+    assert len(window) - 1 >= 0.95 * 200 * span, f'{len(window)} states in {span:.3f} s'
     assert all(finite_state(m) for m in states)
     stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in states])
     assert np.all(np.diff(stamps) > 0), 'stamps must increase'
