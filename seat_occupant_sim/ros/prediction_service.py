@@ -9,9 +9,8 @@ second thread whose priority (and its OpenMP threads') is lower, so on a busy ma
 ticks come first. Not the whole prediction at the lower priority: a thread the scheduler
 starves while it holds the GIL holds up the stepping thread with it (on the loaded VM, a
 nice-0 thread woke up to 140 ms late beside a nice-10 one calling a nogil kernel in a
-loop, 3-12 ms beside none). Requests queue on the first thread;
-beyond MAX_QUEUED waiting they are refused. ``status`` gives the counts for the node's
-/diagnostics.
+loop, 3-12 ms beside none). Requests queue on the first thread; beyond MAX_QUEUED waiting
+they are refused. ``status`` gives the counts for the node's /diagnostics.
 """
 
 from concurrent.futures import ThreadPoolExecutor
