@@ -59,9 +59,6 @@ def test_bad_samples_are_rejected_counted_and_never_reach_the_model(tmp_path, pr
     assert 'rejected (NON_FINITE:' in output and 'rejected (ABSURD:' in output
 
 
-@pytest.mark.skip(reason='KNOWN REGRESSION (found at the end of session 3, not fixed): after '
-                  'a stale period the node mostly does not resume stepping on the input; '
-                  'see the closing note. Skipped, not weakened, so it fails again once enabled.')
 def test_stale_input_is_reported_and_the_seat_is_taken_at_rest(tmp_path, probe):
     states = probe.listen(OccupantState, 'occupant/state')
     diagnostics = probe.listen(DiagnosticArray, '/diagnostics')

@@ -73,3 +73,35 @@ def test_a_vertical_forward_axis_is_refused_with_the_reason():
     frame = SeatFrame()
     assert frame.transform(t, xyz) is None
     assert 'forward axis x is (nearly) vertical' in frame.failure
+
+
+def test_a_pause_inside_the_window_restarts_it_and_both_paths_agree():
+    """A fragment (0.2 s while the seat lurches, tilted 30 deg) then a pause longer than
+    max_gap_s: the window starts again after the pause, and the level ride that follows
+    gives its own vertical. Message by message and in blocks (one spanning the pause) agree."""
+    t_ride, world, xyz = readings((0, 0, 0), n=2000)
+    lurch = np.radians(30.0)
+    fragment = G * np.tile([np.sin(lurch), 0.0, np.cos(lurch) + 0.5], (200, 1))
+    t = np.concatenate([np.arange(200) * MS, 2000 * MS + t_ride])
+    xyz = np.vstack([fragment, xyz])
+    by_message, by_block = SeatFrame(), SeatFrame()
+    one = np.array([by_message.transform_one(int(s), *r) for s, r in zip(t, xyz.tolist())])
+    block = np.vstack([by_block.transform(t[i:i + 150], xyz[i:i + 150])
+                       for i in range(0, len(t), 150)])
+    np.testing.assert_allclose(block, one, rtol=0, atol=1e-12)
+    for frame in (by_message, by_block):
+        assert frame.failure is None and frame.restarts == 1
+        assert frame.tilt_deg == pytest.approx(0.0, abs=0.5)
+    settled = t >= 3000 * MS
+    np.testing.assert_allclose(one[settled, 2], world[t_ride >= 1000 * MS, 2] - G, atol=0.05)
+
+
+def test_a_window_covered_to_near_its_end_is_judged_after_a_pause():
+    t, world, xyz = readings((0, 0, 180), n=900)             # 0.9 s of a 1 s window
+    later = np.arange(3000, 3100) * MS                         # the input resumes at 3 s
+    frame = SeatFrame(max_gap_s=0.3)
+    frame.transform(t, xyz)
+    assert frame.up is None and 'estimating' in frame.describe()
+    seat = frame.transform(later, xyz[:100])
+    assert frame.restarts == 0 and frame.tilt_deg == pytest.approx(180.0, abs=0.5)
+    np.testing.assert_allclose(seat[:, 2], world[:100, 2] - G, atol=0.05)

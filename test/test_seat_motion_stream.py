@@ -190,3 +190,32 @@ def test_reset_after_a_clock_jump_starts_afresh():
     assert source.state(6 * MS) is InputState.NO_DATA
     assert source.offer(6 * MS, (0.0, 0.0, 2.0), 'seat', 6 * MS) is None
     assert source.stream.times[0] == pytest.approx(0.001)
+
+
+def test_input_that_pauses_inside_the_gravity_window_is_followed_when_it_resumes():
+    """Default vertical (auto), as the node runs: 0.3 s of samples, a pause longer than the
+    stale timeout, then samples again. The fragment before the pause is not taken for the
+    gravity window (it averages 1.2 g: 'no stable gravity' would reject every later sample),
+    so the seat is at rest while stale and follows the samples once they resume."""
+    source = TopicInput(ORIGIN, delay_s=0.01, stale_timeout_s=0.3)
+    period, tick = 2 * MS, 5 * MS                          # 500 Hz samples, 200 Hz ticks
+    stamps = np.concatenate([np.arange(0, 300 * MS, period),
+                             np.arange(2800 * MS, 4500 * MS, period)])
+    seat = 9.80665 * np.sin(2 * np.pi * 5.0 * stamps * 1e-9)     # 1 g at 5 Hz, plus gravity
+    arrived, stepped = 0, 0.0
+    for now in range(tick, 4500 * MS, tick):              # the receive clock, injected
+        while arrived < stamps.size and stamps[arrived] <= now:
+            source.offer(ORIGIN + int(stamps[arrived]), (0.0, 0.0, 9.80665 + seat[arrived]),
+                         'seat', ORIGIN + now)                # rejections: counted, asserted below
+            arrived += 1
+        end = source.input_time_s(ORIGIN + now)
+        grid = np.linspace(stepped, end, 11)
+        values, stepped = source.seat_acceleration(grid), end
+        if 0.7 < end < 2.7:
+            assert source.state(ORIGIN + now) is InputState.STALE
+            assert np.all(values == 0.0)
+        if end > 2.81:
+            np.testing.assert_allclose(values, np.interp(grid, stamps * 1e-9, seat), atol=1e-9)
+            assert source.state(ORIGIN + now) is InputState.OK
+    assert source.gate.rejected == 0 and source.frame.failure is None
+    assert source.frame.restarts == 1 and source.frame.tilt_deg == pytest.approx(0.0, abs=1e-6)

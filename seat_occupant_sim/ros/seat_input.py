@@ -27,7 +27,7 @@ def topic_input_from(settings: dict, origin_ns: int) -> TopicInput:
                       max_future_s=max(s['input.max_future_s'], 1e-9),
                       expected_frame_id=s['input.frame_id'], max_rate_hz=s['input.max_rate_hz'])
     frame = SeatFrame(s['input.axis'], s['input.forward_axis'], s['input.remove_gravity'],
-                      s['input.gravity_m_s2'])
+                      s['input.gravity_m_s2'], max_gap_s=s['input.timeout_s'])
     return TopicInput(origin_ns, gate, frame, delay_s=s['input.delay_s'],
                       stale_timeout_s=s['input.timeout_s'], stale_policy=s['input.stale_policy'])
 

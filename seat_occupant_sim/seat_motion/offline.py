@@ -89,7 +89,8 @@ def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
     sim is a seat_occupant_sim.model.Simulator; reset=True starts it from rest; ``frame``
     turns (n, 3) readings into seat motion (a default SeatFrame, vertical auto, if None).
     """
-    return SampleSimulation(sim, chunks, frame=frame or SeatFrame(), stale_after_s=stale_after_s,
+    frame = frame or SeatFrame(max_gap_s=stale_after_s)
+    return SampleSimulation(sim, chunks, frame=frame, stale_after_s=stale_after_s,
                             stale_policy=stale_policy, max_abs_accel_m_s2=max_abs_accel_m_s2,
                             corner_hz=corner_hz, gap_reset_s=gap_reset_s, reset=reset,
                             substeps=substeps)

@@ -11,6 +11,10 @@ One rule, live and offline. The seat vertical ``up`` is a unit vector in sensor 
   is checked: its magnitude within GRAVITY_TOLERANCE of g and the two halves of the window
   agreeing within GRAVITY_STEADY_DEG. If not (a gravity-free topic, a log that starts
   moving), ``failure`` says why and which option to set, and no seat motion comes out.
+  The window is judged only when samples cover it: a gap longer than max_gap_s (the
+  input's stale timeout) inside it starts the window again at the sample after the gap,
+  since a fragment (a few samples of a ride, then silence) says nothing about gravity and a
+  failure is final. A window covered up to within max_gap_s of its end is judged as is.
 
 Vertical seat acceleration = reading·up − g (g only with remove_gravity). The horizontal axes
 are levelled: fore-aft is the forward sensor axis with its ``up`` part removed, lateral
@@ -47,13 +51,16 @@ class SeatFrame:
         remove_gravity: subtract gravity_m_s2 from the vertical.
         gravity_m_s2: the g subtracted (and, for auto, the magnitude expected).
         window_s: auto: how long the gravity direction is averaged.
+        max_gap_s: auto: a longer gap between samples inside the window restarts it (the
+            input's stale timeout, so the window restarts when the input went stale).
     """
 
     def __init__(self, vertical: str = contract.DEFAULT_VERTICAL_AXIS,
                  forward: str = contract.DEFAULT_FORWARD_AXIS,
                  remove_gravity: bool = contract.DEFAULT_REMOVE_GRAVITY,
                  gravity_m_s2: float = contract.GRAVITY_M_S2,
-                 window_s: float = contract.GRAVITY_WINDOW_S) -> None:
+                 window_s: float = contract.GRAVITY_WINDOW_S,
+                 max_gap_s: float = contract.STALE_TIMEOUT_S) -> None:
         if vertical not in contract.VERTICAL_AXES:
             raise ValueError(f'vertical axis must be one of {", ".join(contract.VERTICAL_AXES)}'
                              f', got {vertical!r}')
@@ -66,6 +73,7 @@ class SeatFrame:
         self.remove_gravity = bool(remove_gravity)
         self.gravity = float(gravity_m_s2)
         self.window_ns = int(window_s * 1e9)
+        self.max_gap_ns = int(max_gap_s * 1e9)
         self.reset()
 
     @property
@@ -75,13 +83,33 @@ class SeatFrame:
     def reset(self) -> None:
         """Forget the gravity estimate (a new ride)."""
         self.failure: str | None = None
-        self._start_ns: int | None = None
-        self._sums = np.zeros((2, 3))            # first and second half of the window
-        self._counts = np.zeros(2)
+        self.restarts = 0
+        self._begin_window(None)
         self.settled = not self.automatic
         self._rows = None
         self.up = None if self.automatic else signed_axis(self.vertical)
         self._axes = None if self.automatic else self._levelled(self.up)
+
+    def _begin_window(self, start_ns: int | None) -> None:
+        self._start_ns = start_ns
+        self._last_ns = start_ns                 # the newest sample in the window
+        self._sums = np.zeros((2, 3))            # first and second half of the window
+        self._counts = np.zeros(2)
+
+    def _window_broken(self, t_ns: int) -> bool:
+        """True if the gap before a sample at t_ns leaves more than max_gap_s of the window
+        without samples (then the window starts again at t_ns)."""
+        last = self._last_ns
+        return (t_ns - last > self.max_gap_ns
+                and self._start_ns + self.window_ns - last > self.max_gap_ns)
+
+    def _start_or_restart(self, t_ns: int) -> None:
+        """Open the window at the first sample, or again after a gap that broke it."""
+        if self._start_ns is None:
+            self._begin_window(t_ns)
+        elif self._window_broken(t_ns):
+            self.restarts += 1
+            self._begin_window(t_ns)
 
     def _levelled(self, up: np.ndarray) -> np.ndarray | None:
         """Rows fore-aft, lateral, up; None (and failure set) if forward is vertical."""
@@ -101,10 +129,10 @@ class SeatFrame:
         if self.failure is not None:
             return None
         if not self.settled:
-            if self._start_ns is None:
-                self._start_ns = int(t_ns)
+            self._start_or_restart(int(t_ns))
             since = int(t_ns) - self._start_ns
             if since < self.window_ns:
+                self._last_ns = int(t_ns)
                 return self._running_one(since, x, y, z)
             self._settle()
             if self.failure is not None:
@@ -153,26 +181,36 @@ class SeatFrame:
         return seat
 
     def _estimate(self, t_ns: np.ndarray, xyz: np.ndarray) -> np.ndarray | None:
-        """Auto while the window fills: each sample on the running mean up to itself."""
-        if self._start_ns is None and len(t_ns):
-            self._start_ns = int(t_ns[0])
-        inside = (t_ns - self._start_ns) < self.window_ns
-        count = int(np.count_nonzero(inside))          # stamps increase: a prefix
-        half = (t_ns[:count] - self._start_ns) >= self.window_ns // 2
+        """Auto while the window fills: each sample on the running mean up to itself; the
+        window restarts at a gap that breaks it, as in transform_one."""
         seat = np.empty_like(xyz)
-        if count:
-            total = self._sums.sum(axis=0) + np.cumsum(xyz[:count], axis=0)
-            up = total / np.linalg.norm(total, axis=1, keepdims=True).clip(1e-12)
-            seat[:count] = self._project_running(xyz[:count], up)
-            for part in (0, 1):
-                rows = half if part else ~half
-                self._sums[part] += xyz[:count][rows].sum(axis=0)
-                self._counts[part] += np.count_nonzero(rows)
-        if count < len(t_ns):
-            self._settle()
-            if self.failure is not None:
-                return None
-            seat[count:] = xyz[count:] @ self._axes.T
+        i = 0
+        while i < len(t_ns):
+            self._start_or_restart(int(t_ns[i]))
+            t = t_ns[i:]
+            end_ns = self._start_ns + self.window_ns
+            previous = np.concatenate(([self._last_ns], t[:-1]))
+            broken = (t - previous > self.max_gap_ns) & (end_ns - previous > self.max_gap_ns)
+            ends = np.flatnonzero((t >= end_ns) | broken)
+            count = int(ends[0]) if ends.size else len(t)  # this window's samples
+            if count:
+                rows = slice(i, i + count)
+                total = self._sums.sum(axis=0) + np.cumsum(xyz[rows], axis=0)
+                up = total / np.linalg.norm(total, axis=1, keepdims=True).clip(1e-12)
+                seat[rows] = self._project_running(xyz[rows], up)
+                half = (t[:count] - self._start_ns) >= self.window_ns // 2
+                for part in (0, 1):
+                    mask = half if part else ~half
+                    self._sums[part] += xyz[rows][mask].sum(axis=0)
+                    self._counts[part] += np.count_nonzero(mask)
+                self._last_ns = int(t[count - 1])
+                i += count
+            if i < len(t_ns) and not broken[count]:     # the window is full: judge it
+                self._settle()
+                if self.failure is not None:
+                    return None
+                seat[i:] = xyz[i:] @ self._axes.T
+                break
         return seat
 
     def _fallback_forward(self, up: np.ndarray) -> np.ndarray:
@@ -224,8 +262,11 @@ class SeatFrame:
         if self.failure is not None:
             return self.failure
         if self.up is None:
+            pauses = f'{self.restarts} input pause' + ('s' if self.restarts > 1 else '')
+            restarted = (f' (restarted after {pauses} longer than {self.max_gap_ns * 1e-9:g} '
+                         's)' if self.restarts else '')
             return (f'vertical: auto, estimating gravity over the first '
-                    f'{self.window_ns * 1e-9:g} s')
+                    f'{self.window_ns * 1e-9:g} s{restarted}')
         how = 'auto (gravity found from the readings)' if self.automatic else self.vertical
         if self.requested != self.vertical:
             how += ' (auto needs gravity in the readings; this input is gravity-free)'

@@ -47,7 +47,8 @@ class TopicInput:
     Args:
         origin_ns: clock reading that is input time 0 (e.g. the node's start).
         gate: the sample validator (a default SampleGate if None).
-        frame: the vertical rule (a default SeatFrame, auto, if None).
+        frame: the vertical rule (a default SeatFrame, auto, if None); its max_gap_s
+            should be stale_timeout_s (a stale input restarts an unfinished gravity window).
         delay_s: how far behind the clock the model is stepped (>= 0).
         stale_timeout_s: the stale limit (> 0); should exceed the sample period.
         stale_policy: 'zero' or 'hold'.
@@ -61,7 +62,7 @@ class TopicInput:
         if not (math.isfinite(delay_s) and delay_s >= 0.0):
             raise ValueError(f'delay_s must be finite and >= 0, got {delay_s!r}')
         self.gate = gate if gate is not None else SampleGate()
-        self.frame = frame if frame is not None else SeatFrame()
+        self.frame = frame if frame is not None else SeatFrame(max_gap_s=stale_timeout_s)
         self.delay_s = float(delay_s)
         self._vertical = SampleStream(capacity, stale_timeout_s, stale_policy, origin_ns)
         self.horizontal = tuple(SampleStream(capacity, stale_timeout_s, stale_policy, origin_ns)
