@@ -67,19 +67,19 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
         assert offline.vdv == pytest.approx(live.vdv, rel=0.01), location
 
 
-# DDS delivery into rclpy's executor under sim time on a loaded 2-core VM: two reruns.
-@pytest.mark.flaky(reruns=2)
 def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_path,
                                                                            monkeypatch):
     """The same logged drive (a) offline through the engine and (b) live through the player
-    (replay --live --clock) into occupant_node under use_sim_time: every sample sent taken,
-    settled running peak ARs within 0.5 %."""
+    (replay --live --clock) into occupant_node under use_sim_time: every sample taken and
+    stepped on (the seat acceleration the model saw is the offline one), settled running peak
+    ARs within 0.5 %, comfort a_w within 1 %."""
     occupant_msgs()
     import subprocess
     import sys
     from helpers.node_process import EXECUTABLE, NodeProcess
+    from seat_occupant_sim.bag import read_seat_motion
     from seat_occupant_sim.model import load_config_file
-    from seat_occupant_sim.offline import ReplayOptions, run_replay
+    from seat_occupant_sim.offline import rate_samples, ReplayOptions, run_replay
     from test_bag_fixtures import GRAVITY, imu, REPO, ros_env, T0_NS, write_foreign
     if not EXECUTABLE.exists():
         pytest.skip('occupant_node is not installed (colcon build)')
@@ -95,9 +95,14 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=DOMAIN)
     graph = rclpy.create_node('parity_live_probe', context=context)
+    # Under sim time /clock (rclpy keeps only its newest) can run ahead of samples still queued
+    # in the executor: 55 ms at the 99th percentile, 65 ms at most, on this VM under load. The
+    # node steps DELAY_S behind the clock so that none is late (input.delay_s's purpose).
+    delay_s = 0.2
     try:
         with NodeProcess(tmp_path, excitation__source='topic', use_sim_time=True,
-                         recording__enabled=True, recording__path=str(record)) as node:
+                         input__delay_s=delay_s, recording__enabled=True,
+                         recording__path=str(record)) as node:
             deadline = time.monotonic() + 40
             while time.monotonic() < deadline and not (graph.count_subscribers('/seat/imu')
                                                        and graph.count_subscribers(
@@ -114,42 +119,67 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
         graph.destroy_node()
         rclpy.try_shutdown(context=context)
     assert done.returncode == 0, done.stderr + done.stdout
+    assert 'playing anyway' not in done.stderr, done.stderr
     with AnyReader([record]) as reader:
         decoded = [(c.topic, reader.deserialize(raw, c.msgtype)) for c, _, raw in
                    reader.messages() if c.topic in ('/occupant/ride_comfort',
                                                     '/occupant/acceleration_ratios',
-                                                    '/diagnostics')]
-    accepted = [(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, int(kv.value))
-                for topic, m in decoded if topic == '/diagnostics'
-                for s in m.status if s.name.endswith('seat input') for kv in s.values
-                if kv.key == 'accepted']
-    assert accepted, 'no seat input diagnostics recorded'
-    # Diagnostics follow sim time, so the last one comes while the log still plays. Between
-    # two of them the node must take every sample the player sent (a few in flight either
-    # way); a head lost while DDS discovery completes is allowed, as in test_bag_live.
-    sent = [int(np.count_nonzero(stamps + 250_000 <= at_ns)) for at_ns, _ in accepted]
-    taken = [count for _, count in accepted]
-    assert len(taken) >= 4 and taken[-1] > 0.6 * LIVE_SAMPLES, (taken, sent)
-    for i in range(1, len(taken)):
-        assert abs((taken[i] - taken[i - 1]) - (sent[i] - sent[i - 1])) <= 10, (taken, sent)
-    live_comfort = {m.location: m for topic, m in decoded if topic == '/occupant/ride_comfort'}
-    live_ratios = [m for topic, m in decoded if topic == '/occupant/acceleration_ratios']
-    assert live_comfort['seat'].duration_s > 4.0
-    # Comfort parity (a_w within 1 %) is held by the recording test above; here the live run
-    # loses a variable head of samples to DDS discovery on a loaded machine and its meters run
-    # from the node's start, so only the settled running ratios are compared.
+                                                    '/occupant/state', '/diagnostics')]
+    inputs = [{kv.key: kv.value for kv in s.values} for topic, m in decoded
+              if topic == '/diagnostics' for s in m.status if s.name.endswith('seat input')]
+    assert inputs, 'no seat input diagnostics recorded'
+    # Diagnostics follow sim time, so the last one comes while the log still plays.
+    last = inputs[-1]
+    assert int(last['accepted']) > 0.8 * LIVE_SAMPLES, last
+    assert (last['late_samples'], last['lost_in_transport'], last['rejected_total']) == (
+        '0', '0', '0'), last
     out = tmp_path / 'offline.mcap'
     run_replay(log, *load_config_file('config/occupant.yaml'), options=ReplayOptions(out=out))
     with AnyReader([out]) as reader:
-        offline_ratios = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()
-                          if c.topic == '/occupant/acceleration_ratios']
+        offline = [(c.topic, reader.deserialize(raw, c.msgtype)) for c, _, raw in
+                   reader.messages() if c.topic in ('/occupant/acceleration_ratios',
+                                                    '/occupant/state')]
+
+    def stamp_ns(m):
+        return m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+    # Lossless: the seat acceleration the live model stepped on is the offline one (offline
+    # states sit at the samples, the node interpolates between them by stamp), from the first
+    # sample to the end of the log; a lost sample shows as a chord (25 mm/s^2 across a 10 ms
+    # gap), a late one as a held value (up to 0.3 m/s^2).
+    live_states = [m for topic, m in decoded if topic == '/occupant/state']
+    offline_states = [m for topic, m in offline if topic == '/occupant/state']
+    live_t = np.array([stamp_ns(m) for m in live_states])
+    live_seat = np.array([m.seat_acceleration for m in live_states])
+    on_log = (live_t >= stamps[0]) & (live_t <= stamps[-1])
+    assert on_log.sum() > 0.8 * LIVE_SAMPLES
+    expected = np.interp(live_t[on_log], [stamp_ns(m) for m in offline_states],
+                         [m.seat_acceleration for m in offline_states])
+    np.testing.assert_allclose(live_seat[on_log], expected, atol=5e-3)
+    live_comfort = {m.location: m for topic, m in decoded if topic == '/occupant/ride_comfort'}
+    live_ratios = [m for topic, m in decoded if topic == '/occupant/acceleration_ratios']
+    offline_ratios = [m for topic, m in offline if topic == '/occupant/acceleration_ratios']
+    # Comfort over the same stretch of drive. The live meters rate from model time 0, which
+    # the node put DELAY_S before the first sample (the head at rest adds nothing to the rated
+    # energy a_w^2 * duration, which is what is compared), up to the last tick they were fed.
+    origin_ns = stamp_ns(live_states[0]) - round(live_states[0].sim_time * 1e9)
+    until_ns = origin_ns + round(live_comfort['seat'].duration_s * 1e9)
+    chunks = [(b.t_ns[b.t_ns <= until_ns], b.xyz[b.t_ns <= until_ns])
+              for b in read_seat_motion(log).blocks()]
+    figures, _, problems = rate_samples(chunks, *load_config_file('config/occupant.yaml'))
+    assert problems == [] and live_comfort['seat'].duration_s > 8.0
+    head_s = (int(stamps[0]) - origin_ns) * 1e-9
+    assert 0.0 < head_s <= delay_s + 0.01
+    for location in ('seat', 'head', 'torso'):
+        live, offline_figures = live_comfort[location], figures[location]
+        assert live.duration_s - offline_figures.duration_s == pytest.approx(head_s, abs=0.01)
+        live_energy_a_w = live.a_w * np.sqrt(live.duration_s / offline_figures.duration_s)
+        assert live_energy_a_w == pytest.approx(offline_figures.a_w, rel=0.01), (
+            location, live.a_w, live_energy_a_w, offline_figures.a_w, head_s)
 
     def at(messages, t_ns):
-        return min(messages, key=lambda m: abs(m.header.stamp.sec * 10**9
-                                               + m.header.stamp.nanosec - t_ns))
-    # Settled: steady 2 s windows, well after the start transient of a live run that lost
-    # its first samples to discovery.
+        return min(messages, key=lambda m: abs(stamp_ns(m) - t_ns))
+    # Settled: steady 2 s windows, well after the start transient.
     for t_s in (8.0, 9.0, 10.0):
         t_ns = int(stamps[0]) + int(t_s * 1e9)
-        live, offline = at(live_ratios, t_ns), at(offline_ratios, t_ns)
-        np.testing.assert_allclose(live.peak, offline.peak, rtol=0.005)
+        live, offline_ratio = at(live_ratios, t_ns), at(offline_ratios, t_ns)
+        np.testing.assert_allclose(live.peak, offline_ratio.peak, rtol=0.005)

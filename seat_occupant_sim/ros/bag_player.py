@@ -24,10 +24,14 @@ NODE_NAME = 'occupant_bag_player'
 SETTLE_S = 1.0
 PUBLISH_DEPTH = 1000
 ACK_TIMEOUT_S = 2.0
+# Discovery on a loaded machine took more than 2 s (a player that then started at once lost
+# the first 0.5 s of its topic at the node); Fast DDS repeats participant announcements only
+# every few seconds once its first burst is missed.
+WAIT_FOR_SUBSCRIBERS_S = 10.0
 
 
 def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
-         clock_rate_hz: float | None, wait_for_subscribers_s: float = 2.0,
+         clock_rate_hz: float | None, wait_for_subscribers_s: float = WAIT_FOR_SUBSCRIBERS_S,
          settle_s: float = SETTLE_S, args: list[str] | None = None,
          report: Callable[[str], None] = print) -> tuple[PlaybackStats, list[str]]:
     """Publish the selected topics of the log; returns what was published and the problems.
@@ -42,7 +46,7 @@ def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
         publishers: dict[int, object] = {}
         playback.on_start = lambda: _wait_for_subscribers(
             [p for p in [clock_pub, *publishers.values()] if p], wait_for_subscribers_s,
-            settle_s)
+            settle_s, report)
         clock, unpublished, interrupted = Clock(), 0, False
         try:
             for kind, item, value in playback.events():
@@ -98,14 +102,19 @@ def _qos(topic: PlaybackTopic) -> QoSProfile:
                       else DurabilityPolicy.VOLATILE)
 
 
-def _wait_for_subscribers(publishers: list, timeout_s: float, settle_s: float) -> None:
+def _wait_for_subscribers(publishers: list, timeout_s: float, settle_s: float,
+                          report: Callable[[str], None]) -> None:
     """Wait (at most ``timeout_s``) for every publisher to see a subscriber, then ``settle_s``
     more: a writer sees the match before the reader does, and a volatile reader drops what
     arrives from a writer it does not know yet (seen here on a loaded machine: the first
-    0.3-1.3 s of a 1 kHz topic lost with 0.5 s of settling)."""
+    0.3-1.3 s of a 1 kHz topic lost with 0.5 s of settling). Playing on without one is
+    reported: whoever subscribes later misses the start."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline and not all(p.get_subscription_count()
                                                    for p in publishers):
         time.sleep(0.05)
-    if all(p.get_subscription_count() for p in publishers):
+    unheard = [p.topic_name for p in publishers if not p.get_subscription_count()]
+    if unheard:
+        report(f'no subscriber to {", ".join(unheard)} after {timeout_s:g} s; playing anyway')
+    else:
         time.sleep(settle_s)

@@ -338,6 +338,7 @@ class OccupantNode(Node):
         now_ns = self.get_clock().now().nanoseconds
         values = self.topic_input.diagnostics(now_ns)
         values['topic'] = self.settings['input.topic']
+        values['lost_in_transport'] = str(self.subscriber.lost)
         rejected = self.topic_input.gate.rejected
         values['rejected_total'] = str(rejected)
         key_values = [diag.KeyValue(key=k, value=v) for k, v in values.items()]

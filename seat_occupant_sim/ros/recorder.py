@@ -29,6 +29,7 @@ from collections.abc import Sequence
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -103,7 +104,10 @@ class Recorder(Node):
         self.reported_error: str | None = None
         self.parent = os.getppid()
         self.diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_timer(DISCOVERY_PERIOD_S, self._discover)
+        # on steady time: under use_sim_time a ROS-time timer waits for /clock, and the node
+        # (which holds its first step until the recorder subscribes) waited its timeout
+        self.create_timer(DISCOVERY_PERIOD_S, self._discover,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_timer(period, self._publish_status)
         self.get_logger().info(f'recording {", ".join(n for n, _ in self.wanted)} to {path} '
                                f'({compression}, {chunk_size} B chunks)')

@@ -2,6 +2,7 @@
 which gates it and applies the vertical rule (seat_motion.SeatFrame) as offline tools do."""
 
 from geometry_msgs.msg import AccelStamped, AccelWithCovarianceStamped
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import Imu
@@ -41,7 +42,11 @@ def sensor_qos(depth: int) -> QoSProfile:
 
 
 class TopicSeatSubscriber:
-    """Subscribes (sensor-data QoS) and offers every sample to a TopicInput by its stamp."""
+    """Subscribes (sensor-data QoS) and offers every sample to a TopicInput by its stamp.
+
+    ``lost`` counts what DDS reports never arrived (message_lost events): a sample missing
+    there is lost in transport, one counted late (TopicInput.late) came after it was needed.
+    """
 
     def __init__(self, node: Node, settings: dict, topic_input: TopicInput, lock,
                  on_reject) -> None:
@@ -50,9 +55,14 @@ class TopicSeatSubscriber:
         self.settings = settings
         self.input = topic_input
         self.on_reject = on_reject
+        self.lost = 0
         self.subscription = node.create_subscription(
             MESSAGE_TYPES[settings['input.type']], settings['input.topic'], self._receive,
-            sensor_qos(settings['input.qos_depth']))
+            sensor_qos(settings['input.qos_depth']),
+            event_callbacks=SubscriptionEventCallbacks(message_lost=self._on_lost))
+
+    def _on_lost(self, info) -> None:
+        self.lost += int(info.total_count_change)
 
     def _receive(self, msg) -> None:
         with self.lock:
