@@ -67,6 +67,9 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
         assert offline.vdv == pytest.approx(live.vdv, rel=0.01), location
 
 
+# One rerun, for a node process stalled longer than stepping.max_catchup_s's limit (1 s; seen
+# once in 9 runs at load 6 on this 2-core VM, asserted as skipped model time, never hidden).
+@pytest.mark.flaky(reruns=1)
 def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_path,
                                                                            monkeypatch):
     """The same logged drive (a) offline through the engine and (b) live through the player
@@ -95,14 +98,18 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=DOMAIN)
     graph = rclpy.create_node('parity_live_probe', context=context)
-    # Under sim time /clock (rclpy keeps only its newest) can run ahead of samples still queued
-    # in the executor: 55 ms at the 99th percentile, 65 ms at most, on this VM under load. The
-    # node steps DELAY_S behind the clock so that none is late (input.delay_s's purpose).
+    # Under sim time /clock (rclpy keeps only its newest) runs ahead of samples still queued
+    # in the executor: 55 ms at the 99th percentile, 65 ms at most at load 4.5 on this 2-core
+    # VM (over 200 ms once at load 8). The node steps delay_s behind the clock so that none
+    # comes late (input.delay_s's purpose), and catches up after a stall of the executor
+    # instead of dropping the backlog (stepping.max_catchup_s), which a replay must not skip.
+    # Not more delay: the friction model remembers its start, and a 0.5 s head before the
+    # first sample (seat held at that sample's 2.5 mm/s^2) moved the settled thorax peak 0.9 %.
     delay_s = 0.2
     try:
         with NodeProcess(tmp_path, excitation__source='topic', use_sim_time=True,
-                         input__delay_s=delay_s, recording__enabled=True,
-                         recording__path=str(record)) as node:
+                         input__delay_s=delay_s, stepping__max_catchup_s=1.0,
+                         recording__enabled=True, recording__path=str(record)) as node:
             deadline = time.monotonic() + 40
             while time.monotonic() < deadline and not (graph.count_subscribers('/seat/imu')
                                                        and graph.count_subscribers(
@@ -128,6 +135,9 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     inputs = [{kv.key: kv.value for kv in s.values} for topic, m in decoded
               if topic == '/diagnostics' for s in m.status if s.name.endswith('seat input')]
     assert inputs, 'no seat input diagnostics recorded'
+    stepping = [{kv.key: kv.value for kv in s.values} for topic, m in decoded
+                if topic == '/diagnostics' for s in m.status if s.name.endswith('stepping')]
+    assert float(stepping[-1]['skipped_model_time_s']) == 0.0, stepping[-1]
     # Diagnostics follow sim time, so the last one comes while the log still plays.
     last = inputs[-1]
     assert int(last['accepted']) > 0.8 * LIVE_SAMPLES, last
@@ -151,7 +161,7 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     live_t = np.array([stamp_ns(m) for m in live_states])
     live_seat = np.array([m.seat_acceleration for m in live_states])
     on_log = (live_t >= stamps[0]) & (live_t <= stamps[-1])
-    assert on_log.sum() > 0.8 * LIVE_SAMPLES
+    assert on_log.sum() > 0.5 * LIVE_SAMPLES           # a tick after a stall steps several
     expected = np.interp(live_t[on_log], [stamp_ns(m) for m in offline_states],
                          [m.seat_acceleration for m in offline_states])
     np.testing.assert_allclose(live_seat[on_log], expected, atol=5e-3)

@@ -67,6 +67,20 @@ class TopicSeatSubscriber:
     def _receive(self, msg) -> None:
         with self.lock:
             self._offer(msg)
+            self._drain()
+
+    def _drain(self) -> None:
+        """Offer what else is queued now. rclpy's executor takes one message per subscription
+        per wait, between timers and /clock, so a backlog (after a stall) drained no faster
+        than it grew: under sim time the tick then stepped past samples still queued, 200 ms
+        and more on a loaded machine (late samples, held values). At most a queue's depth."""
+        handle = self.subscription.handle
+        with handle:
+            for _ in range(self.settings['input.qos_depth']):
+                taken = handle.take_message(self.subscription.msg_type, False)
+                if taken is None:
+                    return
+                self._offer(taken[0])
 
     def _offer(self, msg) -> None:
         stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
