@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from seat_occupant_sim.bag.marker_cdr import encode_marker_array
+from seat_occupant_sim.bag.marker_cdr import encode_marker_array, MarkerArrayEncoder
 from seat_occupant_sim.offline.replay import ReplayOptions, run_replay
 from seat_occupant_sim.bag.writer import Ros2McapWriter
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, load_preset
@@ -71,6 +71,26 @@ def test_marker_bytes_are_what_mcap_ros2_encodes(tmp_path):
             assert encode_marker_array(specs, stamp, frame, life) == reference
 
 
+def test_the_block_encoder_gives_the_same_bytes_as_each_array_alone():
+    """MarkerArrayEncoder writes many states into copies of a layout: stamps, poses, colours,
+    points and labels must all be rewritten (two states of one layout), a new label length
+    makes a new layout, and the geometry of many states is the geometry of each."""
+    geometry = OccupantMarkers(PARAMS, motion='absolute')
+    encoder = MarkerArrayEncoder('seat', 0.1)
+    rng = np.random.default_rng(5)
+    peaks = np.array([[1.0, 0.5, 2.0, 3.5, 1.1, 1.2], [0.7, 0.9, 2.5, 1.5, 1.0, 2.2],
+                      [10.25, math.nan, 0.5, 0.25, 1.0, 2.0]])
+    displacement, seat = rng.normal(scale=1e-3, size=(3, 6)), np.array([0.0, 0.01, -0.02])
+    stamps = 1_700_000_000_000_000_000 + 33_333_333 * np.arange(3)
+    frames = geometry.frames(displacement, seat, peaks)
+    payloads = encoder.encode(frames, stamps)
+    for k in range(3):
+        specs = geometry.build(displacement[k], seat[k], peaks[k])
+        assert frames.specs(k) == specs
+        assert payloads[k] == encode_marker_array(specs, int(stamps[k]), 'seat', 0.1)
+    assert len(encoder._templates) == 2
+
+
 def test_replay_out_has_markers_that_rosbags_reads(tmp_path):
     log = imu_log(tmp_path / 'drive', count=2000)
     out = tmp_path / 'out.mcap'
@@ -83,7 +103,7 @@ def test_replay_out_has_markers_that_rosbags_reads(tmp_path):
         states = {t: reader.deserialize(raw, c.msgtype) for c, t, raw in reader.messages(
             connections=[c for c in reader.connections if c.topic == '/occupant/state'])}
     assert connections[0].msgtype == 'visualization_msgs/msg/MarkerArray'
-    assert len(arrays) == 40                                 # 2 s at 20 Hz
+    assert len(arrays) == 39             # 2 s at 20 Hz, the first one period on (the node's)
     heads = []
     for log_time, array in arrays:
         head = next(m for m in array.markers if m.ns == 'bodies' and m.id == 0)

@@ -219,3 +219,21 @@ def test_input_that_pauses_inside_the_gravity_window_is_followed_when_it_resumes
             assert source.state(ORIGIN + now) is InputState.OK
     assert source.gate.rejected == 0 and source.frame.failure is None
     assert source.frame.restarts == 1 and source.frame.tilt_deg == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize('k0, per, count', [(3, 0.5, 4001), (17, 1.0, 1500), (0, 0.5, 1)])
+def test_the_grid_walk_equals_the_general_rule(k0, per, count):
+    """values_on_grid (the compiled walk the replay steps on) gives values_at's values and
+    counts on an irregular 1 kHz-ish log, and hands gaps and the edges to the general rule."""
+    rng = np.random.default_rng(4)
+    times = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, 3000))
+    times[1800:] += 0.4                                   # a gap beyond the stale limit
+    values = rng.normal(size=times.size)
+    dt = 1e-4
+    for start in (k0, int(times[0] / dt) + k0, int(times[1700] / dt) + k0):
+        grid = (start + per * np.arange(count)) * dt
+        general, walked = (stream_with(times, values, stale_after_s=0.1) for _ in range(2))
+        expected = general.values_at(grid)
+        np.testing.assert_allclose(walked.values_on_grid(start, per, count, dt), expected,
+                                   rtol=1e-12, atol=1e-12)
+        assert walked.last_counts == general.last_counts
