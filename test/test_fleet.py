@@ -155,6 +155,18 @@ def test_workers_were_warmed_once_and_compiled_nothing_per_log(fleet, client, tm
     assert all(signatures == (0 if ahead else 1) for _, ahead, signatures in workers)
 
 
+def test_local_workers_run_with_the_fleet_settings(client):
+    """No malloc tuning from dask (it made each log cost 60 % more CPU), no profiler."""
+    def settings(dask_worker):
+        import dask
+        return (os.environ.get('MALLOC_TRIM_THRESHOLD_'),
+                dask.config.get('distributed.worker.profile.enabled'),
+                dask.config.get('distributed.admin.tick.interval'))
+
+    expected = (os.environ.get('MALLOC_TRIM_THRESHOLD_'), False, '200ms')   # a user's own: kept
+    assert list(client.run(settings).values()) == [expected, expected]
+
+
 def _nulls(row):
     return {k: None if isinstance(v, float) and not math.isfinite(v) else v
             for k, v in row.items()}

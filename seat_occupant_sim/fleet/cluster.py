@@ -3,8 +3,14 @@
 Each task is one log (rating.rate_log) and returns its row; rows come back as logs finish
 (as_completed) and their futures are released at once, so neither the client nor a worker
 holds more than the logs in flight. A worker plugin warms every worker once, when it joins:
-it loads the compiled model kernel (numba's on-disk cache, ~0.5 s a process) and the other
-numba kernels of a replay, so no task pays for compilation and the per-log times are alike.
+it loads the compiled kernels of a replay (the AOT module, else numba's on-disk cache, ~0.5 s
+a process), so no task pays for compilation and the per-log times are alike.
+
+The embedded cluster runs with LOCAL_CONFIG: two of dask's defaults cost CPU that the
+workers need on a small machine (benchmarks/bench_fleet.py): its malloc tuning of the workers
+made each log cost 60 % more CPU, and its periodic checks and profiler took 14 % of a core
+with the cluster idle (two workers, two cores). An existing cluster (--scheduler) keeps its
+own settings.
 """
 
 from __future__ import annotations
@@ -14,12 +20,26 @@ import os
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 
+import dask
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed
 
 from seat_occupant_sim.fleet.logs import LogFile
 from seat_occupant_sim.fleet.rating import FleetSettings, empty_row, rate_log
 
 LOOPBACK = '127.0.0.1'
+LOCAL_CONFIG = {
+    # Dask starts workers with MALLOC_TRIM_THRESHOLD_=65536, which also pins glibc's mmap
+    # threshold at 128 KiB: each sample block of a replay (a few hundred KiB) was a fresh mmap
+    # the kernel faults in and zeroes, 0.3 s of system time a one-minute log. Unset (None), the
+    # workers keep glibc's own tuning, as a ``replay`` process has; memory stays flat.
+    'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None,
+    # Checks and profiles for a dashboard this cluster does not have, at a tenth of dask's
+    # rates or off: idle, they took 6 % of a core in the client process and 4 % in each worker.
+    'distributed.worker.profile.enabled': False,
+    'distributed.admin.tick.interval': '200ms',
+    'distributed.admin.system-monitor.interval': '2s',
+    'distributed.worker.memory.monitor-interval': '1s',       # the nanny's memory-limit guard
+}
 
 
 class WarmUp(WorkerPlugin):
@@ -60,16 +80,17 @@ def default_workers() -> int:
 @contextmanager
 def fleet_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[Client]:
     """A client of ``scheduler``, or of a LocalCluster of ``workers`` single-threaded worker
-    processes on loopback, without dashboards, on free ports (closed on exit); its workers
-    warmed up."""
+    processes on loopback, without dashboards, on free ports, with LOCAL_CONFIG (closed on
+    exit); its workers warmed up."""
     if scheduler is not None:
         with Client(scheduler) as client:
             client.register_plugin(WarmUp())
             yield client
         return
-    with LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1,
-                      processes=True, host=LOOPBACK, scheduler_port=0, dashboard_address=None,
-                      worker_dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+    with dask.config.set(LOCAL_CONFIG), \
+            LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1,
+                         processes=True, host=LOOPBACK, scheduler_port=0, dashboard_address=None,
+                         worker_dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
         client.register_plugin(WarmUp())
         yield client
