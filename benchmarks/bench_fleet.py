@@ -5,8 +5,9 @@ rated on a LocalCluster of 1 and then 2 worker processes, as ``seat-occupant fle
 (``--repeat`` runs the pair again). The cluster's start-up and warm-up are timed apart: a
 first batch of 10 logs runs before the clock starts. Figures per cluster: logs per second;
 per worker the logs it rated, its CPU time per log and the share of a core it got, its
-resident memory after the first batch and after the rest and its peak (memory flat?), the
-numba signatures it holds after the first batch and after the rest (no compiling per task);
+resident memory as the logs go by (after the 10th, then each quarter of its logs) and its
+peak (memory flat?), the numba signatures it holds after the first batch and after the rest
+(no compiling per task);
 the CPU this process (scheduler, nannies, client) spent per log; and the machine: load
 average, CPU busy on all cores from /proc/stat, how much of it was not this benchmark, and
 the share of time runnable tasks waited for a CPU (/proc/pressure/cpu).
@@ -32,6 +33,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from distributed import WorkerPlugin
 
 from seat_occupant_sim.fleet.cluster import fleet_client, rate_on
 from seat_occupant_sim.fleet.logs import find_logs
@@ -60,9 +63,27 @@ def make_fleet(folder: Path, count: int, minutes: float) -> list[Path]:
     return paths
 
 
+class MemoryTrace(WorkerPlugin):
+    """Each worker's resident memory (MiB) after every log it rates; the tasks untouched."""
+
+    name = 'bench-memory-trace'
+
+    def setup(self, worker) -> None:
+        import psutil
+        self.process, self.rss = psutil.Process(), []
+
+    def transition(self, key, start, finish, **kwargs) -> None:
+        if finish == 'memory' and str(key).startswith('rate-'):
+            self.rss.append(self.process.memory_info().rss / 2**20)
+
+
+def _trace(dask_worker) -> list[float]:
+    return dask_worker.plugins[MemoryTrace.name].rss
+
+
 def _usage(dask_worker) -> dict:
-    """The worker process now: resident and peak memory (MiB), CPU time (s), tasks run,
-    numba signatures compiled in it, and whether it runs the AOT kernels."""
+    """The worker process now: peak resident memory (MiB), CPU time (s), tasks run, numba
+    signatures compiled in it, and whether it runs the AOT kernels."""
     import resource
 
     import psutil
@@ -70,8 +91,7 @@ def _usage(dask_worker) -> dict:
     from seat_occupant_sim.model import aot
     process = psutil.Process()
     cpu = process.cpu_times()
-    return {'rss': process.memory_info().rss / 2**20,
-            'peak': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    return {'peak': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
             'cpu': cpu.user + cpu.system, 'system': cpu.system,
             'tasks': dask_worker.state.executed_count, 'signatures': _jit_signatures(),
             'aot': aot.status() == 'aot'}
@@ -123,6 +143,7 @@ def bench(workers: int, first, rest, settings) -> Run:
     with fleet_client(workers=workers) as client:
         client.wait_for_workers(workers)
         startup_s = time.perf_counter() - started
+        client.register_plugin(MemoryTrace())
         rate_on(client, first, settings)
         after_first = client.run(_usage)
         machine_before = Machine.read()
@@ -131,6 +152,7 @@ def bench(workers: int, first, rest, settings) -> Run:
         elapsed = time.perf_counter() - started
         machine_after = Machine.read()
         after_all = client.run(_usage)
+        traces = client.run(_trace)
     bad = [r for r in rows if r['status'] != 'ok']
     cpu_s = sum(after_all[a]['cpu'] - after_first[a]['cpu'] for a in after_all)
     own_s = machine_after.own_cpu - machine_before.own_cpu
@@ -148,8 +170,7 @@ def bench(workers: int, first, rest, settings) -> Run:
         cpu = end['cpu'] - one['cpu']
         per_log = f'{cpu / tasks:.3f} s ({(end["system"] - one["system"]) / tasks:.3f} system)'
         print(f'  worker {address}: {tasks} logs, CPU {per_log if tasks else "-"} a log, '
-              f'{cpu / elapsed:.0%} of a core; resident {one["rss"]:.0f} MiB after the first '
-              f'{len(first)} logs, {end["rss"]:.0f} MiB after {len(rest)} more, peak '
+              f'{cpu / elapsed:.0%} of a core; {_memory(traces[address])}, peak '
               f'{end["peak"]:.0f} MiB; numba signatures {one["signatures"]} then '
               f'{end["signatures"]} ({"AOT kernels" if end["aot"] else "JIT kernels"})')
     _print_machine(machine_before, machine_after, elapsed, (cpu_s + own_s) / elapsed,
@@ -157,11 +178,22 @@ def bench(workers: int, first, rest, settings) -> Run:
     return run
 
 
+def _memory(trace: list[float]) -> str:
+    """Resident memory after the 10th log, then after each quarter of the worker's logs."""
+    if not trace:
+        return 'no logs'
+    counts = sorted({min(FIRST_BATCH, len(trace)),
+                     *(round(len(trace) * q / 4) for q in (1, 2, 3, 4))} - {0})
+    return ('resident after ' + ' / '.join(map(str, counts)) + ' logs: '
+            + ' / '.join(f'{trace[n - 1]:.0f}' for n in counts) + ' MiB')
+
+
 def _print_machine(before: Machine, after: Machine, elapsed: float, ours: float,
                    own_per_log: float) -> None:
     cpus = len(os.sched_getaffinity(0))
     share = (after.busy - before.busy) / (after.total - before.total)
-    stalled = (f'; runnable tasks waited for a CPU {(after.stalled_us - before.stalled_us) / 1e6 / elapsed:.0%} of the time'
+    waited = (after.stalled_us - before.stalled_us) / 1e6 / elapsed
+    stalled = (f'; runnable tasks waited for a CPU {waited:.0%} of the time'
                if before.stalled_us >= 0 else '')
     print(f'  this process (scheduler, nannies, client): {own_per_log:.3f} s CPU a log; '
           f'machine: load average {before.load:.1f} -> {after.load:.1f}, CPU busy '
@@ -170,12 +202,16 @@ def _print_machine(before: Machine, after: Machine, elapsed: float, ours: float,
 
 
 def compare(one: Run, two: Run) -> None:
+    """The speed-up, split into what the machine gave and what a log cost."""
     cores, cost = two.cores / one.cores, one.cpu_per_log / two.cpu_per_log
     print(f'2 workers / 1 worker: {two.speed / one.speed:.2f}x (target 1.7x) = cores the '
-          f'workers got {two.cores:.2f} / {one.cores:.2f} = {cores:.2f}x (the machine; 2x '
-          f'when each worker has a core) x CPU per log {one.cpu_per_log:.3f} / '
-          f'{two.cpu_per_log:.3f} s = {cost:.2f}x (the product; 1x when a second worker '
-          'costs nothing a log)')
+          f'workers got {two.cores:.2f} / {one.cores:.2f} = {cores:.2f}x (what the machine '
+          f'gave; 2x with a core for each worker) x CPU per log {one.cpu_per_log:.3f} / '
+          f'{two.cpu_per_log:.3f} s = {cost:.2f}x (what a log cost; 1x when a second worker '
+          'adds no work, and it moves with the load on the shared caches)')
+    if cores < 1.7:
+        print(f'  the machine limited this run: the 2 workers got {two.cores:.2f} cores, '
+              f'{one.cores:.2f} for 1; other processes held the rest')
 
 
 def main() -> None:
@@ -199,8 +235,8 @@ def main() -> None:
         compare(one, two)
         ratios.append(two.speed / one.speed)
     if len(ratios) > 1:
-        print(f'speed-ups over {len(ratios)} runs: '
-              + ', '.join(f'{r:.2f}x' for r in ratios) + f'; median {statistics.median(ratios):.2f}x')
+        print(f'speed-ups over {len(ratios)} runs: ' + ', '.join(f'{r:.2f}x' for r in ratios)
+              + f'; median {statistics.median(ratios):.2f}x')
 
 
 if __name__ == '__main__':

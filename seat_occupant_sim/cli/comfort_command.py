@@ -8,21 +8,18 @@ other sub-commands do not pay for them.
 """
 
 import argparse
-import csv
 from pathlib import Path
 import sys
 
 import numpy as np
 
 from seat_occupant_sim import contract
+from seat_occupant_sim.cli.inputs import (add_csv_options, add_occupant_model_options,
+                                          add_seat_options, InputError, load_model, log_reading,
+                                          read_csv_column)
 from seat_occupant_sim.comfort.weightings import WEIGHTINGS
-from seat_occupant_sim.model import load_config_file, model_from_options
 
 PROG = 'seat-occupant comfort'
-
-
-class InputError(Exception):
-    """A problem with the user's input, reported as one line."""
 
 
 def register(subparsers) -> None:
@@ -33,21 +30,11 @@ def register(subparsers) -> None:
     parser.add_argument('log', nargs='?', type=Path, help='rosbag2 log with the seat topic: bag '
                         'directory, .mcap or .db3 file')
     parser.add_argument('--topic', help='seat topic in the log (default: the one seat topic)')
-    parser.add_argument('--axis', choices=contract.VERTICAL_AXES,
-                        default=contract.DEFAULT_VERTICAL_AXIS,
-                        help='vertical of the log\'s seat motion: auto (default: the gravity '
-                             'direction found) or a signed sensor axis (write --axis=-z)')
-    parser.add_argument('--forward', choices=contract.SIGNED_AXES,
-                        default=contract.DEFAULT_FORWARD_AXIS,
-                        help='sensor axis that, levelled, is fore-aft (default x)')
-    parser.add_argument('--keep-gravity', action='store_true',
-                        help='the log is gravity-free already')
-    parser.add_argument('--csv', type=Path, metavar='FILE',
-                        help='CSV file with a header row, instead of a log')
-    parser.add_argument('--column', metavar='NAME', help='CSV column of seat acceleration')
-    parser.add_argument('--rate', type=float, metavar='HZ', help='CSV sample rate, Hz')
-    parser.add_argument('--scale', type=float, default=1.0, metavar='K',
-                        help='multiply the CSV column by K to get m/s² (9.80665 for g)')
+    add_seat_options(parser, axis_help='vertical of the log\'s seat motion: auto (default: the '
+                     'gravity direction found) or a signed sensor axis (write --axis=-z)',
+                     forward_help='sensor axis that, levelled, is fore-aft (default x)',
+                     gravity_help='the log is gravity-free already', time_source=False)
+    add_csv_options(parser, candidates=False)
     parser.add_argument('--weighting', default='Wk', metavar='W[,W...]',
                         help=f'weighting(s), comma separated, of {", ".join(WEIGHTINGS)} '
                              '(default Wk)')
@@ -55,9 +42,7 @@ def register(subparsers) -> None:
                         help='leave the first S seconds out of the figures (filter start-up)')
     parser.add_argument('--seat-only', action='store_true',
                         help='report the seat only, without running the occupant model')
-    parser.add_argument('--config', type=Path, metavar='FILE',
-                        help='model YAML (ROS params file or plain) for the occupant')
-    parser.add_argument('--preset', metavar='NAME', help='model preset for the occupant')
+    add_occupant_model_options(parser)
     parser.add_argument('--json', action='store_true', help='print the report as JSON')
     parser.set_defaults(func=run)
 
@@ -87,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
                                     notes + seat.notes)
         else:
             unstable = tuple(f'UNSTABLE STEP, head and torso figures meaningless: {reason}'
-                             for reason in step_end_problems(*_model(args)))
+                             for reason in step_end_problems(*load_model(args)))
             report = _samples_report(chunks, args, weightings, f'{source} at {seat.fs:.6g} Hz',
                                      notes + unstable)
     except (InputError, ValueError, OSError) as error:
@@ -109,8 +94,7 @@ def _log_report(args: argparse.Namespace, weightings: tuple[str, ...]):
         raise InputError('--column, --rate and --scale are for --csv, not an MCAP log')
     locations, notes = {}, []
     for weighting in weightings:
-        summary = run_replay(args.log, *_model(args), topic=args.topic, axis=args.axis,
-                             remove_gravity=not args.keep_gravity,
+        summary = run_replay(args.log, *load_model(args), **log_reading(args),
                              options=ReplayOptions(weighting=weighting, forward=args.forward))
         if summary.comfort is None:
             raise InputError('; '.join(summary.problems) or f'{args.log}: nothing to rate')
@@ -134,7 +118,7 @@ def _samples_report(chunks, args: argparse.Namespace, weightings: tuple[str, ...
         raise InputError('--settle applies to --seat-only (the model starts at rest)')
     locations, problems = {}, []
     for weighting in weightings:
-        figures, fs, problems = rate_samples(chunks, *_model(args), weighting)
+        figures, fs, problems = rate_samples(chunks, *load_model(args), weighting)
         for name, fig in figures.items():
             locations.setdefault(name, LocationFigures(fs, {})).figures[fig.weighting] = fig
     return build_report(locations, source, tuple(notes) + tuple(problems) + (
@@ -211,31 +195,3 @@ def _screen(chunks: Chunks, notes: tuple[str, ...]) -> tuple[Chunks, tuple[str, 
     if sum(counts.values()) == total:
         raise InputError(f'{summary}; nothing left to rate')
     return kept, notes + (f'{summary}; the figures are of the rest',)
-
-
-def read_csv_column(path: Path, column: str) -> np.ndarray:
-    """One numeric column of a comma-separated file with a header row."""
-    with open(path, newline='') as handle:
-        header = next(csv.reader(handle), None)
-    if not header:
-        raise InputError(f'{path} is empty')
-    names = [name.strip() for name in header]
-    if column not in names:
-        raise InputError(f'{path} has no column {column!r}; columns: {", ".join(names)}')
-    try:
-        values = np.loadtxt(path, delimiter=',', skiprows=1, usecols=names.index(column),
-                            ndmin=1, dtype=float)
-    except ValueError as error:
-        raise InputError(f'{path} column {column!r} is not all numbers ({error})') from None
-    if values.size == 0 or not np.all(np.isfinite(values)):
-        raise InputError(f'{path} column {column!r} is empty or holds NaN/inf values')
-    return values
-
-
-def _model(args: argparse.Namespace):
-    """(ModelParams, IntegrationParams) from --config / --preset, or the defaults."""
-    if args.config is not None and args.preset is not None:
-        raise InputError('give --config or --preset, not both')
-    if args.config is not None:
-        return load_config_file(args.config)
-    return model_from_options({} if args.preset is None else {'model.preset': args.preset})

@@ -13,6 +13,8 @@ import math
 import sys
 from pathlib import Path
 
+from seat_occupant_sim.cli.inputs import add_model_options, load_model
+
 PROG = 'seat-occupant fleet'
 
 
@@ -37,10 +39,7 @@ def register(subparsers) -> None:
                        help='worker processes of the local cluster (default: one per CPU)')
     parser.add_argument('--topic', help='seat-motion topic (default as replay: /seat/imu, '
                         '/occupant/seat_input or the only such topic)')
-    model = parser.add_mutually_exclusive_group()
-    model.add_argument('--config', type=Path, help='node YAML or model YAML with model: and '
-                       'integration: sections')
-    model.add_argument('--preset', help='model preset name (config/presets)')
+    add_model_options(parser)
     parser.add_argument('--force', action='store_true', help='rate every log again')
     parser.add_argument('--json', action='store_true', help='print the table as JSON')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
@@ -71,14 +70,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _settings(args: argparse.Namespace):
     from seat_occupant_sim.fleet.rating import FleetSettings
-    from seat_occupant_sim.model import load_config_file, model_from_options
-
-    if args.config is not None:
-        params, integration = load_config_file(args.config)
-    else:
-        params, integration = model_from_options(
-            {'model.preset': args.preset} if args.preset else {})
-    return FleetSettings(params, integration, args.topic)
+    return FleetSettings(*load_model(args), args.topic)
 
 
 def _rate(args: argparse.Namespace, settings, logs) -> int:

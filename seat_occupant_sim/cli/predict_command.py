@@ -9,13 +9,13 @@ figures): each CSV column named is one candidate, sampled at --rate (e.g. a plan
 import argparse
 import json
 import math
-from pathlib import Path
 import sys
 
 import numpy as np
 
 from seat_occupant_sim import contract
-from seat_occupant_sim.cli.comfort_command import _model, InputError, read_csv_column
+from seat_occupant_sim.cli.inputs import (add_csv_options, add_occupant_model_options,
+                                          InputError, load_model, read_csv_column)
 from seat_occupant_sim.model import BODY_NAMES
 
 PROG = 'seat-occupant predict'
@@ -26,20 +26,11 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser(
         'predict', help='predicted ARs and ride comfort of candidate seat motions',
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--csv', type=Path, metavar='FILE', required=True,
-                        help='CSV file with a header row')
-    parser.add_argument('--column', metavar='NAME[,NAME...]', required=True,
-                        help='CSV column(s) of seat acceleration, one candidate each')
-    parser.add_argument('--rate', type=float, metavar='HZ', required=True,
-                        help='sample rate of the columns, Hz')
-    parser.add_argument('--scale', type=float, default=1.0, metavar='K',
-                        help='multiply the columns by K to get m/s² (9.80665 for g)')
+    add_csv_options(parser, candidates=True)
     parser.add_argument('--weighting', default=contract.DEFAULT_WEIGHTING,
                         choices=contract.PREDICTION_WEIGHTINGS,
                         help='weighting of the comfort figures (default %(default)s)')
-    parser.add_argument('--config', type=Path, metavar='FILE',
-                        help='model YAML (ROS params file or plain) for the occupant')
-    parser.add_argument('--preset', metavar='NAME', help='model preset for the occupant')
+    add_occupant_model_options(parser)
     parser.add_argument('--json', action='store_true', help='print the prediction as JSON')
     parser.set_defaults(func=run)
 
@@ -52,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
         if not names:
             raise InputError(f'--column {args.column!r} names no column')
         seat = np.stack([args.scale * read_csv_column(args.csv, name) for name in names])
-        prediction = predict_comfort(seat, args.rate, *_model(args), weighting=args.weighting)
+        prediction = predict_comfort(seat, args.rate, *load_model(args), weighting=args.weighting)
     except (InputError, ValueError, OSError) as error:
         print(f'{PROG}: error: {error}', file=sys.stderr)
         return 2

@@ -7,8 +7,9 @@ import json
 import sys
 from pathlib import Path
 
-from seat_occupant_sim import contract
 from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES
+from seat_occupant_sim.cli.inputs import (add_model_options, add_seat_options, load_model,
+                                          log_reading)
 from seat_occupant_sim.visual.markers import DEFAULT_RATE_HZ as DEFAULT_MARKERS_HZ
 
 DEFAULT_CLOCK_HZ = 100.0
@@ -50,23 +51,8 @@ def register(subparsers) -> None:
                              'first message, so their side of the match completes (default 1)')
     parser.add_argument('--publish', choices=('seat', 'all'), default='seat',
                         help='--live: only the seat-motion topic (default) or every topic')
-    parser.add_argument('--axis', default=contract.DEFAULT_VERTICAL_AXIS,
-                        choices=contract.VERTICAL_AXES,
-                        help='vertical of the seat motion in sensor axes: auto (default: the '
-                             'gravity direction the readings show, any mounting) or x, y, z '
-                             "with '-' in front if upside down (write --axis=-z)")
-    parser.add_argument('--forward', default=contract.DEFAULT_FORWARD_AXIS,
-                        choices=contract.SIGNED_AXES,
-                        help='sensor axis that, levelled, is fore-aft (seat_x; default x)')
-    parser.add_argument('--keep-gravity', action='store_true',
-                        help='the log is gravity-free already (default: subtract 9.80665 '
-                             'from the vertical)')
-    parser.add_argument('--time-source', choices=('header', 'log'), default='header',
-                        help='stamp samples by header stamp (default) or by log time')
-    model = parser.add_mutually_exclusive_group()
-    model.add_argument('--config', type=Path, help='node YAML or model YAML with model: and '
-                       'integration: sections')
-    model.add_argument('--preset', help='model preset name (config/presets)')
+    add_seat_options(parser)
+    add_model_options(parser)
     parser.add_argument('--json', action='store_true', help='print the summary as JSON')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
     parser.set_defaults(func=run)
@@ -98,20 +84,14 @@ class _Usage(Exception):
 
 def _offline(args: argparse.Namespace) -> int:
     from seat_occupant_sim.offline.replay import ReplayOptions, run_replay
-    from seat_occupant_sim.model import load_config_file, model_from_options
 
     if args.clock is not None or args.publish != 'seat':
         raise _Usage('--clock and --publish apply to --live')
-    if args.config is not None:
-        params, integration = load_config_file(args.config)
-    else:
-        params, integration = model_from_options(
-            {'model.preset': args.preset} if args.preset else {})
+    params, integration = load_model(args)
     bar = _progress_bar(args)
     try:
         summary = run_replay(
-            args.log, params, integration, topic=args.topic, axis=args.axis,
-            remove_gravity=not args.keep_gravity, time_source=args.time_source,
+            args.log, params, integration, **log_reading(args),
             options=ReplayOptions(out=args.out, overwrite=args.overwrite,
                                   forward=args.forward,
                                   markers_rate_hz=args.markers_rate),

@@ -6,6 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from seat_occupant_sim.cli.inputs import (add_model_options, add_seat_options, load_model,
+                                          log_reading)
+
 
 def register(subparsers) -> None:
     """Add the ``report`` sub-command."""
@@ -21,15 +24,10 @@ def register(subparsers) -> None:
     parser.add_argument('--png', type=Path, metavar='OUT.png', help='write the figures here')
     parser.add_argument('--overwrite', action='store_true', help='replace existing outputs')
     parser.add_argument('--topic', help='seat-motion topic (as for replay)')
-    parser.add_argument('--axis', default='z', help='vertical axis of the seat motion (as for '
-                        'replay)')
-    parser.add_argument('--keep-gravity', action='store_true',
-                        help='the log is gravity-free already')
-    parser.add_argument('--time-source', choices=('header', 'log'), default='header',
-                        help='stamp samples by header stamp (default) or by log time')
-    model = parser.add_mutually_exclusive_group()
-    model.add_argument('--config', type=Path, help='node YAML or model YAML')
-    model.add_argument('--preset', help='model preset name (config/presets)')
+    add_seat_options(parser, axis_help='vertical axis of the seat motion (as for replay)',
+                     forward_help=None, gravity_help='the log is gravity-free already',
+                     axis_choices=None, axis_default='z')
+    add_model_options(parser, config_help='node YAML or model YAML')
     parser.set_defaults(func=run)
 
 
@@ -41,7 +39,6 @@ def run(args: argparse.Namespace) -> int:
     """Handler: 0 when the outputs were written, 2 for a bad request or a log without seat
     motion, 1 for a file problem."""
     from seat_occupant_sim.bag.seat_log import SeatMotionError
-    from seat_occupant_sim.model import load_config_file, model_from_options
 
     try:
         outputs = [p for p in (args.html, args.png) if p is not None]
@@ -50,15 +47,9 @@ def run(args: argparse.Namespace) -> int:
         for path in outputs:
             if path.exists() and not args.overwrite:
                 raise FileExistsError(f'{path} exists (use --overwrite)')
-        if args.config is not None:
-            params, integration = load_config_file(args.config)
-        else:
-            params, integration = model_from_options(
-                {'model.preset': args.preset} if args.preset else {})
+        params, integration = load_model(args)
         from seat_occupant_sim.report.drive import replay_drive
-        drive = replay_drive(args.log, params, integration, topic=args.topic, axis=args.axis,
-                             remove_gravity=not args.keep_gravity,
-                             time_source=args.time_source)
+        drive = replay_drive(args.log, params, integration, **log_reading(args))
         title = f'Drive report: {args.log.name}'
         if args.html is not None:
             from seat_occupant_sim.report.html import write_html
