@@ -212,6 +212,9 @@ def compare(one: Run, two: Run) -> None:
     if cores < 1.7:
         print(f'  the machine limited this run: the 2 workers got {two.cores:.2f} cores, '
               f'{one.cores:.2f} for 1; other processes held the rest')
+    elif cores > 2.0:
+        print(f'  the machine favoured the 2 workers: they got {two.cores:.2f} cores, 1 got '
+              f'{one.cores:.2f} (less of it in use by others), so the speed-up overstates')
 
 
 def main() -> None:

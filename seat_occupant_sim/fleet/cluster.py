@@ -8,9 +8,8 @@ a process), so no task pays for compilation and the per-log times are alike.
 
 The embedded cluster runs with LOCAL_CONFIG: two of dask's defaults cost CPU that the
 workers need on a small machine (benchmarks/bench_fleet.py): its malloc tuning of the workers
-made each log cost 60 % more CPU, and its periodic checks and profiler took 14 % of a core
-with the cluster idle (two workers, two cores). An existing cluster (--scheduler) keeps its
-own settings.
+made each log cost 60 % more CPU, and its periodic checks and profiler took 0.14 of the two
+cores with two workers idle. An existing cluster (--scheduler) keeps its own settings.
 """
 
 from __future__ import annotations
@@ -33,8 +32,9 @@ LOCAL_CONFIG = {
     # the kernel faults in and zeroes, 0.3 s of system time a one-minute log. Unset (None), the
     # workers keep glibc's own tuning, as a ``replay`` process has; memory stays flat.
     'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None,
-    # Checks and profiles for a dashboard this cluster does not have, at a tenth of dask's
-    # rates or off: idle, they took 6 % of a core in the client process and 4 % in each worker.
+    # Checks and profiles for a dashboard this cluster does not have, off or at a quarter to a
+    # tenth of dask's rates: idle, they took 6 % of a core in the client process and 4 % in
+    # each worker.
     'distributed.worker.profile.enabled': False,
     'distributed.admin.tick.interval': '200ms',
     'distributed.admin.system-monitor.interval': '2s',
