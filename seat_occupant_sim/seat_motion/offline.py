@@ -6,9 +6,10 @@ a SeatFrame (the node's vertical rule, after the checks below), or (n,) vertical
 acceleration already gravity-free; memory stays flat in the log length because the driver keeps only what it has
 not emitted yet. How it proceeds, deterministically:
 
-- Samples that could not be real are dropped before anything else sees them: non-finite or
-  an axis above max_abs_accel_m_s2 (the node's gate rule), a stamp equal to an earlier one (the first is kept) or older
-  than it. Each kind is counted in ``problems``.
+- Samples that could not be real are dropped before anything else sees them, by the
+  SampleCleaner (sample_cleaner.py: non-finite, an axis above the node's gate limit, a stamp
+  equal to an earlier one or older), counted in ``problems``; each answer carries the input
+  row number of its sample.
 - The model time 0 is the first sample's stamp; the model steps on its own dt grid, the
   seat acceleration at each grid point taken from a SampleStream with the live node's rule
   (linear interpolation by stamp; a gap longer than stale_after_s is held that long and then
@@ -20,7 +21,8 @@ not emitted yet. How it proceeds, deterministically:
 - Each sample is answered with the state at the grid point nearest its stamp (at most dt/2
   away): seat acceleration, velocity and displacement (SeatIntegrator, drift-controlled),
   body displacement (absolute and relative to the seat), absolute velocity and absolute
-  acceleration, as arrays per emitted batch.
+  acceleration, as arrays per emitted batch; with motion=False only the accelerations (what
+  ratios and comfort need: the seat integrator is then not run).
 - A gap longer than gap_reset_s is not stepped through: the occupant has long settled, so
   the model and the seat integrator restart at rest and the grid restarts at the next
   sample (reported). Shorter gaps are stepped through in bounded blocks.
@@ -36,6 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from seat_occupant_sim import contract
+from seat_occupant_sim.model.topology import BODY_NAMES
+from seat_occupant_sim.seat_motion.sample_cleaner import SampleCleaner
 from seat_occupant_sim.seat_motion.sample_stream import SampleStream
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
 from seat_occupant_sim.seat_motion.seat_integrator import SeatIntegrator
@@ -45,31 +49,40 @@ MAX_LISTED_GAPS = 20
 _BLOCK_STEPS = 20_000            # grid steps evaluated at once (bounds memory in long gaps)
 _SUBCHUNK = 16_384               # samples taken from an input chunk at once
 _STREAM_CAPACITY = 4 * _SUBCHUNK
-_MAX_BATCH_SUBSTEPS = 65_536     # substeps of one batch (~5 MB of rows): memory flat at any rate
+_MAX_BATCH_SUBSTEPS = 65_536     # substeps of one batch (~3 MB of rows): memory flat at any rate
+COMFORT_BODIES = [BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES]
 
 
 @dataclass(frozen=True)
 class Substeps:
-    """Every model substep of a batch, at the substep rate 1/dt (arrays of one length m)."""
+    """Every model substep of a batch at the substep rate 1/dt, as comfort rates it: rows
+    (m, 3) vertical seat acceleration the model saw, then the absolute acceleration of the
+    contract.COMFORT_BODY_NAMES, and for readings (m, 5) the levelled fore-aft and lateral
+    seat acceleration (m/s^2). Filled in place by the driver: no copy per block."""
 
-    seat: np.ndarray                  # (m,) vertical seat acceleration the model saw, m/s^2
-    body: np.ndarray                  # (m, 6) absolute body acceleration, m/s^2
-    seat_xy: np.ndarray | None        # (m, 2) levelled fore-aft, lateral seat acceleration
+    rows: np.ndarray
+
+    @property
+    def seat(self) -> np.ndarray:
+        return self.rows[:, 0]
 
 
 @dataclass(frozen=True)
 class SampleResponse:
-    """The model's answer to a batch of consecutive samples (arrays of one length k)."""
+    """The model's answer to a batch of consecutive samples (arrays of one length k); the
+    seat's and bodies' velocity and displacement are None unless the run was asked for
+    ``motion`` (a summary needs accelerations only)."""
 
     t_ns: np.ndarray                  # (k,) int64 sample stamps
+    row: np.ndarray                   # (k,) int64 row of each sample in the input fed
     state_t_ns: np.ndarray            # (k,) int64 instant of the state (nearest grid point)
     sample_acceleration: np.ndarray   # (k,) the samples' own values, m/s^2
     seat_acceleration: np.ndarray     # (k,) seat acceleration driving the model there, m/s^2
-    seat_velocity: np.ndarray         # (k,) m/s, drift-controlled
-    seat_displacement: np.ndarray     # (k,) m, drift-controlled
-    displacement: np.ndarray          # (k, 6) absolute body displacement, m
-    relative_displacement: np.ndarray  # (k, 6) body minus seat, m
-    velocity: np.ndarray              # (k, 6) absolute body velocity, m/s
+    seat_velocity: np.ndarray | None          # (k,) m/s, drift-controlled
+    seat_displacement: np.ndarray | None      # (k,) m, drift-controlled
+    displacement: np.ndarray | None           # (k, 6) absolute body displacement, m
+    relative_displacement: np.ndarray | None  # (k, 6) body minus seat, m
+    velocity: np.ndarray | None               # (k, 6) absolute body velocity, m/s
     acceleration: np.ndarray          # (k, 6) absolute body acceleration, m/s^2
     substeps: Substeps | None = None
 
@@ -83,7 +96,8 @@ def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
                      stale_policy: str = contract.DEFAULT_STALE_POLICY,
                      max_abs_accel_m_s2: float = contract.MAX_ABS_ACCEL_M_S2,
                      corner_hz: float = 0.1, gap_reset_s: float = DEFAULT_GAP_RESET_S,
-                     reset: bool = True, substeps: bool = False) -> SampleSimulation:
+                     reset: bool = True, substeps: bool = False,
+                     motion: bool = True) -> SampleSimulation:
     """Iterable of SampleResponse batches for the log ``chunks``; its .problems fill as it runs.
 
     sim is a seat_occupant_sim.model.Simulator; reset=True starts it from rest; ``frame``
@@ -92,7 +106,7 @@ def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
     return SampleSimulation(sim, chunks, frame=frame or SeatFrame(), stale_after_s=stale_after_s,
                             stale_policy=stale_policy, max_abs_accel_m_s2=max_abs_accel_m_s2,
                             corner_hz=corner_hz, gap_reset_s=gap_reset_s, reset=reset,
-                            substeps=substeps)
+                            substeps=substeps, motion=motion)
 
 
 class SampleSimulation:
@@ -101,7 +115,7 @@ class SampleSimulation:
     def __init__(self, sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
                  frame: SeatFrame, stale_after_s: float, stale_policy: str,
                  max_abs_accel_m_s2: float, corner_hz: float, gap_reset_s: float, reset: bool,
-                 substeps: bool):
+                 substeps: bool, motion: bool):
         if not gap_reset_s > stale_after_s:
             raise ValueError(f'gap_reset_s ({gap_reset_s!r}) must exceed stale_after_s '
                              f'({stale_after_s!r})')
@@ -109,23 +123,21 @@ class SampleSimulation:
         self._sim = sim
         self._chunks = chunks
         self._dt = float(sim.dt)
-        self._max_abs = float(max_abs_accel_m_s2)
+        self._cleaner = SampleCleaner(max_abs_accel_m_s2)
         self._gap_reset_s = float(gap_reset_s)
         self.frame = frame
         self._substeps = substeps
+        self._motion = motion
         self._stream = SampleStream(_STREAM_CAPACITY, stale_after_s, stale_policy)
         self._horizontal: tuple[SampleStream, ...] | None = None     # set by the first chunk
         self._integrator = SeatIntegrator(self._dt, corner_hz)
         self._reset_model = reset
-        self._dropped = {'non-finite acceleration': 0,
-                         f'an axis of |acceleration| above {self._max_abs:g} m/s^2': 0,
-                         'a duplicated stamp (the first was kept)': 0,
-                         'a stamp older than an earlier sample': 0}
         self._gaps = 0
         self._log_origin_ns: int | None = None
         self._last_stamp: int | None = None
         self._pending_t = np.empty(0, dtype=np.int64)
         self._pending_a = np.empty(0)
+        self._pending_row = np.empty(0, dtype=np.int64)
         self._k = 0
         self._current: tuple[float, float, float, np.ndarray] | None = None
         self._used = False
@@ -147,10 +159,11 @@ class SampleSimulation:
                                          for _ in range(2))
             for start in range(0, t_ns.size, _SUBCHUNK):
                 stop = start + _SUBCHUNK
-                t_part, seat = self._seat(*self._clean(t_ns[start:stop], values[start:stop]))
+                t_part, kept, rows = self._cleaner.clean(t_ns[start:stop], values[start:stop])
+                t_part, seat = self._seat(t_part, kept)
                 if t_part is None:
                     break
-                yield from self._take(t_part, seat)
+                yield from self._take(t_part, seat, rows)
             if self.frame.failure is not None:
                 break
         yield from self._emit(flush=True)
@@ -164,24 +177,8 @@ class SampleSimulation:
         seat = self.frame.transform(t_ns, values)
         return (None, None) if seat is None else (t_ns, seat)
 
-    def _clean(self, t_ns: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Drop impossible samples (counted); the rest is strictly increasing in stamp."""
-        finite = np.isfinite(values).all(axis=1)
-        absurd = finite & (np.abs(np.where(np.isfinite(values), values, 0.0)).max(axis=1)
-                           > self._max_abs)
-        valid = finite & ~absurd
-        t_ns, accel = t_ns[valid], values[valid]
-        previous = np.iinfo(np.int64).min if self._last_stamp is None else self._last_stamp
-        running = np.maximum.accumulate(np.concatenate(([previous], t_ns)))[:-1]
-        keep = t_ns > running
-        names = list(self._dropped)
-        for name, count in zip(names, (np.count_nonzero(~finite), np.count_nonzero(absurd),
-                                       np.count_nonzero(t_ns == running),
-                                       np.count_nonzero(t_ns < running))):
-            self._dropped[name] += int(count)
-        return t_ns[keep], accel[keep]
-
-    def _take(self, t_ns: np.ndarray, seat: np.ndarray) -> Iterator[SampleResponse]:
+    def _take(self, t_ns: np.ndarray, seat: np.ndarray,
+              rows: np.ndarray) -> Iterator[SampleResponse]:
         """Queue accepted samples, restarting at long gaps, and emit what can be answered."""
         if t_ns.size == 0:
             return
@@ -205,6 +202,7 @@ class SampleSimulation:
                     stream.extend(t_ns[lo:hi], seat[lo:hi, column])
             self._pending_t = np.concatenate((self._pending_t, t_ns[lo:hi]))
             self._pending_a = np.concatenate((self._pending_a, accel[lo:hi]))
+            self._pending_row = np.concatenate((self._pending_row, rows[lo:hi]))
             self._last_stamp = int(t_ns[hi - 1])
             yield from self._emit(flush=False)
 
@@ -248,9 +246,11 @@ class SampleSimulation:
             if self._substeps:      # substeps held per batch bounded (100 Hz input: 100 each)
                 take = max(1, int(np.searchsorted(grid[:count], self._k + _MAX_BATCH_SUBSTEPS,
                                                   side='right')))
-            response = self._run(self._pending_t[:take], self._pending_a[:take], grid[:take])
+            response = self._run(self._pending_t[:take], self._pending_a[:take], grid[:take],
+                                 self._pending_row[:take])
             self._pending_t = self._pending_t[take:]
             self._pending_a = self._pending_a[take:]
+            self._pending_row = self._pending_row[take:]
             grid, count = grid[take:], count - take
             yield response
 
@@ -264,76 +264,80 @@ class SampleSimulation:
         return (seat, self._integrator.velocity, self._integrator.displacement,
                 self._sim.relative_acceleration + seat)
 
-    def _run(self, t_ns: np.ndarray, accel: np.ndarray, grid: np.ndarray) -> SampleResponse:
+    def _run(self, t_ns: np.ndarray, accel: np.ndarray, grid: np.ndarray,
+             rows_in: np.ndarray) -> SampleResponse:
         """Step the model through the grid points of these samples, recording each state.
 
         One Simulator.advance per block of grid steps (a call per sample would cost more in
         Python than the model does); each sample takes the state at the end of its step.
         """
         count = t_ns.size
-        seat_a, seat_v, seat_d = np.empty(count), np.empty(count), np.empty(count)
-        rel_d, rel_v, body_a = np.empty((count, 6)), np.empty((count, 6)), np.empty((count, 6))
+        motion = self._motion
+        seat_a, body_a = np.empty(count), np.empty((count, 6))
+        if motion:
+            seat_v, seat_d = np.empty(count), np.empty(count)
+            rel_d, rel_v = np.empty((count, 6)), np.empty((count, 6))
         sim, dt = self._sim, self._dt
-        sub_seat, sub_body, sub_xy = [], [], []
         if self._current is None:
             self._current = self._seat_point()
+        rows = None
+        if self._substeps:
+            rows = np.empty((max(0, int(grid[-1]) - self._k),
+                             len(COMFORT_BODIES) + 1 + (2 if self._horizontal else 0)))
         i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
-        seat_a[:i], seat_v[:i], seat_d[:i], body_a[:i] = self._current
-        rel_d[:i], rel_v[:i] = sim.displacement, sim.velocity
+        seat_a[:i], body_a[:i] = self._current[0], self._current[3]
+        if motion:
+            seat_v[:i], seat_d[:i] = self._current[1], self._current[2]
+            rel_d[:i], rel_v[:i] = sim.displacement, sim.velocity
+        done = 0
         while i < count:
             first = self._k
             last = min(first + _BLOCK_STEPS, int(grid[-1]))
-            seat = self._stream.values_at((first + 0.5 * np.arange(2 * (last - first) + 1))
-                                          * dt)
-            velocity, displacement = self._integrator.update(seat)
-            body = sim.advance(seat)
-            if self._substeps:
-                sub_seat.append(seat[2::2])
-                sub_body.append(body.copy())      # valid until the next advance
-                if self._horizontal is not None:
-                    ends = (first + 1 + np.arange(last - first)) * dt
-                    sub_xy.append(np.column_stack([h.values_at(ends) for h in self._horizontal]))
+            m = last - first
+            seat = self._stream.values_on_grid(first, 0.5, 2 * m + 1, dt)
             j = int(np.searchsorted(grid, last, side='right'))
             steps = grid[i:j] - first                               # 1 .. last - first
+            if motion:
+                seat_v[i:j], seat_d[i:j] = self._integrator.update(seat, at=2 * steps)
+            body = sim.advance(seat)
+            if rows is not None:
+                block = rows[done:done + m]
+                block[:, 0] = seat[2::2]
+                for column, body_index in enumerate(COMFORT_BODIES, 1):
+                    block[:, column] = body[:, body_index]
+                for column, stream in enumerate(self._horizontal or (), 1 + len(COMFORT_BODIES)):
+                    block[:, column] = stream.values_on_grid(first + 1, 1.0, m, dt)
+                done += m
             seat_a[i:j] = seat[2 * steps]
-            seat_v[i:j] = velocity[2 * steps]
-            seat_d[i:j] = displacement[2 * steps]
             body_a[i:j] = body[steps - 1]
-            rel_d[i:j] = sim.last_displacements[steps - 1]
-            rel_v[i:j] = sim.last_velocities[steps - 1]
+            if motion:
+                rel_d[i:j] = sim.last_displacements[steps - 1]
+                rel_v[i:j] = sim.last_velocities[steps - 1]
             self._k = last
-            self._current = (float(seat[-1]), float(velocity[-1]), float(displacement[-1]),
-                             body[-1].copy())
+            self._current = (float(seat[-1]), self._integrator.velocity,
+                             self._integrator.displacement, body[-1].copy())
             for stream in self._streams:
                 stream.drop_before(last * dt)
             i = j
         origin = self._stream.origin_ns
         state_t_ns = origin + np.rint(grid * dt * 1e9).astype(np.int64)
-        substeps = None
-        if self._substeps:
-            substeps = Substeps(_joined(sub_seat, (0,)), _joined(sub_body, (0, 6)),
-                                _joined(sub_xy, (0, 2)) if self._horizontal is not None
-                                else None)
-        return SampleResponse(t_ns.copy(), state_t_ns, accel.copy(), seat_a, seat_v, seat_d,
-                              rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None], body_a,
-                              substeps)
+        kinematics = ((seat_v, seat_d, rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None])
+                      if motion else (None,) * 5)
+        return SampleResponse(t_ns.copy(), rows_in.copy(), state_t_ns, accel.copy(), seat_a,
+                              *kinematics, body_a,
+                              None if rows is None else Substeps(rows[:done]))
 
     def _finish(self) -> None:
         """Summaries of what was dropped and how many gaps were not listed one by one."""
         if self.frame.failure is not None:
             self.problems.append(f'seat motion stopped: {self.frame.failure}')
+        if self.frame.notice:
+            self.problems.append(self.frame.notice)
         if self._log_origin_ns is None:
             self.problems.append('no valid sample in the log')
         if self._gaps > MAX_LISTED_GAPS:
             self.problems.append(f'{self._gaps - MAX_LISTED_GAPS} more gaps longer than '
                                  f'{self._stream.stale_after_s:g} s not listed')
-        for reason, count in self._dropped.items():
-            if count:
-                self.problems.append(f'dropped {count} sample{"s" if count > 1 else ""} '
-                                     f'with {reason}')
+        self.problems.extend(self._cleaner.problems())
         if not self._sim.is_finite():
             self.problems.append('the model state became non-finite')
-
-
-def _joined(parts: list[np.ndarray], empty_shape: tuple[int, ...]) -> np.ndarray:
-    return np.concatenate(parts) if parts else np.empty(empty_shape)
