@@ -27,12 +27,11 @@ class InputError(Exception):
 
 def add_seat_options(parser: argparse.ArgumentParser, *, axis_help: str = AXIS_HELP,
                      forward_help: str | None = FORWARD_HELP, gravity_help: str = GRAVITY_HELP,
-                     time_source: bool = True,
-                     axis_choices: tuple[str, ...] | None = contract.VERTICAL_AXES,
-                     axis_default: str = contract.DEFAULT_VERTICAL_AXIS) -> None:
+                     time_source: bool = True) -> None:
     """--axis, --forward (unless forward_help is None), --keep-gravity and --time-source (if
     asked): how a log's readings become seat motion; log_reading passes them on."""
-    parser.add_argument('--axis', default=axis_default, choices=axis_choices, help=axis_help)
+    parser.add_argument('--axis', default=contract.DEFAULT_VERTICAL_AXIS,
+                        choices=contract.VERTICAL_AXES, help=axis_help)
     if forward_help is not None:
         parser.add_argument('--forward', default=contract.DEFAULT_FORWARD_AXIS,
                             choices=contract.SIGNED_AXES, help=forward_help)

@@ -24,9 +24,7 @@ def register(subparsers) -> None:
     parser.add_argument('--png', type=Path, metavar='OUT.png', help='write the figures here')
     parser.add_argument('--overwrite', action='store_true', help='replace existing outputs')
     parser.add_argument('--topic', help='seat-motion topic (as for replay)')
-    add_seat_options(parser, axis_help='vertical axis of the seat motion (as for replay)',
-                     forward_help=None, gravity_help='the log is gravity-free already',
-                     axis_choices=None, axis_default='z')
+    add_seat_options(parser, forward_help=None)
     add_model_options(parser, config_help='node YAML or model YAML')
     parser.set_defaults(func=run)
 
