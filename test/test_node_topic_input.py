@@ -21,9 +21,15 @@ def test_imu_sinusoid_with_gravity_gives_the_sweep_ratios(tmp_path, probe):
     states = probe.listen(OccupantState, 'occupant/state')
     ratios = probe.listen(AccelerationRatios, 'occupant/acceleration_ratios')
     ImuSinusoid(probe)
-    with NodeProcess(tmp_path, **TOPIC_MODE) as node:
-        probe.wait_for(lambda: states and states[-1].sim_time > 8.0, 60, '8 s of model time')
-        probe.wait_for(lambda: len(ratios) > 2, 10, 'ratios')
+    # samples up to 0.2 s late (a loaded machine) still arrive before the model needs them,
+    # and stalls are caught up: the seat the model steps on is the sinusoid sent
+    with NodeProcess(tmp_path, **TOPIC_MODE, input__delay_s=0.2,
+                     stepping__max_catchup_s=1.0) as node:
+        probe.wait_for(lambda: any(m.seat_acceleration != 0.0 for m in states), 60, 'input')
+        start = next(m.sim_time for m in states if m.seat_acceleration != 0.0)
+        probe.wait_for(lambda: states[-1].sim_time > start + 8.0, 60, '8 s on the input')
+        count = len(ratios)
+        probe.wait_for(lambda: len(ratios) > count + 2, 10, 'ratios')
         assert node.alive()
     latest = ratios[-1]
     assert latest.seat_peak == pytest.approx(G, rel=0.01), 'gravity removed, 1 g peak'
