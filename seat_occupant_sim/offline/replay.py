@@ -350,6 +350,9 @@ class _Replay:
     def _periodic(self, r, log_times: np.ndarray) -> list[tuple[int, int, bytes]]:
         """Update ratios and comfort meters; messages due, as (after row, channel, payload)."""
         comfort = r.substeps.rows
+        if self.outputs is None:        # a summary: no messages, so no periods to cut at
+            self.meters.update(comfort)
+            return []
         # substep k ends at grid point k0 + k + 1; sample row i sits on grid point of state_t_ns
         sub_end_ns = int(r.state_t_ns[-1]) - (len(comfort) - 1 - np.arange(len(comfort))) \
             * round(self.sim.dt * 1e9)
