@@ -44,6 +44,16 @@ def _pulse(q, o, phase, heart_hz):
 
 
 @njit(cache=True, error_model='numpy', inline='always')
+def step_coefficients(method, dt):
+    """The Runge-Kutta tableau of ``method`` for a step dt: (a10, a20, a21, a30, a31, a32,
+    b0, b1, b2, b3) times dt and the stage times c1, c2 (fractions of dt)."""
+    return (TAB_A[method, 1, 0] * dt, TAB_A[method, 2, 0] * dt, TAB_A[method, 2, 1] * dt,
+            TAB_A[method, 3, 0] * dt, TAB_A[method, 3, 1] * dt, TAB_A[method, 3, 2] * dt,
+            TAB_B[method, 0] * dt, TAB_B[method, 1] * dt, TAB_B[method, 2] * dt,
+            TAB_B[method, 3] * dt, TAB_C[method, 1], TAB_C[method, 2])
+
+
+@njit(cache=True, error_model='numpy', inline='always')
 def pulse_forces(q, phase, heart_hz):
     """(heartbeat force, diaphragm force) at heart phase ``phase``, 0 where disabled.
 
@@ -122,18 +132,7 @@ def advance(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out)
     derivative are finite (checked here: it costs the caller a numpy call).
     """
     n = (seat.shape[0] - 1) // 2
-    a10 = TAB_A[method, 1, 0] * dt
-    a20 = TAB_A[method, 2, 0] * dt
-    a21 = TAB_A[method, 2, 1] * dt
-    a30 = TAB_A[method, 3, 0] * dt
-    a31 = TAB_A[method, 3, 1] * dt
-    a32 = TAB_A[method, 3, 2] * dt
-    b0 = TAB_B[method, 0] * dt
-    b1 = TAB_B[method, 1] * dt
-    b2 = TAB_B[method, 2] * dt
-    b3 = TAB_B[method, 3] * dt
-    c1 = TAB_C[method, 1]
-    c2 = TAB_C[method, 2]
+    a10, a20, a21, a30, a31, a32, b0, b1, b2, b3, c1, c2 = step_coefficients(method, dt)
     beats_per_step = heart_hz * dt
     p0, p1 = pulse_forces(q, phase0, heart_hz)
     derivative(w, 5, seat[0], p0, p1, q, anchor, 0)

@@ -17,9 +17,9 @@ loop over lanes has no branch.
 import numpy as np
 from numba import njit
 
-from seat_occupant_sim.model.kernels import JOINS_BACK, JOINS_TORSO, pulse_forces
-from seat_occupant_sim.model.packing import (COEF, FRICTION, MASS, PULSE, PULSE_SIZE, TAB_A,
-                                             TAB_B, TAB_C)
+from seat_occupant_sim.model.kernels import (JOINS_BACK, JOINS_TORSO, pulse_forces,
+                                             step_coefficients)
+from seat_occupant_sim.model.packing import COEF, FRICTION, MASS, PULSE, PULSE_SIZE
 from seat_occupant_sim.model.topology import BACK, TORSO
 
 
@@ -109,18 +109,7 @@ def advance_lanes(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out):
     """
     lanes = w.shape[2]
     n = (seat.shape[0] - 1) // 2
-    a10 = TAB_A[method, 1, 0] * dt
-    a20 = TAB_A[method, 2, 0] * dt
-    a21 = TAB_A[method, 2, 1] * dt
-    a30 = TAB_A[method, 3, 0] * dt
-    a31 = TAB_A[method, 3, 1] * dt
-    a32 = TAB_A[method, 3, 2] * dt
-    b0 = TAB_B[method, 0] * dt
-    b1 = TAB_B[method, 1] * dt
-    b2 = TAB_B[method, 2] * dt
-    b3 = TAB_B[method, 3] * dt
-    c1 = TAB_C[method, 1]
-    c2 = TAB_C[method, 2]
+    a10, a20, a21, a30, a31, a32, b0, b1, b2, b3, c1, c2 = step_coefficients(method, dt)
     k0, k1, k2, k3, stage, y = w[0], w[1], w[2], w[3], w[4], w[5]
     beats_per_step = heart_hz * dt
     p0, p1 = pulse_forces(q, phase0, heart_hz)

@@ -127,7 +127,17 @@ class OccupantMarkers:
         ends = [i for *_, line in lines for i in line]
         self._end_x = np.array([0.0 if i == PELVIS else NOMINAL_XZ[BODY_NAMES[i]][0]
                                 for i in ends])
-        self._end_body = np.array([i for i in ends])         # PELVIS (-1): the seat
+        self._end_body = np.array(ends)                       # PELVIS (-1): the seat
+        layout = [MarkerSpec('seat', 0, CUBE, (0.0, 0.0, 0.0), SEAT_SIZE, SEAT_RGBA)]
+        for i, name in enumerate(BODY_NAMES):
+            shape, size = SHAPES[name]
+            layout.append(MarkerSpec('bodies', i, shape, (0.0, 0.0, 0.0), size, SEAT_RGBA))
+            layout.append(MarkerSpec('labels', i, TEXT_VIEW_FACING, (0.0, 0.0, 0.0),
+                                     (0.0, 0.0, 0.05), SEAT_RGBA))
+        for ns, width, colour, line in lines:
+            layout.append(MarkerSpec(ns, 0, LINE_LIST, (0.0, 0.0, 0.0), (width, 0.0, 0.0),
+                                     colour, ((0.0, 0.0, 0.0),) * len(line)))
+        self._layout = layout            # what frames() fills in, the same for every state
 
     def build(self, relative_displacement: Sequence[float], seat_displacement: float,
               peak_ratio: Sequence[float]) -> list[MarkerSpec]:
@@ -167,16 +177,7 @@ class OccupantMarkers:
                          for t in ('', f'{name} {ratio:.2f}' if math.isfinite(ratio)
                                    else f'{name} -')] + [''] * len(self._lines)
                  for row in np.asarray(peak_ratio, float).tolist()]
-        layout = [MarkerSpec('seat', 0, CUBE, (0.0, 0.0, 0.0), SEAT_SIZE, SEAT_RGBA)]
-        for i, name in enumerate(BODY_NAMES):
-            shape, size = SHAPES[name]
-            layout.append(MarkerSpec('bodies', i, shape, (0.0, 0.0, 0.0), size, SEAT_RGBA))
-            layout.append(MarkerSpec('labels', i, TEXT_VIEW_FACING, (0.0, 0.0, 0.0),
-                                     (0.0, 0.0, 0.05), SEAT_RGBA))
-        for ns, width, colour, line in self._lines:
-            layout.append(MarkerSpec(ns, 0, LINE_LIST, (0.0, 0.0, 0.0), (width, 0.0, 0.0),
-                                     colour, ((0.0, 0.0, 0.0),) * len(line)))
-        return MarkerFrames(layout, positions, rgba, points, texts)
+        return MarkerFrames(self._layout, positions, rgba, points, texts)
 
 
 def lifetime_s(rate_hz: float) -> float:

@@ -5,21 +5,21 @@ import argparse
 from seat_occupant_sim.cli import comfort_command, predict_command
 
 
-def run_comfort(argv: list[str], capsys) -> tuple[int, str, str]:
-    """``seat-occupant comfort ARGV``: (exit code, stdout, stderr)."""
+def _run(name: str, module, argv: list[str], capsys) -> tuple[int, str, str]:
+    """``seat-occupant NAME ARGV`` of the sub-command ``module``: (exit, stdout, stderr)."""
     parser = argparse.ArgumentParser(prog='seat-occupant')
-    comfort_command.register(parser.add_subparsers(dest='command', required=True))
-    args = parser.parse_args(['comfort', *argv])
+    module.register(parser.add_subparsers(dest='command', required=True))
+    args = parser.parse_args([name, *argv])
     code = args.func(args)
     out, err = capsys.readouterr()
     return code, out, err
+
+
+def run_comfort(argv: list[str], capsys) -> tuple[int, str, str]:
+    """``seat-occupant comfort ARGV``: (exit code, stdout, stderr)."""
+    return _run('comfort', comfort_command, argv, capsys)
 
 
 def run_predict(argv: list[str], capsys) -> tuple[int, str, str]:
     """``seat-occupant predict ARGV``: (exit code, stdout, stderr)."""
-    parser = argparse.ArgumentParser(prog='seat-occupant')
-    predict_command.register(parser.add_subparsers(dest='command', required=True))
-    args = parser.parse_args(['predict', *argv])
-    code = args.func(args)
-    out, err = capsys.readouterr()
-    return code, out, err
+    return _run('predict', predict_command, argv, capsys)
