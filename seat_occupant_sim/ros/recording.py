@@ -70,15 +70,15 @@ class RecorderProcess:
             return None
 
     def ready(self) -> bool:
-        """True once the recorder subscribes to occupant/state (or it died, or waiting
-        timed out): the node holds its first step until then, so the file starts with it."""
+        """True once the recorder subscribes to every topic of this node's that it records
+        (or it died, or waiting timed out): the node holds its first step until then, so the
+        file starts with it on each (the published seat input too, not only occupant/state)."""
         if self.is_ready:
             return True
-        subscribers = self.node.get_subscriptions_info_by_topic(
-            self.node.resolve_topic_name('occupant/state'))
         waited = time.monotonic() - self.started
-        if any(info.node_name == self.node_name and info.node_namespace == self.namespace
-               for info in subscribers):
+        if all(any(info.node_name == self.node_name and info.node_namespace == self.namespace
+                   for info in self.node.get_subscriptions_info_by_topic(topic))
+               for topic in self._own_topics()):
             self.node.get_logger().info(f'recorder subscribed after {waited:.2f} s')
             self.is_ready = True
         elif self.process.poll() is not None or waited > READY_TIMEOUT_S:
@@ -86,6 +86,13 @@ class RecorderProcess:
                                            'stepping without waiting for it')
             self.is_ready = True
         return self.is_ready
+
+    def _own_topics(self) -> list[str]:
+        """The recorded topics this node publishes (a topic input's publisher is not ours to
+        wait for: the recorder subscribes to it once it appears)."""
+        published = {name for name, _ in self.node.get_publisher_names_and_types_by_node(
+            self.node.get_name(), self.node.get_namespace())}
+        return [topic for topic, _ in self.topics if topic in published]
 
     def describe(self) -> str:
         """One line for the start-up log."""
