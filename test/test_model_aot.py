@@ -50,12 +50,16 @@ def test_the_node_stepping_kernel_agrees_with_the_jit_one(options):
         assert np.allclose(compiled.displacement, jit.displacement, rtol=1e-12, atol=1e-18)
 
 
+KERNELS = ('push_tick', 'push_ticks', 'first_in_window')
+
+
 def test_the_ratio_accumulation_kernels_agree_with_the_jit_ones():
-    """push_tick on a strided seat slice (as the node passes it) and first_in_window."""
+    """push_tick on a strided seat slice (as the node passes it), push_ticks (the offline
+    samplers') and first_in_window."""
     rows, channels = 8, 7
     results = []
-    for push, first in ((aot.kernel('push_tick'), aot.kernel('first_in_window')),
-                        (aot.jit_kernel('push_tick'), aot.jit_kernel('first_in_window'))):
+    for push, pushes, first in ((aot.kernel(name) for name in KERNELS),
+                                (aot.jit_kernel(name) for name in KERNELS)):
         t_end, n = np.arange(rows) * 0.01, np.zeros(rows, dtype=np.int64)
         peak, sumsq = np.zeros((rows, channels)), np.zeros((rows, channels))
         local = np.random.default_rng(3)
@@ -64,7 +68,12 @@ def test_the_ratio_accumulation_kernels_agree_with_the_jit_ones():
             seat = local.normal(size=21)[2::2]
             body = local.normal(size=(10, channels - 1))
             lo = push(t_end, n, peak, sumsq, lo, hi, 0.01 * (hi + 1), seat, body, 0.035)
-        results.append((lo, first(t_end, 0, rows - 1, 0.02), peak, sumsq, n))
+        window_peak = np.empty((3, channels))
+        bounds = np.array([0, 4, 5, 12])
+        lo = pushes(t_end, n, peak, sumsq, lo, rows - 4, 0.01 * np.arange(5, 8),
+                    bounds, local.normal(size=12), local.normal(size=(12, channels - 1)),
+                    0.035, window_peak)
+        results.append((lo, first(t_end, 0, rows - 1, 0.02), peak, sumsq, n, window_peak))
     (lo_a, first_a, *arrays_a), (lo_j, first_j, *arrays_j) = results
     assert (lo_a, first_a) == (lo_j, first_j)
     for a, j in zip(arrays_a, arrays_j):

@@ -6,8 +6,6 @@ it is written after and the running peak AR through that row.
 
 from __future__ import annotations
 
-import numpy as np
-
 from seat_occupant_sim.bag.marker_cdr import MarkerArrayEncoder
 from seat_occupant_sim.visual.markers import (DEFAULT_SCALE, MARKER_TYPE, MOTIONS,
                                               OccupantMarkers, lifetime_s)
@@ -28,11 +26,10 @@ class MarkerStream:
 
     def inserts(self, r) -> list[tuple[int, int, bytes]]:
         """Marker messages due in the response block ``r`` (a SampleResponse)."""
-        readings = self.sampler.take(r.state_t_ns, r.sample_acceleration, r.acceleration)
-        if not readings:
+        rows, peaks = self.sampler.take(r.state_t_ns, r.sample_acceleration, r.acceleration)
+        if not len(rows):
             return []
-        rows = [row for row, _ in readings]
         frames = self.geometry.frames(r.relative_displacement[rows], r.seat_displacement[rows],
-                                      np.array([peak for _, peak in readings]))
+                                      peaks)
         payloads = self.encoder.encode(frames, r.state_t_ns[rows])
-        return [(row, self.channel, payload) for row, payload in zip(rows, payloads)]
+        return [(row, self.channel, payload) for row, payload in zip(rows.tolist(), payloads)]

@@ -26,16 +26,40 @@ def push_tick(t_end, n, peak, sumsq, lo, hi, tick_end, seat, body, window_s):
     peak[hi, :] = 0.0
     sumsq[hi, :] = 0.0
     for k in range(seat.shape[0]):
-        _accumulate(peak, sumsq, hi, 0, seat[k])
+        a = seat[k]
+        peak[hi, 0] = _larger(peak[hi, 0], a)
+        sumsq[hi, 0] += a * a
         for j in range(body.shape[1]):
-            _accumulate(peak, sumsq, hi, j + 1, body[k, j])
+            a = body[k, j]
+            peak[hi, j + 1] = _larger(peak[hi, j + 1], a)
+            sumsq[hi, j + 1] += a * a
     return first_in_window(t_end, lo, hi + 1, window_s)
 
 
 @njit(cache=True, inline='always')
-def _accumulate(peak, sumsq, row, channel, a):
-    """max |a| and sum a^2; a NaN stays NaN in both (as numpy's max would keep it)."""
+def _larger(peak, a):
+    """The new max |a|; a NaN stays NaN (as numpy's max would keep it). Scalars only: an
+    inlined helper taking the arrays cost ~20x more (reference counting per sample)."""
     m = abs(a)
-    if m > peak[row, channel] or m != m:
-        peak[row, channel] = m
-    sumsq[row, channel] += a * a
+    return m if m > peak or m != m else peak
+
+
+@njit(cache=True, nogil=True)
+def push_ticks(t_end, n, peak, sumsq, lo, hi, tick_ends, bounds, seat, body, window_s,
+               window_peak):
+    """push_tick for consecutive ticks, tick i the samples bounds[i]:bounds[i + 1] stored in
+    row hi + i; window_peak[i] = the window's peak per channel after tick i (numpy's max:
+    a NaN stays). Returns the window's first row after the last tick."""
+    for i in range(tick_ends.shape[0]):
+        row = hi + i
+        a, b = bounds[i], bounds[i + 1]
+        lo = push_tick(t_end, n, peak, sumsq, lo, row, tick_ends[i], seat[a:b], body[a:b],
+                       window_s)
+        for channel in range(peak.shape[1]):
+            best = peak[lo, channel]
+            for r in range(lo + 1, row + 1):
+                m = peak[r, channel]
+                if best == best and (m > best or m != m):
+                    best = m
+            window_peak[i, channel] = best
+    return lo

@@ -35,6 +35,7 @@ class RunningRatios:
             raise ValueError(f'body_count must be >= 1, got {body_count!r}')
         self.body_count = int(body_count)
         self._push_tick = aot.kernel('push_tick')
+        self._push_ticks = aot.kernel('push_ticks')
         self._first_in_window = aot.kernel('first_in_window')
         self._capacity = 64
         self._allocate(self._capacity)
@@ -82,20 +83,59 @@ class RunningRatios:
         self._hi += 1
         self._cache = None
 
-    def _make_room(self) -> None:
-        """Room for one more tick: compact the live rows to the front or grow the buffers."""
-        if self._hi < len(self._t_end):
+    def update_peaks(self, t_ends: np.ndarray, bounds: np.ndarray, seat_acc: np.ndarray,
+                     body_acc: np.ndarray) -> np.ndarray:
+        """Several ticks at once, tick i the samples bounds[i]:bounds[i + 1] ending at
+        t_ends[i]; (ticks, bodies) peak ratios, row i what peak() gives after tick i.
+
+        The same as update() and peak() tick by tick, in one compiled call: an offline drive
+        read at 10 Hz spent more in those two Python calls than in the ticks' samples.
+        """
+        seat = np.asarray(seat_acc, dtype=np.float64).reshape(-1)
+        body = np.asarray(body_acc, dtype=np.float64)
+        t_ends = np.ascontiguousarray(t_ends, dtype=np.float64)
+        bounds = np.ascontiguousarray(bounds, dtype=np.int64)
+        if (body.shape != (seat.size, self.body_count) or bounds.shape != (t_ends.size + 1,)
+                or (t_ends.size and (bounds[0] < 0 or bounds[-1] > seat.size
+                                     or not (np.diff(bounds) > 0).all()))):
+            raise ValueError(f'expected seat_acc (n,), body_acc (n, {self.body_count}) and '
+                             'increasing bounds within n, one more than t_ends')
+        count = t_ends.size
+        previous = self._t_end[self._hi - 1] if self._hi > self._lo else -np.inf
+        if count and (t_ends[0] < previous or (np.diff(t_ends) < 0).any()):
+            out = np.empty((count, self.body_count))   # a reset inside: tick by tick
+            for i in range(count):
+                self.update(t_ends[i], seat[bounds[i]:bounds[i + 1]],
+                            body[bounds[i]:bounds[i + 1]])
+                out[i] = self.peak()
+            return out
+        self._make_room(count)
+        window_peak = np.empty((count, self.body_count + 1))
+        self._lo = self._push_ticks(self._t_end, self._n, self._peak, self._sumsq, self._lo,
+                                    self._hi, t_ends, bounds, seat, body, self._window_s,
+                                    window_peak)
+        self._hi += count
+        self._cache = None
+        seat_peak = window_peak[:, :1]
+        with np.errstate(divide='ignore', invalid='ignore'):
+            return np.where(seat_peak > 0.0, window_peak[:, 1:] / seat_peak, np.nan)
+
+    def _make_room(self, count: int = 1) -> None:
+        """Room for ``count`` more ticks: compact the live rows to the front or grow the
+        buffers."""
+        if self._hi + count <= len(self._t_end):
             return
         live = slice(self._lo, self._hi)
         arrays = (self._t_end[live].copy(), self._n[live].copy(),
                   self._peak[live].copy(), self._sumsq[live].copy())
-        count = self._hi - self._lo
-        if count >= self._capacity:
-            self._capacity *= 2
+        count_live = self._hi - self._lo
+        if count_live + count > self._capacity:
+            while count_live + count > self._capacity:
+                self._capacity *= 2
             self._allocate(self._capacity)
         for target, source in zip((self._t_end, self._n, self._peak, self._sumsq), arrays):
-            target[:count] = source
-        self._lo, self._hi = 0, count
+            target[:count_live] = source
+        self._lo, self._hi = 0, count_live
 
     def _prune(self) -> None:
         """Drop ticks that ended window_s or more before the newest tick's end."""

@@ -33,10 +33,8 @@ class DriveTap:
 
     def __call__(self, r) -> None:
         self.accel.add(r.state_t_ns, np.column_stack((r.sample_acceleration, r.acceleration)))
-        readings = self.sampler.take(r.state_t_ns, r.sample_acceleration, r.acceleration)
-        if readings:
-            rows = [row for row, _ in readings]
-            self.peaks.add(r.state_t_ns[rows], np.array([peak for _, peak in readings]))
+        rows, peaks = self.sampler.take(r.state_t_ns, r.sample_acceleration, r.acceleration)
+        self.peaks.add(r.state_t_ns[rows], peaks)
         self._seat.append(np.array(r.sample_acceleration, float))
         self._head.append(np.array(r.acceleration[:, HEAD], float))
 

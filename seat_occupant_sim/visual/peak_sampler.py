@@ -25,22 +25,19 @@ class PeakSampler:
         self.origin: int | None = None
 
     def take(self, t_ns: np.ndarray, seat: np.ndarray,
-             body: np.ndarray) -> list[tuple[int, np.ndarray]]:
-        """(row, peak ARs through that row) for each row of the block that starts a period.
-        ``t_ns`` are the state instants (int ns), ``seat`` (k,) and ``body`` (k, 6) m/s^2."""
+             body: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, peak ARs through each row): the rows of the block that start a period and
+        the running peak ARs (rows, bodies) through them. ``t_ns`` are the state instants
+        (int ns), ``seat`` (k,) and ``body`` (k, 6) m/s^2."""
+        t_ns = np.asarray(t_ns, dtype=np.int64)
         if not len(t_ns):
-            return []
+            return np.empty(0, dtype=np.int64), np.empty((0, self.ratios.body_count))
         if self.origin is None:
             self.origin = int(t_ns[0])
-        readings, lo = [], 0
-        for row in self.cadence.starts(t_ns).tolist():
-            self._update(t_ns, seat, body, lo, row + 1)
-            readings.append((row, self.ratios.peak().copy()))
-            lo = row + 1
-        self._update(t_ns, seat, body, lo, len(t_ns))
-        return readings
-
-    def _update(self, t_ns, seat, body, lo: int, hi: int) -> None:
-        if hi > lo:
-            self.ratios.update((int(t_ns[hi - 1]) - self.origin) * 1e-9, seat[lo:hi],
-                               body[lo:hi])
+        rows = self.cadence.starts(t_ns)
+        bounds = np.concatenate(([0], rows + 1))          # a tick through each reading's row
+        if bounds[-1] < len(t_ns):
+            bounds = np.append(bounds, len(t_ns))          # and the rest of the block
+        ends = (t_ns[bounds[1:] - 1] - self.origin) * 1e-9
+        peaks = self.ratios.update_peaks(ends, bounds, seat, body)
+        return rows, peaks[:len(rows)]
