@@ -78,6 +78,11 @@ class ComfortFigures:
         return self.crest_factor > CREST_FACTOR_LIMIT
 
 
+def _column_max(values: np.ndarray) -> np.ndarray:
+    """values.max(axis=0) of an (n, channels) block, reduced channel by channel."""
+    return np.ascontiguousarray(values.T).max(axis=1)
+
+
 def _ratio(num: float, den: float) -> float:
     return num / den if den > 0.0 else math.nan
 
@@ -136,17 +141,20 @@ class ComfortMeterBank:
             return
         if not np.isfinite(block).all():
             raise ValueError('a block holds NaN or infinite samples')
-        weighted = self._filter.process(block)
+        # channel by channel in memory: numpy reduces a few long rows ~10x faster than the
+        # columns of an (n, channels) block (a meter call took ~2 ms)
+        weighted = np.ascontiguousarray(self._filter.process(block).T)
         squares = weighted * weighted
         self._count += block.shape[0]
-        self._sum2 += squares.sum(axis=0)
-        self._sum4 += (squares * squares).sum(axis=0)
-        np.maximum(self._peak, np.abs(weighted).max(axis=0), out=self._peak)
+        self._sum2 += squares.sum(axis=1)
+        self._sum4 += (squares * squares).sum(axis=1)
+        np.maximum(self._peak, np.abs(weighted).max(axis=1), out=self._peak)
+        squares = squares.T                     # (n, channels) again, a view
         linear = self._linear.update(squares)
         exponential = self._exponential.update(squares)
         self._last_ms, self._last_ms_exp = linear[-1], exponential[-1]
-        np.fmax(self._max_ms, linear.max(axis=0), out=self._max_ms)
-        np.fmax(self._max_ms_exp, exponential.max(axis=0), out=self._max_ms_exp)
+        np.fmax(self._max_ms, _column_max(linear), out=self._max_ms)
+        np.fmax(self._max_ms_exp, _column_max(exponential), out=self._max_ms_exp)
 
     def figures(self) -> tuple[ComfortFigures, ...]:
         """Figures of each channel for everything fed since construction or the last reset."""

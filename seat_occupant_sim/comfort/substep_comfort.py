@@ -67,6 +67,9 @@ class Decimator:
             self.sos = unity_dc(cheby1_lowpass_sos(order, ripple_db, corner / self.factor))
             self._zi = np.zeros((self.sos.shape[0], 2, self.channels))
             self._sosfilt = aot.kernel('sosfilt')
+            # kept from block to block: a new one each time added half the filter's time
+            # (the kernel's first touch of fresh pages)
+            self._filtered = np.empty((0, self.channels))
         self.reset()
 
     def reset(self) -> None:
@@ -78,11 +81,13 @@ class Decimator:
         """Every factor-th low-passed row (the last row of each group of factor rows)."""
         if self.factor == 1:
             return block
-        filtered = np.empty((block.shape[0], self.channels))
+        if self._filtered.shape[0] < block.shape[0]:
+            self._filtered = np.empty((block.shape[0], self.channels))
+        filtered = self._filtered[:block.shape[0]]
         self._sosfilt(self.sos, block, self._zi, filtered)
         first = (self.factor - 1 - self._phase) % self.factor
         self._phase = (self._phase + block.shape[0]) % self.factor
-        return filtered[first::self.factor]
+        return filtered[first::self.factor].copy()
 
 
 class SubstepComfort:
