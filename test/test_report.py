@@ -96,6 +96,27 @@ def test_measured_transmissibility_of_a_linear_model_is_its_frequency_response(l
     assert np.allclose(np.abs(measured.h1[good]), exact, rtol=0.03)
 
 
+@pytest.mark.parametrize('count', [12_345, 40_000])
+def test_h1_and_coherence_are_scipys_welch_estimates(count, monkeypatch):
+    """The estimator sums the spectra with numpy's FFT (no scipy.signal import): the same H1
+    and coherence as scipy.signal.csd and welch give, batches of segments included."""
+    import seat_occupant_sim.report.transmissibility as transmissibility
+    monkeypatch.setattr(transmissibility, '_BATCH_VALUES', 3000)    # several batches
+    fs, rng = 300.0, np.random.default_rng(8)
+    seat = broadband(count, fs) + 0.3
+    head = signal.lfilter([0.2, 0.3], [1.0, -0.5], seat) + 0.05 * rng.standard_normal(count)
+    measured = measure(seat, head, fs)
+    nperseg = round(measured.segment_s * fs)
+    f, gxy = signal.csd(seat, head, fs=fs, nperseg=nperseg)
+    _, gxx = signal.welch(seat, fs=fs, nperseg=nperseg)
+    _, gyy = signal.welch(head, fs=fs, nperseg=nperseg)
+    keep = (f >= 0.5) & (f <= 20.0)
+    np.testing.assert_array_equal(measured.frequency_hz, f[keep])
+    np.testing.assert_allclose(measured.h1, gxy[keep] / gxx[keep], rtol=1e-10)
+    np.testing.assert_allclose(measured.coherence,
+                               np.abs(gxy[keep]) ** 2 / (gxx[keep] * gyy[keep]), rtol=1e-10)
+
+
 def test_transmissibility_refuses_a_short_drive_with_the_reason(tmp_path):
     with pytest.raises(NotMeasurable, match='at least 5 s'):
         measure(np.ones(1000), np.ones(1000), 300.0)
