@@ -17,7 +17,7 @@ not emitted yet. How it proceeds, deterministically:
   gave when every sample arrived within its input delay.
 - With ``substeps``, each batch also carries the seat (vertical and, for readings, levelled
   horizontal) and body accelerations of every model substep it stepped: what comfort is
-  rated from (comfort.substep_comfort).
+  rated from (comfort.substep_comfort); valid until the next batch (one buffer, reused).
 - Each sample is answered with the state at the grid point nearest its stamp (at most dt/2
   away): seat acceleration, velocity and displacement (SeatIntegrator, drift-controlled),
   body displacement (absolute and relative to the seat), absolute velocity and absolute
@@ -58,7 +58,8 @@ class Substeps:
     """Every model substep of a batch at the substep rate 1/dt, as comfort rates it: rows
     (m, 3) vertical seat acceleration the model saw, then the absolute acceleration of the
     contract.COMFORT_BODY_NAMES, and for readings (m, 5) the levelled fore-aft and lateral
-    seat acceleration (m/s^2). Filled in place by the driver: no copy per block."""
+    seat acceleration (m/s^2). Filled in place by the driver, in a buffer it reuses: valid
+    until the next batch is asked for (copy them to keep them)."""
 
     rows: np.ndarray
 
@@ -141,6 +142,7 @@ class SampleSimulation:
         self._pending_row = np.empty(0, dtype=np.int64)
         self._k = 0
         self._current: tuple[float, float, float, np.ndarray] | None = None
+        self._rows = np.empty((0, 0))
         self._used = False
 
     def __iter__(self) -> Iterator[SampleResponse]:
@@ -283,8 +285,8 @@ class SampleSimulation:
             self._current = self._seat_point()
         rows = None
         if self._substeps:
-            rows = np.empty((max(0, int(grid[-1]) - self._k),
-                             len(COMFORT_BODIES) + 1 + (2 if self._horizontal else 0)))
+            rows = self._substep_rows(max(0, int(grid[-1]) - self._k),
+                                      len(COMFORT_BODIES) + 1 + (2 if self._horizontal else 0))
         i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
         seat_a[:i], body_a[:i] = self._current[0], self._current[3]
         if motion:
@@ -327,6 +329,13 @@ class SampleSimulation:
         return SampleResponse(t_ns.copy(), rows_in.copy(), state_t_ns, accel.copy(), seat_a,
                               *kinematics, body_a,
                               None if rows is None else Substeps(rows[:done]))
+
+    def _substep_rows(self, count: int, width: int) -> np.ndarray:
+        """The substep rows of a batch, in one buffer kept from batch to batch: fresh pages
+        for every batch cost a quarter of what the comfort decimation does with them."""
+        if self._rows.shape[0] < count or self._rows.shape[1] != width:
+            self._rows = np.empty((max(count, _MAX_BATCH_SUBSTEPS), width))
+        return self._rows[:count]
 
     def _finish(self) -> None:
         """Summaries of what was dropped and how many gaps were not listed one by one."""
