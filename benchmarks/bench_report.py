@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_replay import make_log  # noqa: E402  (a sibling script, not a package)
+from bench_replay import make_log, substep_us  # noqa: E402  (a sibling script, not a package)
 
 
 def main() -> None:
@@ -33,6 +33,10 @@ def main() -> None:
         written = time.perf_counter() - started
         print(f'log: {count} samples ({args.minutes:g} min at 1 kHz), '
               f'{log.stat().st_size / 1e6:.1f} MB, written in {written:.1f} s')
+        kernel_us = substep_us()
+        model_s = count * 10 * kernel_us * 1e-6          # 1 kHz log, dt = 1e-4 s: 10 substeps
+        print(f'model kernel now: {kernel_us:.3f} us a substep: {model_s:.1f} s of model alone '
+              'for this log (what no report can go below)')
         for outputs in (['--html'], ['--html', '--png']):
             argv = [sys.executable, '-m', 'seat_occupant_sim.cli', 'report', str(log),
                     '--overwrite']
@@ -43,7 +47,9 @@ def main() -> None:
             wall = time.perf_counter() - started
             page = Path(work) / 'report.html'
             print(f'report {" ".join(outputs)}: {wall:.1f} s wall (process start and model '
-                  f'start-up included); page {page.stat().st_size / 1e6:.2f} MB')
+                  f'start-up included) = model + {wall - model_s:.1f} s; page '
+                  f'{page.stat().st_size / 1e6:.2f} MB')
+        print(f'model kernel after: {substep_us():.3f} us a substep (the machine may be shared)')
 
 
 if __name__ == '__main__':

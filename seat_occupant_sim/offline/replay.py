@@ -173,9 +173,10 @@ class _WholeLogRatios:
         self.count = 0
 
     def update(self, seat: np.ndarray, body: np.ndarray) -> None:
-        values = np.column_stack((seat, body))
-        np.maximum(self.peak, np.abs(values).max(axis=0), out=self.peak)
-        self.sum2 += np.einsum('ij,ij->j', values, values)
+        values = np.empty((1 + body.shape[1], len(seat)))  # channel by channel: numpy
+        values[0], values[1:] = seat, body.T                # reduces its rows ~10x faster
+        np.maximum(self.peak, np.abs(values).max(axis=1), out=self.peak)
+        self.sum2 += np.einsum('ij,ij->i', values, values)
         self.count += len(seat)
 
     def ratios(self) -> tuple[np.ndarray, np.ndarray, float, float]:

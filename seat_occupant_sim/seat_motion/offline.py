@@ -309,7 +309,7 @@ class SampleSimulation:
                 for column, body_index in enumerate(COMFORT_BODIES, 1):
                     block[:, column] = body[:, body_index]
                 for column, stream in enumerate(self._horizontal or (), 1 + len(COMFORT_BODIES)):
-                    block[:, column] = stream.values_on_grid(first + 1, 1.0, m, dt)
+                    stream.values_on_grid(first + 1, 1.0, m, dt, out=block[:, column])
                 done += m
             seat_a[i:j] = seat[2 * steps]
             body_a[i:j] = body[steps - 1]

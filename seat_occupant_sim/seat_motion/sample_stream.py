@@ -207,17 +207,20 @@ class SampleStream:
         self._count(PointCounts(times.size - sum(counts), *counts))
         return values
 
-    def values_on_grid(self, k0: float, per: float, count: int, dt: float) -> np.ndarray:
+    def values_on_grid(self, k0: float, per: float, count: int, dt: float,
+                       out: np.ndarray | None = None) -> np.ndarray:
         """values_at((k0 + per * arange(count)) * dt), the model's uniform grid: one compiled
-        walk in the common case (every point between samples), the general rule otherwise."""
-        out = np.empty(count)
+        walk in the common case (every point between samples), the general rule otherwise;
+        written into ``out`` (count,) when given, e.g. a column of the caller's rows."""
+        out = np.empty(count) if out is None else out
         t = self._t[self._lo:self._hi]
         widest = self._interp_grid(t, self._a[self._lo:self._hi], float(k0), float(per),
                                    float(dt), out)
         if widest <= self._stale_after_s:
             self._count(PointCounts(interpolated=count))
-            return out
-        return self.values_at((k0 + per * np.arange(count)) * dt)
+        else:
+            out[:] = self.values_at((k0 + per * np.arange(count)) * dt)
+        return out
 
     def _all_interpolated(self, t: np.ndarray, times: np.ndarray) -> bool:
         """The common case, checked cheaply: every point lies between samples no gap apart."""
