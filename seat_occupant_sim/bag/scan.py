@@ -245,7 +245,8 @@ def _message_run(buf: np.ndarray, pos: int, wanted: Container[int]) -> tuple[int
     available = (end - pos) // stride
     while count < available:
         positions = pos + stride * np.arange(count, min(count + window, available))
-        ok = (buf[positions] == Opcode.MESSAGE) & (gather(buf, positions + 1, '<u8') == length)
+        ok = ((buf[positions] == Opcode.MESSAGE)
+              & (gather(buf, positions + 1, '<u8', stride=stride) == length))
         bad = np.flatnonzero(~ok)
         count += int(bad[0]) if bad.size else positions.size
         if bad.size:
@@ -254,8 +255,8 @@ def _message_run(buf: np.ndarray, pos: int, wanted: Container[int]) -> tuple[int
     if count < _MIN_RUN:
         return pos, none
     offsets = pos + stride * np.arange(count, dtype=np.int64)
-    channels = gather(buf, offsets + 9, '<u2')
-    ids = np.unique(channels)
+    channels = gather(buf, offsets + 9, '<u2', stride=stride)
+    ids = channels[:1] if (channels == channels[0]).all() else np.unique(channels)
     if not all(int(c) in wanted for c in ids):
         offsets = offsets[np.isin(channels, [c for c in ids.tolist() if c in wanted])]
     return pos + count * stride, offsets
@@ -265,30 +266,42 @@ def message_table(batch: MessageBatch) -> MessageTable:
     """Record fields of every message in a batch, gathered with numpy."""
     buf = np.frombuffer(batch.buffer, np.uint8)
     off = batch.offsets
-    length = gather(buf, off + 1, '<u8').astype(np.int64)
+    step = stride_of(off)                          # one check for the four fields
+    length = gather(buf, off + 1, '<u8', stride=step).astype(np.int64)
     start = off + PAYLOAD_START
-    return MessageTable(gather(buf, off + 9, '<u2').astype(np.int64),
-                        gather(buf, off + 15, '<u8').astype(np.int64),
-                        gather(buf, off + 23, '<u8').astype(np.int64),
+    return MessageTable(gather(buf, off + 9, '<u2', stride=step).astype(np.int64),
+                        gather(buf, off + 15, '<u8', stride=step).astype(np.int64),
+                        gather(buf, off + 23, '<u8', stride=step).astype(np.int64),
                         start, off + 9 + length - start)
 
 
-def gather(buf: np.ndarray, positions: np.ndarray, dtype: str, count: int = 1) -> np.ndarray:
+def stride_of(positions: np.ndarray) -> int:
+    """The common step of equally spaced increasing positions, else 0."""
+    if positions.size < 2:
+        return 0
+    stride = int(positions[1] - positions[0])
+    return stride if stride > 0 and (np.diff(positions) == stride).all() else 0
+
+
+def gather(buf: np.ndarray, positions: np.ndarray, dtype: str, count: int = 1,
+           stride: int | None = None) -> np.ndarray:
     """Values of ``dtype`` at arbitrary (unaligned) byte positions of a uint8 buffer; with
     ``count`` > 1, that many consecutive values from each position (one row each).
 
     Records of one length follow each other at one stride (a log of one sensor is mostly
     that): then a strided view of the buffer is copied, ~10x faster than the index table
-    (positions x bytes) the general case builds.
+    (positions x bytes) the general case builds. ``stride``: stride_of(positions) when the
+    caller knows it already (checking it was half the cost of a gather).
     """
     item = np.dtype(dtype)
     size = item.itemsize * count
-    if positions.size > 1 and positions[0] >= 0 and positions[-1] + size <= buf.size:
-        stride = int(positions[1] - positions[0])
-        if stride >= size and (np.diff(positions) == stride).all():
-            view = np.ndarray((positions.size, count), item, buffer=buf,
-                              offset=int(positions[0]), strides=(stride, item.itemsize))
-            return view.reshape(-1).copy() if count == 1 else view.copy()
+    if stride is None:
+        stride = stride_of(positions)
+    if (positions.size > 1 and stride >= size and positions[0] >= 0
+            and positions[-1] + size <= buf.size):
+        view = np.ndarray((positions.size, count), item, buffer=buf,
+                          offset=int(positions[0]), strides=(stride, item.itemsize))
+        return view.reshape(-1).copy() if count == 1 else view.copy()
     values = buf[positions[:, None] + np.arange(size)].view(dtype)
     return values.reshape(-1) if count == 1 else values.reshape(-1, count)
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from seat_occupant_sim.bag.scan import gather
+from seat_occupant_sim.bag.scan import gather, stride_of
 
 IMU = 'sensor_msgs/msg/Imu'
 ACCEL_STAMPED = 'geometry_msgs/msg/AccelStamped'
@@ -42,9 +42,10 @@ def decode_seat(buffer: bytes, start: np.ndarray, size: np.ndarray, type_name: s
     ok = ((representation == _CDR_LE) | big) & long_enough
     body = start + _ENCAPSULATION
     head = np.where(ok, body, 0)
-    sec = _ordered(gather(buf, head, '<i4'), big).astype(np.int64)
-    nanosec = _ordered(gather(buf, head + 4, '<u4'), big).astype(np.int64)
-    frame_id = _ordered(gather(buf, head + 8, '<u4'), big).astype(np.int64)
+    step = stride_of(head)
+    sec = _ordered(gather(buf, head, '<i4', stride=step), big).astype(np.int64)
+    nanosec = _ordered(gather(buf, head + 4, '<u4', stride=step), big).astype(np.int64)
+    frame_id = _ordered(gather(buf, head + 8, '<u4', stride=step), big).astype(np.int64)
     vector = body + ((12 + frame_id + 7) & ~7) + VECTOR_OFFSET[type_name]
     ok &= vector + 24 <= start + size
     xyz = _ordered(gather(buf, np.where(ok, vector, 0), '<f8', 3), big[:, None])
