@@ -5,7 +5,9 @@ from the process start to the first occupant/state message heard here (wall time
 node's CPU time by then, which a loaded machine changes less), lets it run, then
 reads /proc/PID/status (VmRSS and its anonymous / file parts) and /proc/PID/smaps (the
 resident share of llvmlite's library and of scipy.signal's extension modules, and whether
-numba or llvmlite are mapped at all). One row per run, then the medians.
+numba or llvmlite are mapped at all). Then it asks the node for one comfort prediction and
+reads VmRSS again, of the node and of its prediction worker process. One row per run, then
+the medians.
 
     tools/ros_env.sh python benchmarks/bench_node_memory.py [--runs 3] [--settle 3] [--jit]
 
@@ -24,6 +26,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from seat_occupant_msgs.msg import OccupantState
+from seat_occupant_msgs.srv import PredictComfort
 from seat_occupant_sim.model import aot
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -62,6 +65,31 @@ def mapped_rss_kb(pid: int) -> dict[str, int]:
     return totals
 
 
+def worker_pid(pid: int) -> int | None:
+    """The node's prediction worker: its child that is not multiprocessing's resource
+    tracker."""
+    for child in Path(f'/proc/{pid}/task/{pid}/children').read_text().split():
+        if 'resource_tracker' not in Path(f'/proc/{child}/cmdline').read_text():
+            return int(child)
+    return None
+
+
+def after_prediction(listener, pid: int) -> tuple[int, int]:
+    """(node, worker) VmRSS kB once the node has answered one 2 s prediction."""
+    client = listener.create_client(PredictComfort, '/occupant_node/predict_comfort')
+    request = PredictComfort.Request(sample_rate_hz=100.0, candidate_count=1,
+                                     seat_acceleration=[0.0] * 201)
+    future = client.call_async(request)
+    end = time.monotonic() + 60
+    while not future.done() and time.monotonic() < end:
+        rclpy.spin_once(listener, timeout_sec=0.01)
+    listener.destroy_client(client)
+    worker = worker_pid(pid)
+    if not (future.done() and future.result().success) or worker is None:
+        return -1, -1
+    return status_kb(pid)['VmRSS'], status_kb(worker)['VmRSS']
+
+
 def kernel_kind(diagnostics: list) -> str:
     """What the node reports as its kernels ('?' if no diagnostics arrived)."""
     for array in reversed(diagnostics):
@@ -93,12 +121,13 @@ def run(listener, settle_s: float, env: dict) -> dict:
         rclpy.spin_once(listener, timeout_sec=0.01)
     memory = status_kb(node.pid)
     mapped = mapped_rss_kb(node.pid)
+    node_after, worker = after_prediction(listener, node.pid)
     node.send_signal(signal.SIGINT)
     node.wait(30)
     listener.destroy_subscription(state_sub)
     listener.destroy_subscription(diag_sub)
     return {'first_s': first[0] - start if first else float('nan'), 'cpu_s': cpu,
-            **memory, **mapped,
+            **memory, **mapped, 'node_after': node_after, 'worker': worker,
             'kernels': kernel_kind(diagnostics)}
 
 
@@ -118,9 +147,10 @@ def main() -> None:
     rclpy.init()
     listener = rclpy.create_node('bench_node_memory_listener')
     print(f'config/occupant.yaml; memory {args.settle:g} s after the first state, MB '
-          '(llvmlite, scipy.signal: resident part of their mapped libraries)')
+          '(llvmlite, scipy.signal: resident part of their mapped libraries; node+pred, '
+          'worker: VmRSS of the node and of its prediction worker after one prediction)')
     print(f'{"first state s":>13} {"CPU s":>6} {"VmRSS":>7} {"anon":>7} {"file":>7} '
-          f'{"llvmlite":>8} {"scipy.signal":>12}  kernels')
+          f'{"llvmlite":>8} {"scipy.signal":>12} {"node+pred":>9} {"worker":>7}  kernels')
     rows = []
     for _ in range(args.runs):
         r = run(listener, args.settle, env)
@@ -128,12 +158,15 @@ def main() -> None:
         print(f'{r["first_s"]:13.3f} {r["cpu_s"]:6.2f} {megabytes(r["VmRSS"]):>7} '
               f'{megabytes(r["RssAnon"]):>7} {megabytes(r["RssFile"]):>7} '
               f'{megabytes(r["llvmlite"]):>8} '
-              f'{megabytes(r["scipy.signal"]):>12}  {r["kernels"]}', flush=True)
+              f'{megabytes(r["scipy.signal"]):>12} {megabytes(r["node_after"]):>9} '
+              f'{megabytes(r["worker"]):>7}  {r["kernels"]}', flush=True)
 
     def median(key):
         return float(np.median([r[key] for r in rows]))
     print(f'median: first state {median("first_s"):.3f} s ({median("cpu_s"):.2f} s CPU), '
-          f'VmRSS {median("VmRSS") / 1024:.1f} MB')
+          f'VmRSS {median("VmRSS") / 1024:.1f} MB; after a prediction (node+pred): node '
+          f'{median("node_after") / 1024:.1f} MB, its prediction worker '
+          f'{median("worker") / 1024:.1f} MB')
     listener.destroy_node()
     rclpy.try_shutdown()
 

@@ -5,15 +5,17 @@ ticks while requests run.
    kernels), then 1 and 32 candidates of 10 s at 100 Hz (best, median; wall and the
    process's CPU time, all threads), beside a plain Simulator.advance of the same 10 s
    timed alternately with them: on a shared machine the ratios carry over, the milliseconds
-   do not (README: 13 ms for that advance on the quiet VM).
+   do not (README: 13 ms for that advance on the quiet VM of an earlier session).
 2. The installed occupant_node (shipped YAML, --rate Hz) answering ~/predict_comfort over
-   DDS from this process: the first request's round trip (the node loads numba and the
-   kernel then, unless prediction.warm_up), then round-trip latency p50/p99/max of --calls
-   one-candidate requests and of --batch-calls 32-candidate requests, with the node's own
-   compute_time_s.
+   DDS from this process: the first request's round trip (the node starts its prediction
+   worker then, which loads numba and the kernel, unless prediction.warm_up), then
+   round-trip latency p50/p99/max of --calls one-candidate requests and of --batch-calls
+   32-candidate requests, with the node's own compute_time_s.
 3. The node's stepping during a burst (32-candidate requests back to back for --seconds) against
-   a quiet window of the same length before it: overruns and p99/max period error as the node
-   counts them (/diagnostics, one report a second), and states received here.
+   a quiet window of the same length before it and one beside a busy loop at nice 19 (any
+   background work, at the worker's priority): overruns, p99/max period error and tick
+   times as the node counts them (/diagnostics, one report a second), and states received
+   here.
 
     tools/ros_env.sh python benchmarks/bench_predict.py [--calls 50] [--batch-calls 10]
         [--rate 500] [--seconds 10]
@@ -23,6 +25,7 @@ import argparse
 import math
 import os
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -108,11 +111,8 @@ class Client:
                 raise TimeoutError('timed out')
             rclpy.spin_once(self.node, timeout_sec=0.01)
 
-    def call(self, seats: np.ndarray):
+    def call(self, request):
         """(round-trip s, response) of one request."""
-        request = PredictComfort.Request(sample_rate_hz=RATE_HZ,
-                                         candidate_count=seats.shape[0],
-                                         seat_acceleration=seats.ravel().tolist())
         start = time.perf_counter()
         future = self.client.call_async(request)
         self.spin_until(future.done, 120)
@@ -120,6 +120,11 @@ class Client:
         if not future.result().success:
             raise RuntimeError(future.result().message)
         return elapsed, future.result()
+
+
+def request_of(seats: np.ndarray):
+    return PredictComfort.Request(sample_rate_hz=RATE_HZ, candidate_count=seats.shape[0],
+                                  seat_acceleration=seats.ravel().tolist())
 
 
 def window(client: Client, seconds: float, work=None) -> dict:
@@ -141,7 +146,22 @@ def window(client: Client, seconds: float, work=None) -> dict:
             'p99': max(r['period_error_p99_ms'] for r in reports),
             'max': max(r['period_error_max_ms'] for r in reports),
             'rate': np.mean([r['achieved_rate_hz'] for r in reports]),
+            'tick_mean': np.mean([r['tick_time_mean_us'] for r in reports]) / 1e3,
+            'tick_p99': max(r['tick_time_p99_us'] for r in reports) / 1e3,
             'states': (len(client.arrivals) - first_state) / (end - start)}
+
+
+def background_window(client: Client, seconds: float) -> dict:
+    """window() beside the reference background load: one busy Python loop at nice 19, as
+    low a priority as the prediction worker's. What it costs the ticks is this machine's
+    floor for any work on its other core (on the VM its two vCPUs slow each other)."""
+    loop = subprocess.Popen(['nice', '-n', '19', sys.executable, '-c', 'while True: pass'])
+    try:
+        time.sleep(1.0)
+        return window(client, seconds)
+    finally:
+        loop.kill()
+        loop.wait()
 
 
 def main() -> None:
@@ -163,10 +183,11 @@ def main() -> None:
     try:
         client.spin_until(client.client.service_is_ready, 60)
         client.spin_until(lambda: len(client.reports) >= 3, 60)    # running for 3 s
-        one, batch = candidates(1), candidates(32)
+        # built once: what is timed is the node's answer, not this process building requests
+        one, batch = request_of(candidates(1)), request_of(candidates(32))
         first, _ = client.call(one)
-        print(f'over DDS, first request (the node loads numba and the kernel, '
-              f'prediction.warm_up false): {first:.2f} s')
+        print(f'over DDS, first request (the node starts its prediction worker, which loads '
+              f'numba and the kernel; prediction.warm_up false): {first:.2f} s')
         for label, seats, calls in (('1 candidate ', one, args.calls),
                                     ('32 candidates', batch, args.batch_calls)):
             results = [client.call(seats) for _ in range(calls)]
@@ -174,13 +195,17 @@ def main() -> None:
                   f'{percentiles([r[0] for r in results])}; in the node '
                   f'{percentiles([r[1].compute_time_s for r in results])}')
         quiet = window(client, args.seconds)
+        background = background_window(client, args.seconds)
         busy = window(client, args.seconds, lambda: client.call(batch))
         print(f'node at {args.rate:g} Hz, windows of {args.seconds:g} s '
               '(node\'s own counts; states = received here per s):')
-        for label, w in (('quiet', quiet), ('burst', busy)):
-            print(f'  {label}: {w["requests"]:3d} requests of 32, achieved {w["rate"]:7.1f} Hz, '
+        for label, w in (('quiet', quiet), ('nice-19 loop', background), ('burst', busy)):
+            print(f'  {label:12s}: {w["requests"]:3d} requests of 32, achieved '
+                  f'{w["rate"]:6.1f} Hz, '
                   f'overruns {w["overruns"]:4.0f}, period error p99 (worst 1 s) '
-                  f'{w["p99"]:6.2f} ms, max {w["max"]:6.2f} ms, states {w["states"]:7.1f}/s')
+                  f'{w["p99"]:6.2f} ms, max {w["max"]:6.2f} ms; tick time mean '
+                  f'{w["tick_mean"]:5.2f} ms, p99 (worst 1 s) {w["tick_p99"]:5.2f} ms; states '
+                  f'{w["states"]:6.1f}/s')
     finally:
         node.terminate()
         node.wait(20)

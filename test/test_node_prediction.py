@@ -2,6 +2,9 @@
 and its counts in /diagnostics."""
 
 import math
+import os
+from pathlib import Path
+import signal
 import time
 
 import numpy as np
@@ -14,6 +17,8 @@ from seat_occupant_msgs.msg import OccupantState
 from seat_occupant_msgs.srv import PredictComfort
 from seat_occupant_sim.model import load_config_file
 from seat_occupant_sim.prediction import predict_comfort
+from seat_occupant_sim.ros.prediction_service import PREDICTION_NICE
+from test_node_kernels import numba_mapped
 
 RATE = 100.0
 SERVICE = '/occupant_node/predict_comfort'
@@ -132,3 +137,59 @@ def test_diagnostics_count_requests_refusals_and_the_last_compute_time(node, pro
                                                                 rel=1e-3)
     assert 'weighting' in after['last_refusal']
     assert after['_level'] == DiagnosticStatus.OK
+
+
+def worker_pids(node) -> list[int]:
+    """The node's prediction worker: its child process that runs predict_comfort (the
+    spawn context's resource tracker is a child too)."""
+    children = Path(f'/proc/{node.process.pid}/task/{node.process.pid}/children')
+    pids = [int(p) for p in children.read_text().split()]
+    return [p for p in pids if 'resource_tracker' not in Path(f'/proc/{p}/cmdline').read_text()]
+
+
+def test_predictions_run_in_a_worker_at_low_priority_and_numba_stays_out(node, probe):
+    response = probe.call(PredictComfort, SERVICE, request(sine(3.0, 1.0, 2.0)), timeout=60)
+    assert response.success, response.message
+    [worker] = worker_pids(node)
+    assert os.getpriority(os.PRIO_PROCESS, worker) == PREDICTION_NICE
+    assert numba_mapped(worker), 'the worker runs the compiled kernel'
+    assert numba_mapped(node.process.pid) == [], 'numba loaded into the node'
+
+
+def test_a_worker_that_dies_fails_its_request_and_the_next_starts_a_new_one(node, probe):
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    assert probe.call(PredictComfort, SERVICE, request(sine(3.0, 1.0, 2.0)), timeout=60).success
+    [worker] = worker_pids(node)
+    client = probe.node.create_client(PredictComfort, SERVICE)
+    probe.wait_for(client.service_is_ready, 30, 'service')
+    running = client.call_async(request(np.tile(sine(4.0, 2.0, 10.0), (16, 1))))
+    os.kill(worker, signal.SIGKILL)
+    probe.wait_for(running.done, 60, 'the answer to the request the worker had')
+    assert not running.result().success
+    assert 'worker process ended' in running.result().message
+    again = probe.call(PredictComfort, SERVICE, request(sine(3.0, 1.0, 2.0)), timeout=60)
+    assert again.success, again.message
+    assert worker_pids(node) != [worker]
+    count = len(diagnostics)
+    probe.wait_for(lambda: len(diagnostics) > count, 30, 'a report after the requests')
+    values = diagnostic_values(diagnostics[-1], 'prediction')
+    assert int(values['failed']) >= 1 and values['worker_running'] == 'True'
+    assert int(values['worker_starts']) >= 2
+    assert node.alive()
+
+
+def test_a_warmed_up_node_has_its_worker_before_a_request_and_ends_it_on_stop(tmp_path, probe):
+    states = probe.listen(OccupantState, '/warm/occupant/state')
+    with NodeProcess(tmp_path, remap=('__ns:=/warm',), prediction__warm_up=True) as node:
+        probe.wait_for(lambda: states, 60, 'a state')
+        [worker] = worker_pids(node)               # started before the node stepped
+        response = probe.call(PredictComfort, '/warm/occupant_node/predict_comfort',
+                              request(sine(3.0, 1.0, 2.0)), timeout=60)
+        assert response.success, response.message
+        assert worker_pids(node) == [worker]
+        assert node.stop(signal.SIGINT) == 0, node.output()
+    assert not Path(f'/proc/{worker}').exists() or _state(worker) == 'Z'
+
+
+def _state(pid: int) -> str:
+    return Path(f'/proc/{pid}/stat').read_text().split(')')[1].split()[0]

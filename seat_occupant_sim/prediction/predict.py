@@ -19,8 +19,7 @@ import numpy as np
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.digital import minimum_sample_rate
 from seat_occupant_sim.comfort.metrics import ComfortFigures, ComfortMeterBank
-from seat_occupant_sim.comfort.substep_comfort import decimation_factor, Decimator, METER_BATCH_S
-from seat_occupant_sim.model.aot import jit_kernel
+from seat_occupant_sim.comfort.substep_comfort import decimation_factor, Decimator
 from seat_occupant_sim.model.forcing import heart_rate_hz
 from seat_occupant_sim.model.integrators import METHOD_CODES, WORK_SHAPE
 from seat_occupant_sim.model.packing import pack
@@ -30,8 +29,6 @@ from seat_occupant_sim.model.topology import BODY_NAMES
 
 COMFORT_LOCATIONS = contract.VERTICAL_LOCATIONS
 _BODY_COLUMNS = np.array([BODY_NAMES.index(name) for name in contract.COMFORT_BODY_NAMES])
-#: Candidates a comfort meter bank takes at a time (see _comfort).
-METER_CANDIDATES = 8
 
 
 class PredictionError(ValueError):
@@ -147,14 +144,12 @@ def as_candidates(seat) -> np.ndarray:
 def predict_comfort(seat, rate_hz: float, params: ModelParams,
                     integration: IntegrationParams,
                     weighting: str = contract.DEFAULT_WEIGHTING,
-                    start: SimState | None = None, run_kernel=None) -> Prediction:
+                    start: SimState | None = None) -> Prediction:
     """Predict each candidate's ARs and comfort; PredictionError for a request it refuses.
 
     ``seat``: (candidates, samples) or one series of seat acceleration, m/s², gravity-free,
     sample k at k / rate_hz. ``start``: a Simulator snapshot (``sim.state``) to start every
     candidate from, e.g. a live node's; None starts from rest at static equilibrium.
-    ``run_kernel(kernel, *args)``, when given, runs the compiled stepping call (e.g. on a
-    thread of lower priority); by default it is called here.
     """
     import numba  # on use: a node that is never asked does not load numba
 
@@ -170,8 +165,8 @@ def predict_comfort(seat, rate_hz: float, params: ModelParams,
     seat_stats, body_stats = np.empty((count, 2)), np.empty((count, 2, 6))
     finite = np.empty(count, dtype=np.bool_)
     packed = pack(params)
-    (run_kernel or _call)(
-        advance_candidates, x0, seat, float(rate_hz) * dt, steps, every,
+    advance_candidates(
+        x0, seat, float(rate_hz) * dt, steps, every,
         0.0 if start is None else start.heart_phase_beats, heart_rate_of(start, params), dt,
         METHOD_CODES[integration.method], packed.q, packed.anchor, _BODY_COLUMNS,
         anti_alias_sos(every), lanes_per_group(count, numba.get_num_threads()), rows,
@@ -195,27 +190,10 @@ def predict_comfort(seat, rate_hz: float, params: ModelParams,
                       0.0 if start is None else start.time)
 
 
-def _call(kernel, *args):
-    return kernel(*args)
-
-
 def _comfort(rows: np.ndarray, weighting: str, fs: float) -> tuple[ComfortFigures, ...]:
     """Figures of seat, head and torso of every candidate from its decimated rows
-    (blocks, candidates, locations).
-
-    Without holding the GIL long, which a live node's stepping thread would wait out: the
-    filters run by the JIT sosfilt, which releases it (the AOT one held it ~40 ms for 32
-    candidates on the loaded VM), and the meters take METER_CANDIDATES candidates and
-    METER_BATCH_S of rows a call (numpy's cumsum in the running RMS holds it too).
-    """
+    (blocks, candidates, locations), in that order."""
     blocks, count, locations = rows.shape
-    sosfilt = jit_kernel('sosfilt')
-    batch = round(METER_BATCH_S * fs)
-    figures = []
-    for first in range(0, count, METER_CANDIDATES):
-        group = rows[:, first:first + METER_CANDIDATES].reshape(blocks, -1)
-        bank = ComfortMeterBank(weighting, fs, group.shape[1], sosfilt=sosfilt)
-        for start in range(0, blocks, batch):
-            bank.update(group[start:start + batch])
-        figures += bank.figures()
-    return tuple(figures)
+    bank = ComfortMeterBank(weighting, fs, count * locations)
+    bank.update(rows.reshape(blocks, -1))
+    return tuple(bank.figures())

@@ -125,9 +125,10 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
     _opt('log.ratios_period_s', 5.0, 'Period of the log line with the current ratios; '
          '0 turns it off, s.', minimum=0.0, maximum=3600.0),
     # Recording.
-    _opt('prediction.warm_up', False, 'Load the compiled prediction kernel at start-up, so '
-         'the first ~/predict_comfort request does not pay for it; costs the node numba\'s JIT '
-         '(~120 MB resident), so off by default: a node nobody asks stays lean.',
+    _opt('prediction.warm_up', False, 'Start the ~/predict_comfort worker process at start-up '
+         'and load its compiled kernel, so the first request does not pay for it (~2-3 s); '
+         'the worker holds numba\'s JIT (~190 MB resident), so off by default: a node nobody '
+         'asks has no worker.',
          applies='startup'),
     _opt('recording.enabled', False, 'Record the seat input and the outputs to MCAP, in a '
          'recorder process of its own.', applies='startup'),

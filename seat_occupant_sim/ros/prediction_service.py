@@ -1,21 +1,28 @@
 """``~/predict_comfort``: the node's comfort prediction, answered without holding up the live run.
 
-The callback is a coroutine: it takes a snapshot of the live model under the node's lock (a
-few tuples), hands the work to a thread of its own and awaits it, so rclpy's executor goes
-on serving the input subscription, parameters and ``~/reset`` meanwhile, and the stepping
-thread never waits for the lock. That thread runs the Python part (checks, comfort meters)
-at the node's priority; the compiled stepping call, which releases the GIL, runs on a
-second thread whose priority (and its OpenMP threads') is lower, so on a busy machine the
-ticks come first. Not the whole prediction at the lower priority: a thread the scheduler
-starves while it holds the GIL holds up the stepping thread with it (on the loaded VM, a
-nice-0 thread woke up to 140 ms late beside a nice-10 one calling a nogil kernel in a
-loop, 3-12 ms beside none). Requests queue on the first thread; beyond MAX_QUEUED waiting
-they are refused. ``status`` gives the counts for the node's /diagnostics.
+The prediction runs in a worker process of its own, at a lower priority (Linux nice), and
+the node's side only hands it the request and a snapshot of the live model. In the node's
+own process, a prediction on a thread held up the ticks: whenever its Python part (checks,
+comfort meters, the kernel call's entry and exit) had the GIL, the stepping thread waited
+for it, and its compiled kernel's threads competed for the same two cores. Measured at
+500 Hz on the VM with 32-candidate requests back to back: 73-89 overruns in 10 s with a
+thread and nice 10 (or SCHED_IDLE) for the kernel; see benchmarks/bench_predict.py for the
+worker process's figures. The worker also keeps numba, its JIT and scipy out of the node:
+a node that answers predictions is as lean as one that does not.
+
+The callback is a coroutine: it takes the snapshot under the node's lock (a few tuples),
+submits the work and awaits it, so rclpy's executor goes on serving the input
+subscription, parameters and ``~/reset`` meanwhile. Requests queue in the worker; beyond
+MAX_QUEUED waiting they are refused. A worker that dies (killed, out of memory) fails the
+requests it had, and the next request starts a new one. ``status`` gives the counts for
+the node's /diagnostics.
 """
 
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+import multiprocessing
 import os
-import threading
+import signal
 import time
 
 import numpy as np
@@ -23,13 +30,13 @@ from rclpy.task import Future
 
 from seat_occupant_msgs.msg import CandidateComfort
 from seat_occupant_msgs.srv import PredictComfort
-from seat_occupant_sim.prediction import COMFORT_LOCATIONS, predict_comfort, PredictionError
+from seat_occupant_sim.prediction import COMFORT_LOCATIONS, PredictionError
 from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.messages import fill_comfort
 
 MAX_QUEUED = 8
-#: How much lower the prediction threads' priority is than the node's (Linux nice per thread).
-PREDICTION_NICE = 10
+#: How much lower the worker process's priority is than the node's (Linux nice).
+PREDICTION_NICE = 19
 
 
 class PredictionService:
@@ -39,27 +46,33 @@ class PredictionService:
     def __init__(self, node, snapshot, warm_up: bool = False) -> None:
         self._node = node
         self._snapshot = snapshot
-        self._worker = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction')
-        self._kernel = ThreadPoolExecutor(1, thread_name_prefix='occupant_prediction_kernel',
-                                          initializer=_lower_priority)
+        self._worker: ProcessPoolExecutor | None = None
+        self.worker_starts = 0
         self._queued = 0
         self.requests = self.answered = self.refused = self.failed = 0
         self.last_compute_time_s = 0.0
         self.last_refusal = ''
         self.warm_up_failure = ''
-        # With warm_up, load the compiled kernel now, before the node steps, rather than in
-        # the first request: loading it (Python, with the GIL) beside the stepping thread
-        # competes with the ticks. Its kernel call on the lower-priority thread (as every
-        # request's), so that the kernel's threads are created from it and inherit its
-        # priority. Without, the node never imports numba until asked.
+        # With warm_up, start the worker now and have it load the compiled kernel, before
+        # the node steps, so that the first request does not pay for it. Without, no
+        # worker runs until the node is asked.
         if warm_up:
             self._warm_up(*snapshot(False))
         node.create_service(PredictComfort, '~/predict_comfort', self._on_request)
 
+    def _pool(self) -> ProcessPoolExecutor:
+        """The worker, started on first use (spawned: a fork of a process with DDS threads
+        is not safe)."""
+        if self._worker is None:
+            self._worker = ProcessPoolExecutor(
+                1, mp_context=multiprocessing.get_context('spawn'), initializer=_worker_setup)
+            self.worker_starts += 1
+        return self._worker
+
     def _warm_up(self, params, integration, _start, weighting) -> None:
         try:
-            self._worker.submit(predict_comfort, np.zeros((2, 11)), 100.0, params,
-                                integration, weighting, None, self._run_kernel).result()
+            self._pool().submit(_predict, np.zeros((2, 11)), 100.0, params, integration,
+                                weighting, None).result()
         except Exception as error:  # noqa: BLE001 - e.g. a model unstable at its dt
             self.warm_up_failure = str(error)
             self._node.get_logger().warning(f'~/predict_comfort: the warm-up prediction failed '
@@ -94,27 +107,41 @@ class PredictionService:
         return response
 
     def _run(self, *args) -> Future:
-        """predict_comfort on the worker; a Future the executor wakes up for when it is done."""
+        """predict_comfort in the worker; a Future the executor wakes up for when it is done."""
         future = Future(executor=self._node.executor)
         future.add_done_callback(lambda _: None)  # its scheduling wakes the executor
+        pool = self._pool()
 
-        def work():
-            try:
-                future.set_result(predict_comfort(*args, run_kernel=self._run_kernel))
-            except Exception as error:  # noqa: BLE001 - handed to the awaiting callback
+        def done(work):
+            error = work.exception()
+            if isinstance(error, BrokenProcessPool):
+                self._discard(pool)
+                future.set_exception(RuntimeError(
+                    'the prediction worker process ended; the next request starts a new one'))
+            elif error is not None:
                 future.set_exception(error)
-        self._worker.submit(work)
+            else:
+                future.set_result(work.result())
+        try:
+            pool.submit(_predict, *args).add_done_callback(done)
+        except BrokenProcessPool:
+            self._discard(pool)
+            raise RuntimeError('the prediction worker process ended; try again') from None
         return future
 
-    def _run_kernel(self, kernel, *args):
-        """The compiled call on the lower-priority thread; this one waits without the GIL."""
-        return self._kernel.submit(kernel, *args).result()
+    def _discard(self, pool) -> None:
+        """Forget a broken worker (the next request starts a new one)."""
+        if self._worker is pool:
+            self._worker = None
+        pool.shutdown(wait=False, cancel_futures=True)
 
     def status(self, diag_status):
         """The 'prediction' DiagnosticStatus: requests, refusals, failures, last compute time."""
         values = diag.key_values([('requests', self.requests), ('answered', self.answered),
                                   ('refused', self.refused), ('failed', self.failed),
                                   ('waiting', self._queued),
+                                  ('worker_running', self._worker is not None),
+                                  ('worker_starts', self.worker_starts),
                                   ('last_compute_time_s', self.last_compute_time_s),
                                   ('last_refusal', self.last_refusal)])
         if self.failed or self.warm_up_failure:
@@ -153,20 +180,27 @@ class PredictionService:
                             f'{prediction.analysis_rate_hz:.6g} Hz')
 
     def shutdown(self) -> None:
-        """Let a running prediction finish; drop the queued ones."""
-        self._worker.shutdown(wait=True, cancel_futures=True)
-        self._kernel.shutdown(wait=True)
+        """Let a running prediction finish; drop the queued ones; end the worker."""
+        if self._worker is not None:
+            self._worker.shutdown(wait=True, cancel_futures=True)
+            self._worker = None
 
 
-def _lower_priority() -> None:
-    """Give the calling thread (and the threads it starts) a nice value PREDICTION_NICE higher:
-    on a loaded machine the scheduler then lets the stepping thread run before it."""
-    thread = threading.get_native_id()
+def _worker_setup() -> None:
+    """In the worker: a nice value PREDICTION_NICE higher (the kernel's threads, started
+    from here, inherit it), so on a busy machine the node's ticks come first; and no
+    SIGINT: Ctrl-C reaches the whole process group, and the node ends the worker itself."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        os.setpriority(os.PRIO_PROCESS, thread,
-                       min(19, os.getpriority(os.PRIO_PROCESS, thread) + PREDICTION_NICE))
+        os.nice(PREDICTION_NICE)
     except OSError:
         pass  # not permitted here: the prediction runs at the node's priority
+
+
+def _predict(*args):
+    """predict_comfort, imported in the worker only (numba and scipy load there)."""
+    from seat_occupant_sim.prediction import predict_comfort
+    return predict_comfort(*args)
 
 
 def _candidates(request) -> np.ndarray:
