@@ -188,8 +188,22 @@ def test_a_warmed_up_node_has_its_worker_before_a_request_and_ends_it_on_stop(tm
         assert response.success, response.message
         assert worker_pids(node) == [worker]
         assert node.stop(signal.SIGINT) == 0, node.output()
-    assert not Path(f'/proc/{worker}').exists() or _state(worker) == 'Z'
+    assert _ended(worker)
 
 
-def _state(pid: int) -> str:
-    return Path(f'/proc/{pid}/stat').read_text().split(')')[1].split()[0]
+def test_a_node_killed_outright_takes_its_worker_with_it(tmp_path, probe):
+    states = probe.listen(OccupantState, '/killed/occupant/state')
+    with NodeProcess(tmp_path, remap=('__ns:=/killed',), prediction__warm_up=True) as node:
+        probe.wait_for(lambda: states, 60, 'a state')
+        [worker] = worker_pids(node)
+        node.process.kill()
+        node.process.wait()
+        probe.wait_for(lambda: _ended(worker), 20, 'the orphaned worker to end')
+
+
+def _ended(pid: int) -> bool:
+    """Gone, or a zombie nobody has reaped yet."""
+    try:
+        return Path(f'/proc/{pid}/stat').read_text().split(')')[1].split()[0] == 'Z'
+    except FileNotFoundError:
+        return True

@@ -14,12 +14,14 @@ The callback is a coroutine: it takes the snapshot under the node's lock (a few 
 submits the work and awaits it, so rclpy's executor goes on serving the input
 subscription, parameters and ``~/reset`` meanwhile. Requests queue in the worker; beyond
 MAX_QUEUED waiting they are refused. A worker that dies (killed, out of memory) fails the
-requests it had, and the next request starts a new one. ``status`` gives the counts for
+requests it had, and the next request starts a new one; the worker ends with the node, even
+a node killed outright. ``status`` gives the counts for
 the node's /diagnostics.
 """
 
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+import ctypes
 import multiprocessing
 import os
 import signal
@@ -37,6 +39,7 @@ from seat_occupant_sim.ros.messages import fill_comfort
 MAX_QUEUED = 8
 #: How much lower the worker process's priority is than the node's (Linux nice).
 PREDICTION_NICE = 19
+PR_SET_PDEATHSIG = 1    # linux/prctl.h: a signal for this process when its parent ends
 
 
 class PredictionService:
@@ -65,7 +68,8 @@ class PredictionService:
         is not safe)."""
         if self._worker is None:
             self._worker = ProcessPoolExecutor(
-                1, mp_context=multiprocessing.get_context('spawn'), initializer=_worker_setup)
+                1, mp_context=multiprocessing.get_context('spawn'), initializer=_worker_setup,
+                initargs=(os.getpid(),))
             self.worker_starts += 1
         return self._worker
 
@@ -186,10 +190,15 @@ class PredictionService:
             self._worker = None
 
 
-def _worker_setup() -> None:
-    """In the worker: a nice value PREDICTION_NICE higher (the kernel's threads, started
-    from here, inherit it), so on a busy machine the node's ticks come first; and no
-    SIGINT: Ctrl-C reaches the whole process group, and the node ends the worker itself."""
+def _worker_setup(node_pid: int) -> None:
+    """In the worker: end with the node, even one killed outright (an orphaned worker would
+    hold its ~190 MB for good: its task queue never closes, the worker holds both ends);
+    a nice value PREDICTION_NICE higher (the kernel's threads, started from here, inherit
+    it), so on a busy machine the node's ticks come first; and no SIGINT: Ctrl-C reaches the
+    whole process group, and the node ends the worker itself."""
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != node_pid:     # the node ended before prctl took effect
+        os._exit(1)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         os.nice(PREDICTION_NICE)
