@@ -17,8 +17,8 @@ from seat_occupant_msgs.msg import OccupantState
 from seat_occupant_msgs.srv import PredictComfort
 from seat_occupant_sim.model import load_config_file
 from seat_occupant_sim.prediction import predict_comfort
-from seat_occupant_sim.ros.prediction_service import PREDICTION_NICE
-from test_node_kernels import numba_mapped
+from seat_occupant_sim.prediction.worker_process import PREDICTION_NICE
+from test_node_kernels import mapped_libraries, numba_mapped
 
 RATE = 100.0
 SERVICE = '/occupant_node/predict_comfort'
@@ -153,6 +153,7 @@ def test_predictions_run_in_a_worker_at_low_priority_and_numba_stays_out(node, p
     [worker] = worker_pids(node)
     assert os.getpriority(os.PRIO_PROCESS, worker) == PREDICTION_NICE
     assert numba_mapped(worker), 'the worker runs the compiled kernel'
+    assert not [p for p in mapped_libraries(worker) if '/rclpy/' in p], 'rclpy in the worker'
     assert numba_mapped(node.process.pid) == [], 'numba loaded into the node'
 
 

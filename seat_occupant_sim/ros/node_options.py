@@ -127,7 +127,7 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
     # Recording.
     _opt('prediction.warm_up', False, 'Start the ~/predict_comfort worker process at start-up '
          'and load its compiled kernel, so the first request does not pay for it (~2-3 s); '
-         'the worker holds numba\'s JIT (~190 MB resident), so off by default: a node nobody '
+         'the worker holds numba\'s JIT (~170 MB resident), so off by default: a node nobody '
          'asks has no worker.',
          applies='startup'),
     _opt('recording.enabled', False, 'Record the seat input and the outputs to MCAP, in a '

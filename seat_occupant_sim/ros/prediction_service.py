@@ -21,10 +21,8 @@ the node's /diagnostics.
 
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
-import ctypes
 import multiprocessing
 import os
-import signal
 import time
 
 import numpy as np
@@ -32,14 +30,12 @@ from rclpy.task import Future
 
 from seat_occupant_msgs.msg import CandidateComfort
 from seat_occupant_msgs.srv import PredictComfort
-from seat_occupant_sim.prediction import COMFORT_LOCATIONS, PredictionError
+from seat_occupant_sim.prediction import COMFORT_LOCATIONS, predict_comfort, PredictionError
+from seat_occupant_sim.prediction.worker_process import worker_setup
 from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.messages import fill_comfort
 
 MAX_QUEUED = 8
-#: How much lower the worker process's priority is than the node's (Linux nice).
-PREDICTION_NICE = 19
-PR_SET_PDEATHSIG = 1    # linux/prctl.h: a signal for this process when its parent ends
 
 
 class PredictionService:
@@ -68,14 +64,14 @@ class PredictionService:
         is not safe)."""
         if self._worker is None:
             self._worker = ProcessPoolExecutor(
-                1, mp_context=multiprocessing.get_context('spawn'), initializer=_worker_setup,
+                1, mp_context=multiprocessing.get_context('spawn'), initializer=worker_setup,
                 initargs=(os.getpid(),))
             self.worker_starts += 1
         return self._worker
 
     def _warm_up(self, params, integration, _start, weighting) -> None:
         try:
-            self._pool().submit(_predict, np.zeros((2, 11)), 100.0, params, integration,
+            self._pool().submit(predict_comfort, np.zeros((2, 11)), 100.0, params, integration,
                                 weighting, None).result()
         except Exception as error:  # noqa: BLE001 - e.g. a model unstable at its dt
             self.warm_up_failure = str(error)
@@ -127,7 +123,7 @@ class PredictionService:
             else:
                 future.set_result(work.result())
         try:
-            pool.submit(_predict, *args).add_done_callback(done)
+            pool.submit(predict_comfort, *args).add_done_callback(done)
         except BrokenProcessPool:
             self._discard(pool)
             raise RuntimeError('the prediction worker process ended; try again') from None
@@ -188,28 +184,6 @@ class PredictionService:
         if self._worker is not None:
             self._worker.shutdown(wait=True, cancel_futures=True)
             self._worker = None
-
-
-def _worker_setup(node_pid: int) -> None:
-    """In the worker: end with the node, even one killed outright (an orphaned worker would
-    hold its ~190 MB for good: its task queue never closes, the worker holds both ends);
-    a nice value PREDICTION_NICE higher (the kernel's threads, started from here, inherit
-    it), so on a busy machine the node's ticks come first; and no SIGINT: Ctrl-C reaches the
-    whole process group, and the node ends the worker itself."""
-    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
-    if os.getppid() != node_pid:     # the node ended before prctl took effect
-        os._exit(1)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        os.nice(PREDICTION_NICE)
-    except OSError:
-        pass  # not permitted here: the prediction runs at the node's priority
-
-
-def _predict(*args):
-    """predict_comfort, imported in the worker only (numba and scipy load there)."""
-    from seat_occupant_sim.prediction import predict_comfort
-    return predict_comfort(*args)
 
 
 def _candidates(request) -> np.ndarray:
