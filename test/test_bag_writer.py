@@ -235,3 +235,29 @@ def test_open_chunk_is_written_by_flush(tmp_path):
     writer.abandon()
     assert path.read_bytes()[:8] == b'\x89MCAP0\r\n'
     assert struct.unpack_from('<B', path.read_bytes(), 8)[0] == 0x01     # header record
+
+
+def test_the_live_state_bytes_are_the_message_of_the_same_values_refill_after_refill():
+    """The node publishes OccupantState as StateBytes' bytes: each fill gives the message of
+    its own values (absolute motion = relative + seat), not a mix with the previous fill."""
+    OccupantState = occupant_msgs().OccupantState
+    from rclpy.serialization import deserialize_message
+    from seat_occupant_sim.ros.messages import StateBytes
+    state = StateBytes('seat_frame')
+    rng = np.random.default_rng(3)
+    for stamp_ns in (5, 1_700_000_000_123_456_789):
+        seat = tuple(rng.normal(size=3))
+        relative, velocity, acceleration = rng.normal(size=(3, 6))
+        decoded = deserialize_message(
+            state.fill(stamp_ns, stamp_ns * 1e-9, seat, relative, velocity, acceleration),
+            OccupantState)
+        assert decoded.header.frame_id == 'seat_frame'
+        assert (decoded.header.stamp.sec, decoded.header.stamp.nanosec) == divmod(stamp_ns,
+                                                                                   10**9)
+        assert decoded.sim_time == stamp_ns * 1e-9
+        assert (decoded.seat_displacement, decoded.seat_velocity,
+                decoded.seat_acceleration) == seat
+        assert np.array_equal(decoded.displacement, relative + seat[0])
+        assert np.array_equal(decoded.velocity, velocity + seat[1])
+        assert np.array_equal(decoded.acceleration, acceleration)
+        assert np.array_equal(decoded.relative_displacement, relative)

@@ -86,8 +86,14 @@ def test_reset_service_restarts_model_time(tmp_path, probe):
         response = probe.call(Trigger, '/occupant_node/reset', Trigger.Request())
         assert response.success
         count = len(states)
-        probe.wait_for(lambda: len(states) > count + 10, 20, 'states after reset')
-    assert min(m.sim_time for m in states[count:]) < 1.0
+        # states from before the reset may still be in the listener's queue (DDS orders
+        # each topic, not the service reply against it): wait for the restarted model's
+        probe.wait_for(lambda: any(m.sim_time < 1.0 for m in states[count:]), 20,
+                       'a state from the restarted model')
+        restarted = next(i for i, m in enumerate(states) if i >= count and m.sim_time < 1.0)
+        probe.wait_for(lambda: len(states) > restarted + 10, 20, 'states after the restart')
+    after = [m.sim_time for m in states[restarted:restarted + 10]]
+    assert after == sorted(after) and after[-1] < 1.0, after
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])

@@ -68,14 +68,20 @@ class HeaderedLayout:
                                'itemsize': self.size})
         self._template = np.frombuffer(bytes(template), np.uint8)
 
+    def blank(self, rows: int) -> np.ndarray:
+        """(rows, size) uint8 messages with every number 0 (strings and padding set); a
+        view as ``self.dtype`` gives their fields."""
+        raw = np.empty((rows, self.size), np.uint8)
+        raw[:] = self._template
+        return raw
+
     def encode(self, stamp_ns: np.ndarray, **columns: np.ndarray) -> np.ndarray:
         """(rows, size) uint8: one message a row; every numeric field must be given."""
         stamp_ns = np.asarray(stamp_ns, dtype=np.int64).reshape(-1)
         missing = set(self.dtype.names[2:]) - set(columns)
         if missing:
             raise ValueError(f'missing fields: {", ".join(sorted(missing))}')
-        raw = np.empty((len(stamp_ns), self.size), np.uint8)
-        raw[:] = self._template
+        raw = self.blank(len(stamp_ns))
         table = raw.view(self.dtype).reshape(-1)
         table['sec'], table['nanosec'] = np.divmod(stamp_ns, 1_000_000_000)
         for field, values in columns.items():

@@ -2,7 +2,8 @@
 
 Building a fresh message each tick costs more than the model (~25 us against
 ~1.4 us for a reused message with numpy arrays assigned to fixed-size fields,
-ros2-from-pypi.md), so each publisher owns one message that is refilled.
+ros2-from-pypi.md), so each publisher owns one message that is refilled; the per-tick
+state goes out as CDR bytes refilled in place (StateBytes).
 """
 
 import numpy as np
@@ -10,6 +11,7 @@ from builtin_interfaces.msg import Time
 from sensor_msgs.msg import Imu
 
 from seat_occupant_sim import contract
+from seat_occupant_sim.bag.fixed_cdr import HeaderedLayout, OCCUPANT_STATE_FIELDS
 from seat_occupant_sim.ros.tick_planner import NS
 from seat_occupant_sim.seat_motion import STANDARD_GRAVITY
 
@@ -19,17 +21,32 @@ def set_stamp(stamp: Time, stamp_ns: int) -> None:
     stamp.sec, stamp.nanosec = divmod(stamp_ns, NS)
 
 
-def fill_state(msg, stamp_ns: int, sim_time: float, seat: tuple[float, float, float],
-               relative_displacement: np.ndarray, relative_velocity: np.ndarray,
-               acceleration: np.ndarray) -> None:
-    """OccupantState from seat (displacement, velocity, acceleration) and body arrays."""
-    set_stamp(msg.header.stamp, stamp_ns)
-    msg.sim_time = sim_time
-    msg.seat_displacement, msg.seat_velocity, msg.seat_acceleration = seat
-    np.add(relative_displacement, seat[0], out=msg.displacement)  # in place: the fields'
-    np.add(relative_velocity, seat[1], out=msg.velocity)          # setters check each value
-    msg.acceleration[:] = acceleration
-    msg.relative_displacement[:] = relative_displacement
+class StateBytes:
+    """The per-tick OccupantState as CDR bytes, refilled in one reused row of the layout the
+    offline replay writes (bag/fixed_cdr.py): rclpy publishes bytes as they are, where a
+    message object costs a conversion field by field (measured here: 7 against 30 us a
+    publish, and the fill 4 against 10 us)."""
+
+    def __init__(self, frame_id: str) -> None:
+        layout = HeaderedLayout(frame_id, OCCUPANT_STATE_FIELDS)
+        self._raw = layout.blank(1)
+        row = self._raw.view(layout.dtype)[0]
+        self._row = row
+        self._displacement, self._velocity = row['displacement'], row['velocity']
+
+    def fill(self, stamp_ns: int, sim_time: float, seat: tuple[float, float, float],
+             relative_displacement: np.ndarray, relative_velocity: np.ndarray,
+             acceleration: np.ndarray) -> bytes:
+        """The message for seat (displacement, velocity, acceleration) and body arrays."""
+        row = self._row
+        row['sec'], row['nanosec'] = divmod(stamp_ns, NS)
+        row['sim_time'] = sim_time
+        row['seat_displacement'], row['seat_velocity'], row['seat_acceleration'] = seat
+        np.add(relative_displacement, seat[0], out=self._displacement)
+        np.add(relative_velocity, seat[1], out=self._velocity)
+        row['acceleration'] = acceleration
+        row['relative_displacement'] = relative_displacement
+        return self._raw.tobytes()
 
 
 def fill_ratios(msg, stamp_ns: int, ratios) -> None:

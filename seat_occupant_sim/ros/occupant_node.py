@@ -31,8 +31,8 @@ from seat_occupant_sim.model.step import SIGNUM_STEP_ENDS, step_end_problems
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.markers import MarkerOutput
-from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu, fill_state,
-                                            new_seat_imu)
+from seat_occupant_sim.ros.messages import (fill_comfort, fill_ratios, fill_seat_imu,
+                                            new_seat_imu, StateBytes)
 from seat_occupant_sim.ros.node_options import NODE_OPTIONS
 from seat_occupant_sim.ros.output_schedule import OutputSchedule
 from seat_occupant_sim.ros.pacing import start_pacer
@@ -100,8 +100,7 @@ class OccupantNode(Node):
         if self.settings['excitation.publish_seat_input'] and not self.topic_mode:
             self.seat_pub = self.create_publisher(Imu, SEAT_INPUT_TOPIC, qos)
             self.seat_msg = new_seat_imu(self.settings['frame_id'])
-        self.state_msg = OccupantState()
-        self.state_msg.header.frame_id = self.settings['frame_id']
+        self.state_bytes = StateBytes(self.settings['frame_id'])
         self.ratios_msg = AccelerationRatios()
         self.ratios_msg.header.frame_id = self.settings['frame_id']
         self.comfort_msg = RideComfort()
@@ -256,9 +255,9 @@ class OccupantNode(Node):
         seat_now = self.seat_now = self._seat_kinematics(seat)
         stamp_ns = self.planner.stamp_ns(self.sim.time)
         if self.state_heard:
-            fill_state(self.state_msg, stamp_ns, self.sim.time, seat_now, self.sim.displacement,
-                       self.sim.velocity, accel[-1])
-            self.state_pub.publish(self.state_msg)
+            self.state_pub.publish(self.state_bytes.fill(
+                stamp_ns, self.sim.time, seat_now, self.sim.displacement, self.sim.velocity,
+                accel[-1]))
         if self.seat_heard:
             fill_seat_imu(self.seat_msg, stamp_ns, seat[-1])
             self.seat_pub.publish(self.seat_msg)
