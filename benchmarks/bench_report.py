@@ -3,8 +3,10 @@ nothing.
 
 A generated 1 kHz sensor_msgs/Imu log (default one hour, bench_replay's random ride) goes
 through the command in a fresh process, as a user runs it: HTML page, then HTML and PNG. The
-aim is a page under 10 MB in under 30 s for the hour; the machine may be shared, so figures
-vary from run to run.
+aim is a page under 10 MB in under 30 s for the hour. The machine may be shared, so figures
+vary from run to run: the model kernel's cost is measured before and after (bench_replay's
+substep_us), and each time is printed as the model alone plus the rest, the share a change to
+the report can move (15 Dec, shared 2-vCPU VM: 31 s for the hour, 27 s... see README).
 
     python benchmarks/bench_report.py [--minutes 60]
 """

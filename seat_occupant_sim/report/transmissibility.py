@@ -5,10 +5,10 @@ auto spectra (as scipy.signal.csd and welch compute them: periodic Hann windows,
 each segment's mean removed), with the coherence |G_xy|^2 / (G_xx G_yy) from the same spectra.
 They are summed here with numpy's FFT, each segment transformed once for all three spectra
 (a test holds them to scipy's): importing scipy.signal took ~1.5 s of the report, and the
-spectra's scale and one-sided doubling cancel in both ratios. H1 is unbiased by noise on the output; coherence
-near 1 says the head moves linearly with the seat at that frequency, low coherence that the
-estimate there is not to be trusted (friction, nonlinearity, forces of the body's own such as
-the heartbeat, or no seat energy at that frequency).
+spectra's scale and one-sided doubling cancel in both ratios. H1 is unbiased by noise on the
+output; coherence near 1 says the head moves linearly with the seat at that frequency, low
+coherence that the estimate there is not to be trusted (friction, nonlinearity, forces of the
+body's own such as the heartbeat, or no seat energy at that frequency).
 """
 
 from __future__ import annotations
