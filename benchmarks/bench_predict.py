@@ -15,13 +15,15 @@ ticks while requests run.
    a quiet window of the same length before it and one beside a busy loop at nice 19 (any
    background work, at the worker's priority): overruns, p99/max period error and tick
    times as the node counts them (/diagnostics, one report a second), and states received
-   here.
+   here. Then the same windows from a second node whose stepping thread runs under
+   SCHED_FIFO (stepping.realtime_priority; the node says whether it was granted).
 
     tools/ros_env.sh python benchmarks/bench_predict.py [--calls 50] [--batch-calls 10]
-        [--rate 500] [--seconds 10]
+        [--rate 500] [--seconds 10] [--realtime-priority 10]
 """
 
 import argparse
+import contextlib
 import math
 import os
 import subprocess
@@ -102,7 +104,7 @@ class Client:
         for status in array.status:
             if status.name.endswith(': stepping'):
                 self.reports.append((time.monotonic(),
-                                     {kv.key: float(kv.value) for kv in status.values}))
+                                     {kv.key: _number(kv.value) for kv in status.values}))
 
     def spin_until(self, done, timeout: float) -> None:
         end = time.monotonic() + timeout
@@ -120,6 +122,13 @@ class Client:
         if not future.result().success:
             raise RuntimeError(future.result().message)
         return elapsed, future.result()
+
+
+def _number(text: str):
+    try:
+        return float(text)
+    except ValueError:
+        return text          # e.g. 'scheduling'
 
 
 def request_of(seats: np.ndarray):
@@ -170,47 +179,70 @@ def main() -> None:
     parser.add_argument('--batch-calls', type=int, default=10)
     parser.add_argument('--rate', type=float, default=500.0, help='node publish_rate_hz')
     parser.add_argument('--seconds', type=float, default=10.0, help='quiet and burst windows')
+    parser.add_argument('--realtime-priority', type=int, default=10,
+                        help='stepping.realtime_priority of the second node run')
     args = parser.parse_args()
     print('load average (1, 5, 15 min): ' + ', '.join(f'{v:.2f}' for v in os.getloadavg())
           + f' on {os.cpu_count()} cores')
     core_figures()
     rclpy.init()
     client = Client()
+    # built once: what is timed is the node's answer, not this process building requests
+    one, batch = request_of(candidates(1)), request_of(candidates(32))
+    try:
+        for priority in (0, args.realtime_priority):
+            with running_node(client, args.rate, priority) as scheduling:
+                if priority == 0:
+                    latencies(client, one, batch, args)
+                print(f'node at {args.rate:g} Hz, stepping thread {scheduling}, windows of '
+                      f'{args.seconds:g} s (node\'s own counts; states = received here per s):')
+                stepping_windows(client, batch, args.seconds)
+    finally:
+        client.node.destroy_node()
+        rclpy.try_shutdown()
+
+
+@contextlib.contextmanager
+def running_node(client: Client, rate_hz: float, realtime_priority: int):
+    """The installed node with the shipped YAML, running for 3 s; gives its scheduling as it
+    reports it."""
     node = subprocess.Popen([str(NODE), '--ros-args', '--params-file',
                              str(ROOT / 'config' / 'occupant.yaml'), '-p',
-                             f'publish_rate_hz:={args.rate}', '-p', 'log.ratios_period_s:=0.0'],
+                             f'publish_rate_hz:={rate_hz}', '-p', 'log.ratios_period_s:=0.0',
+                             '-p', f'stepping.realtime_priority:={realtime_priority}'],
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     try:
+        client.reports.clear()
         client.spin_until(client.client.service_is_ready, 60)
         client.spin_until(lambda: len(client.reports) >= 3, 60)    # running for 3 s
-        # built once: what is timed is the node's answer, not this process building requests
-        one, batch = request_of(candidates(1)), request_of(candidates(32))
-        first, _ = client.call(one)
-        print(f'over DDS, first request (the node starts its prediction worker, which loads '
-              f'numba and the kernel; prediction.warm_up false): {first:.2f} s')
-        for label, seats, calls in (('1 candidate ', one, args.calls),
-                                    ('32 candidates', batch, args.batch_calls)):
-            results = [client.call(seats) for _ in range(calls)]
-            print(f'over DDS, {label} x 10 s at 100 Hz, {calls} calls: round trip '
-                  f'{percentiles([r[0] for r in results])}; in the node '
-                  f'{percentiles([r[1].compute_time_s for r in results])}')
-        quiet = window(client, args.seconds)
-        background = background_window(client, args.seconds)
-        busy = window(client, args.seconds, lambda: client.call(batch))
-        print(f'node at {args.rate:g} Hz, windows of {args.seconds:g} s '
-              '(node\'s own counts; states = received here per s):')
-        for label, w in (('quiet', quiet), ('nice-19 loop', background), ('burst', busy)):
-            print(f'  {label:12s}: {w["requests"]:3d} requests of 32, achieved '
-                  f'{w["rate"]:6.1f} Hz, '
-                  f'overruns {w["overruns"]:4.0f}, period error p99 (worst 1 s) '
-                  f'{w["p99"]:6.2f} ms, max {w["max"]:6.2f} ms; tick time mean '
-                  f'{w["tick_mean"]:5.2f} ms, p99 (worst 1 s) {w["tick_p99"]:5.2f} ms; states '
-                  f'{w["states"]:6.1f}/s')
+        yield client.reports[-1][1]['scheduling']
     finally:
         node.terminate()
         node.wait(20)
-        client.node.destroy_node()
-        rclpy.try_shutdown()
+
+
+def latencies(client: Client, one, batch, args) -> None:
+    first, _ = client.call(one)
+    print(f'over DDS, first request (the node starts its prediction worker, which loads '
+          f'numba and the kernel; prediction.warm_up false): {first:.2f} s')
+    for label, request, calls in (('1 candidate ', one, args.calls),
+                                  ('32 candidates', batch, args.batch_calls)):
+        results = [client.call(request) for _ in range(calls)]
+        print(f'over DDS, {label} x 10 s at 100 Hz, {calls} calls: round trip '
+              f'{percentiles([r[0] for r in results])}; in the node '
+              f'{percentiles([r[1].compute_time_s for r in results])}')
+
+
+def stepping_windows(client: Client, batch, seconds: float) -> None:
+    quiet = window(client, seconds)
+    background = background_window(client, seconds)
+    busy = window(client, seconds, lambda: client.call(batch))
+    for label, w in (('quiet', quiet), ('nice-19 loop', background), ('burst', busy)):
+        print(f'  {label:12s}: {w["requests"]:3d} requests of 32, achieved '
+              f'{w["rate"]:6.1f} Hz, overruns {w["overruns"]:4.0f}, period error p99 (worst '
+              f'1 s) {w["p99"]:6.2f} ms, max {w["max"]:6.2f} ms; tick time mean '
+              f'{w["tick_mean"]:5.2f} ms, p99 (worst 1 s) {w["tick_p99"]:5.2f} ms; states '
+              f'{w["states"]:6.1f}/s')
 
 
 if __name__ == '__main__':

@@ -6,6 +6,9 @@ occupant_node:
   ros__parameters:
     publish_rate_hz: 200.0          # stepping timer and occupant/state rate, Hz
     frame_id: seat
+    stepping:
+      realtime_priority: 0          # SCHED_FIFO priority of the stepping thread; 10 on a
+                                    # vehicle computer (needs CAP_SYS_NICE or ulimit -r)
 
     model:                          # read by the model core too (load_config_file)
       preset: muksian_nash_1974     # | muksian_nash_1974_high_c | muksian_nash_1974_linear

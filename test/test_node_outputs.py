@@ -1,6 +1,7 @@
 """occupant_node with the shipped YAML, in its own process, over real DDS."""
 
 import math
+import os
 import signal
 
 import numpy as np
@@ -152,3 +153,22 @@ def test_a_diverging_model_is_reported_reset_and_the_node_goes_on(tmp_path, prob
     status = next(diagnostic_values(d, 'model') for d in reversed(diagnostics))
     assert status['_level'] == DiagnosticStatus.ERROR
     assert all(finite_state(m) for m in states)
+
+
+def test_realtime_priority_goes_to_the_stepping_thread_alone_and_diagnostics_say_so(tmp_path,
+                                                                                   probe):
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    with NodeProcess(tmp_path, stepping__realtime_priority=10) as node:
+        probe.wait_for(lambda: diagnostics, 60, 'diagnostics')
+        tasks = os.listdir(f'/proc/{node.process.pid}/task')
+        fifo = [t for t in tasks if os.sched_getscheduler(int(t)) == os.SCHED_FIFO]
+        output = node.output()
+    stepping = diagnostic_values(diagnostics[-1], 'stepping')
+    if stepping['scheduling'] == 'SCHED_FIFO 10':
+        assert len(fifo) == 1 and len(tasks) > 5, 'only the stepping thread'
+        assert stepping['_level'] == DiagnosticStatus.OK
+        assert 'stepping thread under SCHED_FIFO 10' in output
+    else:                                   # e.g. a container without CAP_SYS_NICE
+        assert fifo == [] and 'refused' in stepping['scheduling']
+        assert stepping['_level'] == DiagnosticStatus.WARN
+        assert 'realtime priority refused' in stepping['_message']

@@ -37,6 +37,12 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
          'Most model time one tick may advance; a longer backlog is dropped and counted, so a '
          'stalled machine never spirals into unbounded catch-up, s.',
          minimum=0.001, maximum=1.0),
+    _opt('stepping.realtime_priority', 0, 'SCHED_FIFO priority of the stepping thread (1-98), '
+         'so that no thread of normal priority (a comfort prediction, a busy process) delays a '
+         'tick; 0 leaves it to the normal scheduler. Needs CAP_SYS_NICE or an rtprio limit '
+         '(ulimit -r); when refused the node steps at normal priority, warns and says so in '
+         '/diagnostics. Not under use_sim_time (the ticks then run on a ROS timer).',
+         applies='startup', minimum=0, maximum=98),
     # Seat motion.
     _opt('excitation.source', 'sinusoid', 'Seat motion: internal sinusoid, sweep or random, '
          'or samples from input.topic.', applies='reset', choices=SOURCES),

@@ -324,10 +324,16 @@ class OccupantNode(Node):
         values += diag.key_values([('model_time_s', self.sim.time),
                                    ('skipped_model_time_s', self.planner.skipped_s),
                                    ('capped_ticks', self.planner.capped_ticks),
-                                   ('substep_dt_s', self.dt)])
+                                   ('substep_dt_s', self.dt),
+                                   ('scheduling', self.pacer.scheduling.describe())])
         late = self.planner.capped_ticks > 0
-        return self.diag_status('stepping', diag.WARN if late else diag.OK,
-                           'fell behind: backlog dropped' if late else 'keeping up', values)
+        scheduling = self.pacer.scheduling
+        refused = bool(scheduling.requested and not scheduling.granted)
+        message = 'fell behind: backlog dropped' if late else 'keeping up'
+        if refused:
+            message += '; realtime priority refused'
+        return self.diag_status('stepping', diag.WARN if late or refused else diag.OK, message,
+                                values)
 
     def _input_status(self):
         name = 'seat input'
@@ -470,7 +476,9 @@ class OccupantNode(Node):
         s = self.settings
         if self.pacer is None:
             with self.lock:  # the first tick (which reads self.pacer) waits for the name
-                self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
+                self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock,
+                                         s['stepping.realtime_priority'])
+            self._log_scheduling()
         else:
             self.pacer.set_period(self._period())
         rated = contract.period_ns
@@ -498,7 +506,16 @@ class OccupantNode(Node):
     def _restart_pacer(self) -> None:
         """use_sim_time changed: the tick moves between its thread and a ROS timer."""
         self.pacer.stop(wait=False)  # under the lock, which the thread may be waiting for
-        self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock)
+        self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock,
+                                 self.settings['stepping.realtime_priority'])
+        self._log_scheduling()
+
+    def _log_scheduling(self) -> None:
+        scheduling = self.pacer.scheduling
+        if scheduling.requested and not scheduling.granted:
+            self.get_logger().warning(f'stepping.realtime_priority: {scheduling.describe()}')
+        elif scheduling.granted:
+            self.get_logger().info(f'stepping thread under {scheduling.describe()}')
 
     def _reset_state(self) -> None:
         self.sim.reset()

@@ -8,11 +8,47 @@ use_sim_time the clock is /clock from a replayed log, which only a ROS timer fol
 
 Either way the tick runs under the node's lock, which every other callback takes too,
 so the model is never read half-stepped.
+
+With ``stepping.realtime_priority`` the thread runs under SCHED_FIFO: a thread of normal
+priority that wants the CPU (the prediction worker, any busy process) then never delays a
+tick. Measured at 500 Hz on the 2-vCPU VM beside a 32-candidate prediction loop: 75
+overruns in 8 s and tick time p99 3.9 ms at normal priority, 0 and 0.5 ms under SCHED_FIFO
+(benchmarks/bench_predict.py prints both).
 """
 
+import os
 import threading
 import time
 from collections.abc import Callable
+from typing import NamedTuple
+
+
+class Scheduling(NamedTuple):
+    """What the stepping runs under, for the log and /diagnostics."""
+
+    requested: int          # SCHED_FIFO priority asked for; 0: none
+    granted: bool
+    refusal: str = ''       # why not, when requested and not granted
+
+    def describe(self) -> str:
+        if self.granted:
+            return f'SCHED_FIFO {self.requested}'
+        if self.requested:
+            return f'normal (SCHED_FIFO {self.requested} refused: {self.refusal})'
+        return 'normal'
+
+
+def fifo_for_this_thread(priority: int, set_scheduler=os.sched_setscheduler) -> Scheduling:
+    """SCHED_FIFO at ``priority`` for the calling thread (Linux: pid 0 is the thread); the
+    thread stays at normal priority when that is not permitted."""
+    if priority <= 0:
+        return Scheduling(0, False)
+    try:
+        set_scheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except OSError as error:
+        return Scheduling(priority, False, f'{error.strerror or error}; needs CAP_SYS_NICE or '
+                                           'an rtprio limit (ulimit -r)')
+    return Scheduling(priority, True)
 
 
 class SteppingThread:
@@ -23,16 +59,24 @@ class SteppingThread:
     tick itself catches model time up from the clock.
     """
 
-    def __init__(self, period_s: float, tick: Callable[[], None], lock) -> None:
+    def __init__(self, period_s: float, tick: Callable[[], None], lock,
+                 realtime_priority: int = 0, set_scheduler=os.sched_setscheduler) -> None:
         self.period_s = period_s
         self._tick = tick
         self._lock = lock
         self._running = True
+        self._priority = realtime_priority
+        self._set_scheduler = set_scheduler
+        self._scheduled = threading.Event()
+        self.scheduling = Scheduling(realtime_priority, False, 'thread not started')
         self._thread = threading.Thread(target=self._run, name='occupant_stepping',
                                         daemon=True)
         self._thread.start()
+        self._scheduled.wait(5.0)
 
     def _run(self) -> None:
+        self.scheduling = fifo_for_this_thread(self._priority, self._set_scheduler)
+        self._scheduled.set()
         deadline = time.monotonic()
         while self._running:
             deadline += self.period_s
@@ -67,11 +111,16 @@ class SteppingThread:
 class TimerPacer:
     """The same interface over a ROS timer on the node's clock (follows /clock)."""
 
-    def __init__(self, node, period_s: float, tick: Callable[[], None], lock) -> None:
+    def __init__(self, node, period_s: float, tick: Callable[[], None], lock,
+                 realtime_priority: int = 0) -> None:
         self._node = node
         self._tick = tick
         self._lock = lock
         self._timer = node.create_timer(period_s, self._locked_tick)
+        # the executor's thread runs the timer: its priority is not the stepping's to set
+        self.scheduling = Scheduling(realtime_priority, False,
+                                     'under use_sim_time the ticks run on a ROS timer in the '
+                                     'executor' if realtime_priority else '')
 
     def _locked_tick(self) -> None:
         with self._lock:
@@ -91,8 +140,9 @@ class TimerPacer:
         self._node.destroy_timer(self._timer)
 
 
-def start_pacer(node, period_s: float, tick: Callable[[], None], lock):
+def start_pacer(node, period_s: float, tick: Callable[[], None], lock,
+                realtime_priority: int = 0):
     """A SteppingThread on wall time, a TimerPacer under use_sim_time."""
     if node.get_parameter('use_sim_time').value:
-        return TimerPacer(node, period_s, tick, lock)
-    return SteppingThread(period_s, tick, lock)
+        return TimerPacer(node, period_s, tick, lock, realtime_priority)
+    return SteppingThread(period_s, tick, lock, realtime_priority)
