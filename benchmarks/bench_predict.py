@@ -192,10 +192,10 @@ def main() -> None:
     try:
         for priority in (0, args.realtime_priority):
             with running_node(client, args.rate, priority) as scheduling:
-                if priority == 0:
-                    latencies(client, one, batch, args)
-                print(f'node at {args.rate:g} Hz, stepping thread {scheduling}, windows of '
-                      f'{args.seconds:g} s (node\'s own counts; states = received here per s):')
+                print(f'node at {args.rate:g} Hz, stepping thread {scheduling}:')
+                latencies(client, one, batch, args)
+                print(f'  windows of {args.seconds:g} s (node\'s own counts; states = received '
+                      'here per s):')
                 stepping_windows(client, batch, args.seconds)
     finally:
         client.node.destroy_node()
@@ -223,12 +223,12 @@ def running_node(client: Client, rate_hz: float, realtime_priority: int):
 
 def latencies(client: Client, one, batch, args) -> None:
     first, _ = client.call(one)
-    print(f'over DDS, first request (the node starts its prediction worker, which loads '
+    print(f'  over DDS, first request (the node starts its prediction worker, which loads '
           f'numba and the kernel; prediction.warm_up false): {first:.2f} s')
     for label, request, calls in (('1 candidate ', one, args.calls),
                                   ('32 candidates', batch, args.batch_calls)):
         results = [client.call(request) for _ in range(calls)]
-        print(f'over DDS, {label} x 10 s at 100 Hz, {calls} calls: round trip '
+        print(f'  over DDS, {label} x 10 s at 100 Hz, {calls} calls: round trip '
               f'{percentiles([r[0] for r in results])}; in the node '
               f'{percentiles([r[1].compute_time_s for r in results])}')
 
@@ -238,7 +238,7 @@ def stepping_windows(client: Client, batch, seconds: float) -> None:
     background = background_window(client, seconds)
     busy = window(client, seconds, lambda: client.call(batch))
     for label, w in (('quiet', quiet), ('nice-19 loop', background), ('burst', busy)):
-        print(f'  {label:12s}: {w["requests"]:3d} requests of 32, achieved '
+        print(f'    {label:12s}: {w["requests"]:3d} requests of 32, achieved '
               f'{w["rate"]:6.1f} Hz, overruns {w["overruns"]:4.0f}, period error p99 (worst '
               f'1 s) {w["p99"]:6.2f} ms, max {w["max"]:6.2f} ms; tick time mean '
               f'{w["tick_mean"]:5.2f} ms, p99 (worst 1 s) {w["tick_p99"]:5.2f} ms; states '

@@ -17,7 +17,7 @@ from seat_occupant_msgs.msg import OccupantState
 from seat_occupant_msgs.srv import PredictComfort
 from seat_occupant_sim.model import load_config_file
 from seat_occupant_sim.prediction import predict_comfort
-from seat_occupant_sim.prediction.worker_process import PREDICTION_NICE
+from seat_occupant_sim.ros.node_options import NODE_OPTIONS
 from test_node_kernels import mapped_libraries, numba_mapped
 
 RATE = 100.0
@@ -151,7 +151,9 @@ def test_predictions_run_in_a_worker_at_low_priority_and_numba_stays_out(node, p
     response = probe.call(PredictComfort, SERVICE, request(sine(3.0, 1.0, 2.0)), timeout=60)
     assert response.success, response.message
     [worker] = worker_pids(node)
-    assert os.getpriority(os.PRIO_PROCESS, worker) == PREDICTION_NICE
+    default_nice = next(o.option.default for o in NODE_OPTIONS
+                        if o.option.name == 'prediction.nice')
+    assert os.getpriority(os.PRIO_PROCESS, worker) == default_nice == 19
     assert numba_mapped(worker), 'the worker runs the compiled kernel'
     assert not [p for p in mapped_libraries(worker) if '/rclpy/' in p], 'rclpy in the worker'
     assert numba_mapped(node.process.pid) == [], 'numba loaded into the node'
@@ -181,9 +183,11 @@ def test_a_worker_that_dies_fails_its_request_and_the_next_starts_a_new_one(node
 
 def test_a_warmed_up_node_has_its_worker_before_a_request_and_ends_it_on_stop(tmp_path, probe):
     states = probe.listen(OccupantState, '/warm/occupant/state')
-    with NodeProcess(tmp_path, remap=('__ns:=/warm',), prediction__warm_up=True) as node:
+    with NodeProcess(tmp_path, remap=('__ns:=/warm',), prediction__warm_up=True,
+                     prediction__nice=5) as node:
         probe.wait_for(lambda: states, 60, 'a state')
         [worker] = worker_pids(node)               # started before the node stepped
+        assert os.getpriority(os.PRIO_PROCESS, worker) == 5
         response = probe.call(PredictComfort, '/warm/occupant_node/predict_comfort',
                               request(sine(3.0, 1.0, 2.0)), timeout=60)
         assert response.success, response.message

@@ -6,22 +6,20 @@ import ctypes
 import os
 import signal
 
-#: How much lower the worker's priority is than the node's (Linux nice).
-PREDICTION_NICE = 19
 PR_SET_PDEATHSIG = 1    # linux/prctl.h: a signal for this process when its parent ends
 
 
-def worker_setup(node_pid: int) -> None:
+def worker_setup(node_pid: int, nice: int) -> None:
     """In the worker: end with the node, even one killed outright (an orphaned worker would
     hold its ~170 MB for good: its task queue never closes, the worker holds both ends);
-    a nice value PREDICTION_NICE higher (the kernel's threads, started from here, inherit
-    it), so on a busy machine the node's ticks come first; and no SIGINT: Ctrl-C reaches the
-    whole process group, and the node ends the worker itself."""
+    a nice value ``nice`` higher (the kernel's threads, started from here, inherit it), so
+    on a busy machine the node's ticks come first; and no SIGINT: Ctrl-C reaches the whole
+    process group, and the node ends the worker itself."""
     ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
     if os.getppid() != node_pid:     # the node ended before prctl took effect
         os._exit(1)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        os.nice(PREDICTION_NICE)
+        os.nice(nice)
     except OSError:
         pass  # not permitted here: the prediction runs at the node's priority

@@ -107,7 +107,8 @@ class OccupantNode(Node):
         self.comfort_msg.header.frame_id = self.settings['frame_id']
         self.create_service(Trigger, '~/reset', self._locked(self._on_reset))
         self.prediction = PredictionService(self, self._locked(self._prediction_start),
-                                            warm_up=self.settings['prediction.warm_up'])
+                                            warm_up=self.settings['prediction.warm_up'],
+                                            nice=self.settings['prediction.nice'])
 
         self.diag_window_start = time.monotonic()
         self.add_post_set_parameters_callback(self._locked(self._apply))

@@ -42,9 +42,10 @@ class PredictionService:
     """Serves PredictComfort for ``node``; ``snapshot(from_live)`` is called under the lock and
     returns (ModelParams, IntegrationParams, SimState or None, live weighting)."""
 
-    def __init__(self, node, snapshot, warm_up: bool = False) -> None:
+    def __init__(self, node, snapshot, warm_up: bool = False, nice: int = 19) -> None:
         self._node = node
         self._snapshot = snapshot
+        self._nice = nice
         self._worker: ProcessPoolExecutor | None = None
         self.worker_starts = 0
         self._queued = 0
@@ -65,7 +66,7 @@ class PredictionService:
         if self._worker is None:
             self._worker = ProcessPoolExecutor(
                 1, mp_context=multiprocessing.get_context('spawn'), initializer=worker_setup,
-                initargs=(os.getpid(),))
+                initargs=(os.getpid(), self._nice))
             self.worker_starts += 1
         return self._worker
 
