@@ -1,22 +1,21 @@
 """``~/predict_comfort``: the node's comfort prediction, answered without holding up the live run.
 
-The prediction runs in a worker process of its own, at a lower priority (Linux nice), and
-the node's side only hands it the request and a snapshot of the live model. In the node's
-own process, a prediction on a thread held up the ticks: whenever its Python part (checks,
-comfort meters, the kernel call's entry and exit) had the GIL, the stepping thread waited
-for it, and its compiled kernel's threads competed for the same two cores. Measured at
-500 Hz on the VM with 32-candidate requests back to back: 73-89 overruns in 10 s with a
-thread and nice 10 (or SCHED_IDLE) for the kernel; see benchmarks/bench_predict.py for the
-worker process's figures. The worker also keeps numba, its JIT and scipy out of the node:
-a node that answers predictions is as lean as one that does not.
+The prediction runs in a worker process of its own, at a lower priority (``prediction.nice``),
+and the node's side only hands it the request and a snapshot of the live model. In the
+node's own process, a prediction on a thread held up the ticks: whenever its Python part
+(checks, comfort meters, the kernel call's entry and exit) had the GIL, the stepping thread
+waited for it. Measured at 500 Hz on the VM with 32-candidate requests back to back: 73-89
+overruns in 10 s with a thread and nice 10 (or SCHED_IDLE) for the kernel; the worker's
+figures, and the stepping thread's under SCHED_FIFO, are benchmarks/bench_predict.py's. The
+worker also keeps numba, its JIT and scipy out of the node: a node that answers predictions
+is as lean as one that does not.
 
 The callback is a coroutine: it takes the snapshot under the node's lock (a few tuples),
 submits the work and awaits it, so rclpy's executor goes on serving the input
 subscription, parameters and ``~/reset`` meanwhile. Requests queue in the worker; beyond
 MAX_QUEUED waiting they are refused. A worker that dies (killed, out of memory) fails the
 requests it had, and the next request starts a new one; the worker ends with the node, even
-a node killed outright. ``status`` gives the counts for
-the node's /diagnostics.
+a node killed outright. ``status`` gives the counts for the node's /diagnostics.
 """
 
 from concurrent.futures import ProcessPoolExecutor
