@@ -153,7 +153,8 @@ def test_predictions_run_in_a_worker_at_low_priority_and_numba_stays_out(node, p
     [worker] = worker_pids(node)
     default_nice = next(o.option.default for o in NODE_OPTIONS
                         if o.option.name == 'prediction.nice')
-    assert os.getpriority(os.PRIO_PROCESS, worker) == default_nice == 19
+    node_nice = os.getpriority(os.PRIO_PROCESS, node.process.pid)
+    assert os.getpriority(os.PRIO_PROCESS, worker) == min(19, node_nice + default_nice)
     assert numba_mapped(worker), 'the worker runs the compiled kernel'
     assert not [p for p in mapped_libraries(worker) if '/rclpy/' in p], 'rclpy in the worker'
     assert numba_mapped(node.process.pid) == [], 'numba loaded into the node'
@@ -187,7 +188,8 @@ def test_a_warmed_up_node_has_its_worker_before_a_request_and_ends_it_on_stop(tm
                      prediction__nice=5) as node:
         probe.wait_for(lambda: states, 60, 'a state')
         [worker] = worker_pids(node)               # started before the node stepped
-        assert os.getpriority(os.PRIO_PROCESS, worker) == 5
+        node_nice = os.getpriority(os.PRIO_PROCESS, node.process.pid)
+        assert os.getpriority(os.PRIO_PROCESS, worker) == min(19, node_nice + 5)
         response = probe.call(PredictComfort, '/warm/occupant_node/predict_comfort',
                               request(sine(3.0, 1.0, 2.0)), timeout=60)
         assert response.success, response.message

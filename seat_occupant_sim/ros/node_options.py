@@ -136,10 +136,11 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
          'the worker holds numba\'s JIT (~170 MB resident), so off by default: a node nobody '
          'asks has no worker.',
          applies='startup'),
-    _opt('prediction.nice', 19, 'Nice value the prediction worker process runs at, above the '
-         'node\'s: 19 lets every thread of normal priority (the node\'s ticks, other nodes) '
-         'go first; 0 answers faster, and costs the ticks nothing only when '
-         'stepping.realtime_priority is granted.', applies='startup', minimum=0, maximum=19),
+    _opt('prediction.nice', 19, 'How much higher the prediction worker\'s nice value is than '
+         'the node\'s (Linux caps it at 19): 19 lets every thread of normal priority (the '
+         'node\'s ticks, other nodes) go first; 0 answers faster, and costs the ticks nothing '
+         'only when stepping.realtime_priority is granted.', applies='startup', minimum=0,
+         maximum=19),
     _opt('recording.enabled', False, 'Record the seat input and the outputs to MCAP, in a '
          'recorder process of its own.', applies='startup'),
     _opt('recording.path', '', 'MCAP file to write; empty: recordings/occupant_<time>.mcap.',
