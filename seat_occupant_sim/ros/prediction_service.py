@@ -1,22 +1,21 @@
 """``~/predict_comfort``: the node's comfort prediction, answered without holding up the live run.
 
-The prediction runs in a worker process of its own, at a lower priority (Linux nice), and
-the node's side only hands it the request and a snapshot of the live model. In the node's
-own process, a prediction on a thread held up the ticks: whenever its Python part (checks,
-comfort meters, the kernel call's entry and exit) had the GIL, the stepping thread waited
-for it, and its compiled kernel's threads competed for the same two cores. Measured at
-500 Hz on the VM with 32-candidate requests back to back: 73-89 overruns in 10 s with a
-thread and nice 10 (or SCHED_IDLE) for the kernel; see benchmarks/bench_predict.py for the
-worker process's figures. The worker also keeps numba, its JIT and scipy out of the node:
-a node that answers predictions is as lean as one that does not.
+The prediction runs in a worker process of its own, at a lower priority (``prediction.nice``),
+and the node's side only hands it the request and a snapshot of the live model. In the
+node's own process, a prediction on a thread held up the ticks: whenever its Python part
+(checks, comfort meters, the kernel call's entry and exit) had the GIL, the stepping thread
+waited for it. Measured at 500 Hz on the VM with 32-candidate requests back to back: 73-89
+overruns in 10 s with a thread and nice 10 (or SCHED_IDLE) for the kernel; the worker's
+figures, and the stepping thread's under SCHED_FIFO, are benchmarks/bench_predict.py's. The
+worker also keeps numba, its JIT and scipy out of the node: a node that answers predictions
+is as lean as one that does not.
 
 The callback is a coroutine: it takes the snapshot under the node's lock (a few tuples),
 submits the work and awaits it, so rclpy's executor goes on serving the input
 subscription, parameters and ``~/reset`` meanwhile. Requests queue in the worker; beyond
 MAX_QUEUED waiting they are refused. A worker that dies (killed, out of memory) fails the
 requests it had, and the next request starts a new one; the worker ends with the node, even
-a node killed outright. ``status`` gives the counts for
-the node's /diagnostics.
+a node killed outright. ``status`` gives the counts for the node's /diagnostics.
 """
 
 from concurrent.futures import ProcessPoolExecutor
@@ -42,9 +41,10 @@ class PredictionService:
     """Serves PredictComfort for ``node``; ``snapshot(from_live)`` is called under the lock and
     returns (ModelParams, IntegrationParams, SimState or None, live weighting)."""
 
-    def __init__(self, node, snapshot, warm_up: bool = False) -> None:
+    def __init__(self, node, snapshot, warm_up: bool = False, nice: int = 19) -> None:
         self._node = node
         self._snapshot = snapshot
+        self._nice = nice
         self._worker: ProcessPoolExecutor | None = None
         self.worker_starts = 0
         self._queued = 0
@@ -65,7 +65,7 @@ class PredictionService:
         if self._worker is None:
             self._worker = ProcessPoolExecutor(
                 1, mp_context=multiprocessing.get_context('spawn'), initializer=worker_setup,
-                initargs=(os.getpid(),))
+                initargs=(os.getpid(), self._nice))
             self.worker_starts += 1
         return self._worker
 
