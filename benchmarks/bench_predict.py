@@ -218,7 +218,12 @@ def running_node(client: Client, rate_hz: float, realtime_priority: int):
         yield client.reports[-1][1]['scheduling']
     finally:
         node.terminate()
-        node.wait(20)
+        try:
+            node.wait(20)
+        except subprocess.TimeoutExpired:
+            print('  the node did not stop within 20 s of SIGTERM: killed')
+            node.kill()
+            node.wait()
 
 
 def latencies(client: Client, one, batch, args) -> None:

@@ -18,6 +18,7 @@ from seat_occupant_msgs.srv import PredictComfort
 from seat_occupant_sim.model import load_config_file
 from seat_occupant_sim.prediction import predict_comfort
 from seat_occupant_sim.ros.node_options import NODE_OPTIONS
+from seat_occupant_sim.ros.prediction_service import STOP_TIMEOUT_S
 from test_node_kernels import mapped_libraries, numba_mapped
 
 RATE = 100.0
@@ -214,3 +215,16 @@ def _ended(pid: int) -> bool:
         return Path(f'/proc/{pid}/stat').read_text().split(')')[1].split()[0] == 'Z'
     except FileNotFoundError:
         return True
+
+
+def test_a_node_stops_on_time_even_when_its_worker_does_not_end(tmp_path, probe):
+    states = probe.listen(OccupantState, '/stuck/occupant/state')
+    with NodeProcess(tmp_path, remap=('__ns:=/stuck',), prediction__warm_up=True) as node:
+        probe.wait_for(lambda: states, 60, 'a state')
+        [worker] = worker_pids(node)
+        os.kill(worker, signal.SIGSTOP)             # a worker that cannot end by itself
+        started = time.monotonic()
+        assert node.stop(signal.SIGINT) == 0, node.output()
+        assert time.monotonic() - started < STOP_TIMEOUT_S + 10.0
+        assert 'did not end' in node.output()
+    assert _ended(worker)

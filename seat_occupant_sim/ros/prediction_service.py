@@ -35,6 +35,7 @@ from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.ros.messages import fill_comfort
 
 MAX_QUEUED = 8
+STOP_TIMEOUT_S = 3.0
 
 
 class PredictionService:
@@ -180,10 +181,23 @@ class PredictionService:
                             f'{prediction.analysis_rate_hz:.6g} Hz')
 
     def shutdown(self) -> None:
-        """Let a running prediction finish; drop the queued ones; end the worker."""
-        if self._worker is not None:
-            self._worker.shutdown(wait=True, cancel_futures=True)
-            self._worker = None
+        """Drop the queued predictions; give a running one STOP_TIMEOUT_S to finish, then end
+        the worker: a node must stop even when its worker does not (the pool's own shutdown
+        waits for its processes without a limit)."""
+        if self._worker is None:
+            return
+        pool, self._worker = self._worker, None
+        processes = list(pool._processes.values())   # noqa: SLF001 - to bound the wait
+        pool.shutdown(wait=False, cancel_futures=True)
+        deadline = time.monotonic() + STOP_TIMEOUT_S
+        for process in processes:
+            process.join(max(0.0, deadline - time.monotonic()))
+            if process.is_alive():
+                self._node.get_logger().warning(
+                    f'~/predict_comfort: the worker (pid {process.pid}) did not end within '
+                    f'{STOP_TIMEOUT_S:g} s; killed')
+                process.kill()
+                process.join(1.0)
 
 
 def _candidates(request) -> np.ndarray:
