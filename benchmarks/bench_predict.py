@@ -15,8 +15,10 @@ ticks while requests run.
    a quiet window of the same length before it and one beside a busy loop at nice 19 (any
    background work, at the worker's priority): overruns, p99/max period error and tick
    times as the node counts them (/diagnostics, one report a second), and states received
-   here. Then the same windows from a second node whose stepping thread runs under
-   SCHED_FIFO (stepping.realtime_priority; the node says whether it was granted).
+   here, with benchmarks/stall_reference.py run alongside the burst (the machine's own
+   stalls). Then the same from a second node whose stepping thread runs under SCHED_FIFO
+   (stepping.realtime_priority; the node says whether it was granted), and first, for each
+   node, the DDS round trips of section 2.
 
     tools/ros_env.sh python benchmarks/bench_predict.py [--calls 50] [--batch-calls 10]
         [--rate 500] [--seconds 10] [--realtime-priority 10]
@@ -196,7 +198,7 @@ def main() -> None:
                 latencies(client, one, batch, args)
                 print(f'  windows of {args.seconds:g} s (node\'s own counts; states = received '
                       'here per s):')
-                stepping_windows(client, batch, args.seconds)
+                stepping_windows(client, batch, args.seconds, args.rate, priority)
     finally:
         client.node.destroy_node()
         rclpy.try_shutdown()
@@ -238,16 +240,24 @@ def latencies(client: Client, one, batch, args) -> None:
               f'{percentiles([r[1].compute_time_s for r in results])}')
 
 
-def stepping_windows(client: Client, batch, seconds: float) -> None:
+def stepping_windows(client: Client, batch, seconds: float, rate_hz: float,
+                     priority: int) -> None:
     quiet = window(client, seconds)
     background = background_window(client, seconds)
+    reference = subprocess.Popen(
+        [sys.executable, str(Path(__file__).with_name('stall_reference.py')), str(rate_hz),
+         f'{quiet["tick_mean"] * 1e3:.0f}', str(seconds), str(priority)],
+        stdout=subprocess.PIPE, text=True)
     busy = window(client, seconds, lambda: client.call(batch))
+    ticks, overruns = reference.communicate(timeout=seconds + 30)[0].split()
     for label, w in (('quiet', quiet), ('nice-19 loop', background), ('burst', busy)):
         print(f'    {label:12s}: {w["requests"]:3d} requests of 32, achieved '
               f'{w["rate"]:6.1f} Hz, overruns {w["overruns"]:4.0f}, period error p99 (worst '
               f'1 s) {w["p99"]:6.2f} ms, max {w["max"]:6.2f} ms; tick time mean '
               f'{w["tick_mean"]:5.2f} ms, p99 (worst 1 s) {w["tick_p99"]:5.2f} ms; states '
               f'{w["states"]:6.1f}/s')
+    print(f'    stall reference alongside the burst (stall_reference.py, the quiet tick mean, '
+          f'the same scheduling): {overruns} overruns in {ticks} ticks')
 
 
 if __name__ == '__main__':
