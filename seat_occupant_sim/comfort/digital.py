@@ -100,17 +100,14 @@ class WeightingFilter:
     Filtering the blocks one after another gives exactly the samples filtering their
     concatenation gives (the state ``zi`` is carried); the state starts at rest.
     Blocks are 1-D, or (n, channels) with time along axis 0 when ``channels`` is given.
-    ``sosfilt``: the compiled filter to run (default aot.kernel's; a thread that must not
-    hold the GIL for a long block passes the JIT one, which releases it).
     """
 
-    def __init__(self, name: str, fs: float, channels: int | None = None,
-                 sosfilt=None) -> None:
+    def __init__(self, name: str, fs: float, channels: int | None = None) -> None:
         self.name = name
         self.fs = float(fs)
         self.sos = design_sos(name, self.fs)
         self._zi = np.zeros((self.sos.shape[0], 2, channels or 1))
-        self._sosfilt = sosfilt or aot.kernel('sosfilt')
+        self._sosfilt = aot.kernel('sosfilt')
 
     def reset(self) -> None:
         """Back to rest (zero input history)."""

@@ -93,21 +93,19 @@ class ComfortMeterBank:
     ``update`` takes raw (unweighted) acceleration blocks in m/s², shape (n, channels),
     sampled at ``fs``, e.g. seat, head and torso side by side; one call costs O(n·channels)
     numpy work in a fixed number of numpy calls. ``figures`` may be read at any time.
-    ``sosfilt``: the compiled filter kernel, as in digital.WeightingFilter.
     """
 
     def __init__(self, weighting: str, fs: float, channels: int,
-                 tau_s: float = RUNNING_RMS_TAU_S, sosfilt=None) -> None:
+                 tau_s: float = RUNNING_RMS_TAU_S) -> None:
         if channels < 1:
             raise ValueError(f'a meter bank needs at least one channel, got {channels}')
         self.weighting = weighting
         self.fs = float(fs)
         self.tau_s = float(tau_s)
         self.channels = int(channels)
-        self._filter = WeightingFilter(weighting, self.fs, self.channels, sosfilt)
+        self._filter = WeightingFilter(weighting, self.fs, self.channels)
         self._linear = LinearRunningMeanSquare(self.tau_s, self.fs, self.channels)
-        self._exponential = ExponentialRunningMeanSquare(self.tau_s, self.fs, self.channels,
-                                                         sosfilt)
+        self._exponential = ExponentialRunningMeanSquare(self.tau_s, self.fs, self.channels)
         self.reset()
 
     def reset(self, keep_history: bool = False) -> None:

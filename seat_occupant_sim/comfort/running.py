@@ -63,16 +63,15 @@ class ExponentialRunningMeanSquare:
     """(1/τ)·∫_{−∞}^{t} a²·e^{(s−t)/τ} ds as the one-pole recursion y ← α·y + (1−α)·a².
 
     α = exp(−1/(τ·fs)); the (1−α) gain makes a constant a² come out exactly as a². Run as a
-    one-pole section by the comfort filters' compiled sosfilt (the operations of lfilter's;
-    ``sosfilt`` as in digital.WeightingFilter).
+    one-pole section by the comfort filters' compiled sosfilt (the operations of lfilter's).
     """
 
-    def __init__(self, tau_s: float, fs: float, channels: int = 1, sosfilt=None) -> None:
+    def __init__(self, tau_s: float, fs: float, channels: int = 1) -> None:
         _check_tau(tau_s)
         alpha = math.exp(-1.0 / (tau_s * fs))
         self._sos = np.array([[1.0 - alpha, 0.0, 0.0, 1.0, -alpha, 0.0]])
         self._zi = np.zeros((1, 2, channels))
-        self._sosfilt = sosfilt or aot.kernel('sosfilt')
+        self._sosfilt = aot.kernel('sosfilt')
 
     def reset(self) -> None:
         """Back to a zero history."""

@@ -3,8 +3,7 @@
 For comfort prediction: each candidate is a seat acceleration series at its own (the
 planner's) rate; the model steps at its dt with the seat interpolated linearly between
 samples, as the node does with topic input. The candidates run in groups, in parallel over
-the machine's cores (``prange``), and the kernel releases the GIL, so a live node's stepping
-thread is not held up by it. A group of one candidate is stepped by kernels.advance, a larger
+the machine's cores (``prange``; it runs in the node's prediction worker process). A group of one candidate is stepped by kernels.advance, a larger
 one in lockstep by lane_kernels.advance_lanes (SIMD over the candidates, the same results);
 both chunk by chunk: the same equations and results as one long call, with small buffers
 instead of every substep's output. The comfort rows (seat, head, torso) go through the
