@@ -28,9 +28,7 @@ PERIOD_NS = 5_000_000                         # the shipped config's 200 Hz
 @pytest.fixture
 def node_process(monkeypatch):
     occupant_msgs()
-    from helpers.node_process import EXECUTABLE, NodeProcess
-    if not EXECUTABLE.exists():
-        pytest.skip('occupant_node is not installed (colcon build)')
+    from helpers.node_process import NodeProcess
     monkeypatch.setenv('ROS_DOMAIN_ID', os.environ['ROS_DOMAIN_ID'])
     return NodeProcess
 

@@ -1,12 +1,10 @@
 """occupant_node with recording on: node -> recorder child -> MCAP -> independent readers."""
 
 import os
-import time
 
 import numpy as np
-import pytest
-import rclpy
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
@@ -14,34 +12,38 @@ from rosbags.highlevel import AnyReader
 from test_bag_fixtures import occupant_msgs
 
 DOMAIN = int(os.environ['ROS_DOMAIN_ID'])  # this test run's own domain (conftest.py)
+RECORDED_STATES = 4000                  # four seconds of the node's 1 kHz
 
 
-@pytest.fixture
-def graph():
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN)
-    node = rclpy.create_node('bag_node_recording_probe', context=context)
-    yield node
-    node.destroy_node()
-    rclpy.try_shutdown(context=context)
+def recorder_received(arrays, topic: str) -> int:
+    """What the node's recorder child last said it received on ``topic`` (0 before it did)."""
+    for array in reversed(arrays):
+        for status in array.status:
+            if status.name == '/occupant_node_recorder':
+                line = {kv.key: kv.value for kv in status.values}.get(f'topic {topic}', '')
+                return int(line.split(',')[0].split()[-1]) if line else 0
+    return 0
 
 
-def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped(graph,
+def stamp_ns(stamp) -> int:
+    return stamp.sec * 10**9 + stamp.nanosec
+
+
+def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped(probe,
                                                                                  tmp_path,
                                                                                  monkeypatch):
-    occupant_msgs()
-    from helpers.node_process import EXECUTABLE, NodeProcess
-    if not EXECUTABLE.exists():
-        pytest.skip('occupant_node is not installed (colcon build)')
+    """Recorded until the recorder's own count says it took four seconds of states (not a
+    wall-clock window): every state this test received up to the bag's last is in the bag."""
+    from helpers.node_process import NodeProcess
     monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
     path = tmp_path / 'drive.mcap'
+    received = probe.listen(occupant_msgs().OccupantState, '/occupant/state', depth=5000)
+    arrays = probe.listen(DiagnosticArray, '/diagnostics')
     with NodeProcess(tmp_path, publish_rate_hz=1000.0, recording__enabled=True,
                      recording__path=str(path)) as node:
-        deadline = time.monotonic() + 40                     # node and recorder child up
-        while time.monotonic() < deadline and not graph.count_subscribers('/occupant/state'):
-            time.sleep(0.2)
-        assert graph.count_subscribers('/occupant/state'), node.output()
-        time.sleep(4.0)
+        probe.wait_for(lambda: recorder_received(arrays, '/occupant/state') >= RECORDED_STATES
+                       or not node.alive(), 120, f'the recorder taking {RECORDED_STATES} states')
+        assert node.alive(), node.output()
         status = node.stop()
     output = node.log_path.read_text()
     assert status == 0, output
@@ -49,11 +51,16 @@ def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped
         counts = {c.topic: c.msgcount for c in reader.connections}
         stamps = [reader.deserialize(raw, c.msgtype).header.stamp for c, _, raw in
                   reader.messages() if c.topic == '/occupant/state']
-    assert counts['/occupant/state'] > 2000, (counts, output[-2000:])   # ~1 kHz for >3 s
+    assert counts['/occupant/state'] >= RECORDED_STATES, (counts, output[-2000:])
+    ns = np.array([stamp_ns(s) for s in stamps])
+    assert np.all(np.diff(ns) > 0)
+    # four seconds of the node's own stamps, and its 10 Hz and 1 Hz outputs in them
+    assert (ns[-1] - ns[0]) / 1e9 >= 0.999 * (RECORDED_STATES - 1) / 1000.0
     assert counts['/occupant/acceleration_ratios'] > 20
     assert counts['/occupant/ride_comfort'] >= 3 and counts['/diagnostics'] >= 3
-    ns = np.array([s.sec * 10**9 + s.nanosec for s in stamps])
-    assert np.all(np.diff(ns) > 0)
+    heard = np.array([stamp_ns(m.header.stamp) for m in received])
+    missing = np.setdiff1d(heard[heard <= ns[-1]], ns)
+    assert len(heard) and not len(missing), f'{len(missing)} states heard here not in the bag'
     with open(path, 'rb') as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
         decoded = list(reader.iter_decoded_messages())

@@ -23,14 +23,16 @@ from sensor_msgs.msg import Imu
 from seat_occupant_sim.bag.seat_log import read_seat_motion
 from seat_occupant_sim.ros.recorder import recorder_command
 from helpers.graph import SpunNode
-from test_bag_fixtures import REPO, ros_env
+from test_bag_fixtures import occupant_msgs, REPO, ros_env
 
 DOMAIN = int(os.environ['ROS_DOMAIN_ID'])  # this test run's own domain (conftest.py)
-try:
-    from seat_occupant_msgs.msg import OccupantState
-    STATE_TYPE = 'seat_occupant_msgs/msg/OccupantState'
-except ImportError:                    # messages not built: record a second Imu topic instead
-    OccupantState, STATE_TYPE = Imu, 'sensor_msgs/msg/Imu'
+OccupantState = occupant_msgs().OccupantState
+STATE_TYPE = 'seat_occupant_msgs/msg/OccupantState'
+
+
+# A reliable writer resends what the reader missed only while its history holds it: deeper
+# than any run a test publishes, what a loaded machine's late reader missed is still there.
+WRITER_DEPTH = 5000
 
 
 class Graph(SpunNode):
@@ -39,8 +41,9 @@ class Graph(SpunNode):
     def __init__(self) -> None:
         self.statuses = []
         super().__init__('bag_test_graph')
-        self.imu_pub = self.node.create_publisher(Imu, 'seat/imu', 10)
-        self.state_pub = self.node.create_publisher(OccupantState, 'occupant/state', 10)
+        self.imu_pub = self.node.create_publisher(Imu, 'seat/imu', WRITER_DEPTH)
+        self.state_pub = self.node.create_publisher(OccupantState, 'occupant/state',
+                                                    WRITER_DEPTH)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._diagnostics,
                                       QoSProfile(depth=100))
 
@@ -61,7 +64,7 @@ class Graph(SpunNode):
                    for publisher, topic in ((self.imu_pub, '/seat/imu'),
                                             (self.state_pub, '/occupant/state')))
 
-    def wait_recording(self, process=None, timeout_s: float = 30.0,
+    def wait_recording(self, process=None, timeout_s: float = 60.0,
                        stale: frozenset = frozenset()) -> None:
         """Until the recorder's own status says it subscribed to every topic (a subscription
         count alone may include others' subscribers) and our writers see a reader (one not
@@ -72,23 +75,23 @@ class Graph(SpunNode):
             if any({kv.key: kv.value for kv in s.values}.get('waiting_for') == ''
                    for s in self.statuses) and self._matched_every_reader() and \
                     len(self.readers() - stale) >= (2 if stale else 1):
-                time.sleep(0.3)                 # our writers matched its readers: settle
                 return
             if process is not None and process.poll() is not None:
                 break
             time.sleep(0.05)
         raise AssertionError('the recorder never reported recording every topic')
 
-    def wait_received(self, count: int, timeout_s: float = 20.0) -> None:
-        """Until the recorder's status says it received ``count`` messages (or time out)."""
+    def wait_received(self, count: int, timeout_s: float = 60.0) -> None:
+        """Until the recorder's status says it received ``count`` messages."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             if any(int({kv.key: kv.value for kv in s.values}.get('received', 0)) >= count
                    for s in self.statuses):
                 return
             time.sleep(0.05)
+        raise AssertionError(f'the recorder did not report {count} messages received')
 
-    def publish_until_heard(self, timeout_s: float = 30.0) -> None:
+    def publish_until_heard(self, timeout_s: float = 60.0) -> None:
         """Message 0 on both topics every 50 ms until the recorder says it received one on
         each (our writers have matched its readers)."""
         deadline = time.monotonic() + timeout_s
@@ -103,7 +106,7 @@ class Graph(SpunNode):
                     return
         raise AssertionError('the recorder never heard both topics')
 
-    def wait_each_topic_received(self, count: int, timeout_s: float = 30.0,
+    def wait_each_topic_received(self, count: int, timeout_s: float = 60.0,
                                  at_least: bool = False) -> None:
         """Until the recorder's status says it received ``count`` messages on each of our two
         topics (AssertionError after the timeout)."""
@@ -128,10 +131,7 @@ class Graph(SpunNode):
             imu.header.stamp.sec, imu.header.stamp.nanosec = divmod(10**18 + k * 10**6, 10**9)
             imu.linear_acceleration.z = float(k)
             self.imu_pub.publish(imu)
-            if STATE_TYPE.endswith('OccupantState'):
-                state.sim_time = float(k)
-            else:
-                state.linear_acceleration.z = float(k)
+            state.sim_time = float(k)
             self.state_pub.publish(state)
             delay = start + (k + 1) / rate_hz - time.monotonic()
             if delay > 0:
@@ -220,7 +220,7 @@ def test_kill_9_leaves_a_file_mcap_reads_up_to_the_last_complete_chunk(graph, tm
         assert sum(c.topic == '/seat/imu' for c, _, _ in reader.messages()) == 2000
 
 
-def _wait_in_file(path: Path, count: int, timeout_s: float = 30.0) -> None:
+def _wait_in_file(path: Path, count: int, timeout_s: float = 60.0) -> None:
     """Until ``count`` seat samples of the file are on disk (read as a crash would leave it)."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
@@ -235,7 +235,7 @@ def test_a_full_disk_is_reported_on_diagnostics_and_the_recorder_stays_up(graph)
     try:
         graph.wait_recording(process)
         graph.publish(200)
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 60
         while time.monotonic() < deadline and not any(s.level == s.ERROR
                                                        for s in graph.statuses):
             time.sleep(0.1)
@@ -264,7 +264,7 @@ def test_the_recorder_finalises_when_its_parent_dies(graph, tmp_path):
     finally:
         parent.kill()                                   # kill -9: no chance to stop the child
         parent.wait(10)
-    deadline = time.monotonic() + 20
+    deadline = time.monotonic() + 60
     while time.monotonic() < deadline and Path(f'/proc/{child}').exists():
         time.sleep(0.1)
     assert not Path(f'/proc/{child}').exists(), 'the recorder outlived its parent'

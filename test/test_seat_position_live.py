@@ -5,14 +5,9 @@ replayed offline with --seat-position: the seat acceleration the live model step
 offline one, and the comfort of seat, head, torso and the seat's pitch agree within 0.5 %."""
 
 import os
-import time
 
 import numpy as np
 import pytest
-import rclpy
-from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
-from rclpy.executors import SingleThreadedExecutor
 from rosbags.highlevel import AnyReader
 
 from helpers.cli import play_live
@@ -22,64 +17,45 @@ from test_bag_fixtures import occupant_msgs, REPO
 DOMAIN = int(os.environ['ROS_DOMAIN_ID'])
 RATE_HZ, SECONDS = 200, 12
 SEAT = tuple(SEAT_R.tolist())
+# As the player parity test: the log played at half its pace, so the node's margins against a
+# stall (input.delay_s, stepping.max_catchup_s, in log time) are twice as long in wall time.
+PLAYER_SPEED = 0.5
 
 
 def _stamp_ns(m) -> int:
     return m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
 
 
-def _set(node, client, value) -> object:
-    """One SetParameters call of input.seat_position_m; its result."""
-    request = SetParameters.Request(parameters=[Parameter(
-        name='input.seat_position_m', value=ParameterValue(
-            type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=value))])
-    future = client.call_async(request)
-    executor = SingleThreadedExecutor(context=node.context)
-    rclpy.spin_until_future_complete(node, future, executor=executor, timeout_sec=30)
-    executor.shutdown()
-    return future.result().results[0]
-
-
-@pytest.mark.flaky(reruns=1)      # as the player parity test: a stall beyond max_catchup_s
-def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch):
-    occupant_msgs()
-    from helpers.node_process import EXECUTABLE, NodeProcess
+def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch, probe):
+    from helpers.node_process import NodeProcess
     from seat_occupant_sim.bag import read_seat_motion
     from seat_occupant_sim.model import load_config_file
     from seat_occupant_sim.offline import rate_samples, ReplayOptions, run_replay
     from seat_occupant_sim.seat_motion import SeatFrame
     from seat_occupant_sim.seat_motion.seat_position import SeatPosition
-    if not EXECUTABLE.exists():
-        pytest.skip('occupant_node is not installed (colcon build)')
     monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
     log = write_drive(tmp_path / 'bag', 'imu', rate_hz=RATE_HZ, duration_s=SECONDS)
+    last_sample_ns = max(int(b.t_ns[-1]) for b in read_seat_motion(log).blocks())
     record = tmp_path / 'node.mcap'
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=DOMAIN)
-    graph = rclpy.create_node('seat_position_probe', context=context)
+    states = probe.listen(occupant_msgs().OccupantState, '/occupant/state')
     delay_s = 0.2                  # as the player parity test: sim time runs ahead of samples
-    try:
-        with NodeProcess(tmp_path, excitation__source='topic', use_sim_time=True,
-                         input__delay_s=delay_s, stepping__max_catchup_s=1.0, input__axis='z',
-                         input__seat_position_m=list(SEAT), recording__enabled=True,
-                         recording__path=str(record)) as node:
-            deadline = time.monotonic() + 40
-            while time.monotonic() < deadline and not (graph.count_subscribers('/seat/imu')
-                                                       and graph.count_subscribers(
-                                                           '/occupant/state')):
-                time.sleep(0.2)
-            client = graph.create_client(SetParameters, '/occupant_node/set_parameters')
-            assert client.wait_for_service(timeout_sec=30)
-            refused = _set(graph, client, [30.0, 0.0, 0.0])
-            assert not refused.successful and 'at most 10' in refused.reason, refused.reason
-            refused = _set(graph, client, [1.0, 2.0])
-            assert not refused.successful and 'must be 3 numbers' in refused.reason
-            done = play_live(log, DOMAIN, timeout=120)
-            time.sleep(1.0)
-            assert node.stop() == 0, node.output()
-    finally:
-        graph.destroy_node()
-        rclpy.try_shutdown(context=context)
+    with NodeProcess(tmp_path, excitation__source='topic', use_sim_time=True,
+                     input__delay_s=delay_s, stepping__max_catchup_s=1.0, input__axis='z',
+                     input__seat_position_m=list(SEAT), recording__enabled=True,
+                     recording__path=str(record)) as node:
+        probe.wait_for(lambda: probe.node.count_subscribers('/seat/imu')
+                       and probe.node.count_subscribers('/occupant/state') >= 2, 60,
+                       'the node subscribed and its recorder listening')
+        refused, = probe.set_parameters('occupant_node', input__seat_position_m=[30.0, 0.0, 0.0])
+        assert not refused.successful and 'at most 10' in refused.reason, refused.reason
+        refused, = probe.set_parameters('occupant_node', input__seat_position_m=[1.0, 2.0])
+        assert not refused.successful and 'must be 3 numbers' in refused.reason
+        done = play_live(log, DOMAIN, timeout=180, speed=PLAYER_SPEED)
+        # the node has stepped up to the log's last clock (delay_s behind it)
+        last_ns = last_sample_ns - round((delay_s + 0.02) * 1e9)
+        probe.wait_for(lambda: states and _stamp_ns(states[-1]) >= last_ns, 60,
+                       'states up to the end of the log')
+        assert node.stop() == 0, node.output()
     assert done.returncode == 0, done.stderr + done.stdout
     with AnyReader([record]) as reader:
         decoded = [(c.topic, reader.deserialize(raw, c.msgtype)) for c, _, raw in
