@@ -15,7 +15,7 @@ from std_srvs.srv import Trigger
 from helpers import iso_weighting as iso
 from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
-from seat_occupant_msgs.msg import RideComfort
+from seat_occupant_msgs.msg import OccupantState, RideComfort
 
 G = 9.80665
 TONE_HZ, AMPLITUDE = 4.0, 2.0                     # vertical seat tone, m/s^2
@@ -61,20 +61,35 @@ class TiltedAccel:
         self.publisher.publish(msg)
 
 
-def _vertical(diagnostics) -> str:
-    """The vertical the node reports in its newest diagnostics ('' before any)."""
-    try:
-        return diagnostic_values(diagnostics[-1], 'seat input').get('vertical', '')
-    except IndexError:
-        return ''
+def _seat_input(diagnostics) -> dict[str, str]:
+    """The node's newest seat-input status values ({} before one; an array on /diagnostics
+    may hold other statuses only)."""
+    for array in reversed(diagnostics):
+        try:
+            return diagnostic_values(array, 'seat input')
+        except KeyError:
+            continue
+    return {}
 
 
-def _accepted(diagnostics) -> int:
-    """Seat samples the node has accepted, by its newest diagnostics (0 before any)."""
-    try:
-        return int(diagnostic_values(diagnostics[-1], 'seat input').get('accepted', 0))
-    except (IndexError, KeyError):
-        return 0
+def _stamp_ns(msg) -> int:
+    return msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+
+
+def _first_sample_after_reset(states, source, span_start_ns: int) -> tuple[int, int]:
+    """From the node's states over the span: when its seat left rest, and the stamp of the
+    first sample it took after the reset (the grid stamp between the last state holding that
+    sample's value and the first state following the tone whose tone is nearest the value)."""
+    def tone(stamp_ns):
+        return AMPLITUDE * math.sin(2 * math.pi * TONE_HZ * (stamp_ns - source.t0_ns) * 1e-9)
+    span = [(_stamp_ns(m), m.seat_acceleration) for m in states if _stamp_ns(m) >= span_start_ns]
+    moving = next(i for i, (_, seat) in enumerate(span) if seat != 0.0)
+    held = span[moving][1]
+    following = next(i for i in range(moving, len(span)) if span[i][1] != held)
+    after, before = span[following][0], span[following - 1][0]
+    grid = [source.t0_ns + k * source.period_ns for k in range(
+        (before - source.t0_ns) // source.period_ns, (after - source.t0_ns) // source.period_ns + 2)]
+    return span[moving][0], min(grid, key=lambda stamp: abs(tone(stamp) - held))
 
 
 @pytest.mark.parametrize('input_type, msg_type', [('accel_cov', AccelWithCovarianceStamped),
@@ -82,6 +97,7 @@ def _accepted(diagnostics) -> int:
 def test_tilted_100_hz_input_gives_three_axis_comfort_at_50_hz_publishing(tmp_path, probe,
                                                                           input_type, msg_type):
     comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
+    states = probe.listen(OccupantState, 'occupant/state', depth=5000)
     diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
     source = TiltedAccel(probe, msg_type)
     with NodeProcess(tmp_path, excitation__source='topic', input__type=input_type,
@@ -91,11 +107,13 @@ def test_tilted_100_hz_input_gives_three_axis_comfort_at_50_hz_publishing(tmp_pa
         # The first sample is stamped LEAD_S ahead: reset once the node's clock is past it.
         # Reset once the vertical is found too (the reset keeps it): the figures then span
         # seat motion only, not the seconds the search leaves out.
-        probe.wait_for(lambda: _accepted(diagnostics) > 100 * (LEAD_S + 1)
-                       and 'gravity found' in _vertical(diagnostics), 90,
+        probe.wait_for(lambda: int(_seat_input(diagnostics).get('accepted', 0))
+                       > 100 * (LEAD_S + 1)
+                       and 'gravity found' in _seat_input(diagnostics).get('vertical', ''), 90,
                        'input flowing, the node past the first sample, the vertical found')
         assert probe.call(Trigger, '/occupant_node/reset', Trigger.Request()).success
         comfort.clear()
+        states.clear()
         probe.wait_for(lambda: any(m.location == 'seat' and m.duration_s > 6.0 for m in comfort),
                        90, '6 s of seat comfort')
         assert node.alive(), node.output()
@@ -105,31 +123,35 @@ def test_tilted_100_hz_input_gives_three_axis_comfort_at_50_hz_publishing(tmp_pa
     assert set(last) == {'seat', 'head', 'torso', 'seat_x', 'seat_y', 'seat_rx', 'seat_ry',
                          'seat_rz', 'seat_total'}
     # Each figure against the analogue ISO weighting (helpers.iso_weighting, written from the
-    # standard) of the tone the node was sent, from rest at the start of the figure's own
-    # span (stamp - duration) to its stamp. Measured (both input types): seat -0.52 %,
-    # seat_x/seat_y -0.15 %, seat_total -0.50 % (the node interpolates 100 Hz samples and runs
-    # the weighting digitally at its substeps). Since the reset also drops the samples queued
-    # LEAD_S ahead (topic_input.reset on the first tick after it), the node rates about LEAD_S
-    # of rest after the reset that this expectation lacks: measured -6 % (accel_cov seat) and
-    # -2.5 % (horizontals). Held at 10 % until the expectation starts at the first sample the
-    # node rated after the reset (to do).
+    # standard) of the tones the node was sent, from rest at the start of the figure's own
+    # span (stamp - duration) to its stamp, with the seat the node stepped on after the reset
+    # as its states show it: at rest, then held at the first sample it took (the samples
+    # queued ahead were dropped), then the tones from that sample's stamp on. Measured (both
+    # input types, with 0.14-0.50 s of that hold): seat -0.50 to -0.53 %, seat_x/seat_y -0.09
+    # to -0.11 %, seat_total -0.46 to -0.51 % (the node interpolates 100 Hz samples and runs
+    # the weighting digitally at its substeps); the hold's end is known to one 10 ms sample.
+    # Held at 1.5 %: the largest error measured with a margin of about three times it.
+    moving_ns, first_ns = _first_sample_after_reset(states, source,
+                                                    _stamp_ns(last['seat'])
+                                                    - round(last['seat'].duration_s * 1e9))
+
     def analogue_a_w(message, weighting, amplitude, f_hz):
-        start_s = (message.header.stamp.sec - source.t0_ns // 10**9
-                   + (message.header.stamp.nanosec - source.t0_ns % 10**9) * 1e-9
-                   - message.duration_s)                 # since the first sample's stamp
         t = np.linspace(0.0, message.duration_s, 20001)
-        tone = amplitude * np.sin(2 * np.pi * f_hz * (start_s + t))
+        at_ns = _stamp_ns(message) - round(message.duration_s * 1e9) + t * 1e9
+        held_ns = np.where(at_ns < first_ns, first_ns, at_ns)
+        tone = (amplitude * np.sin(2 * np.pi * f_hz * (held_ns - source.t0_ns) * 1e-9)
+                * (at_ns >= moving_ns))
         return float(np.sqrt(np.mean(iso.weighted(t, tone, **weighting) ** 2)))
     seat = analogue_a_w(last['seat'], iso.WK, AMPLITUDE, TONE_HZ)
     sway = math.hypot(analogue_a_w(last['seat_x'], iso.WD, SWAY, SWAY_HZ),
                       analogue_a_w(last['seat_y'], iso.WD, 0.0, SWAY_HZ))
     total = math.hypot(analogue_a_w(last['seat_total'], iso.WK, AMPLITUDE, TONE_HZ),
                        analogue_a_w(last['seat_total'], iso.WD, SWAY, SWAY_HZ))
-    assert last['seat'].a_w == pytest.approx(seat, rel=0.1)
-    assert math.hypot(last['seat_x'].a_w, last['seat_y'].a_w) == pytest.approx(sway, rel=0.1)
-    assert last['seat_total'].a_w == pytest.approx(total, rel=0.1)   # ISO 8.2, k = 1
+    assert last['seat'].a_w == pytest.approx(seat, rel=0.015)
+    assert math.hypot(last['seat_x'].a_w, last['seat_y'].a_w) == pytest.approx(sway, rel=0.015)
+    assert last['seat_total'].a_w == pytest.approx(total, rel=0.015)   # ISO 8.2, k = 1
     assert last['head'].a_w > 0 and last['torso'].a_w > 0
-    values = diagnostic_values(diagnostics[-1], 'seat input')
+    values = _seat_input(diagnostics)
     assert int(values['late_samples']) == 0, values         # every sample came LEAD_S early
     assert 'auto (gravity found' in values['vertical'], values['vertical']
     up = Rotation.from_euler('zyx', EULER_DEG, degrees=True).as_matrix().T @ [0, 0, 1]
