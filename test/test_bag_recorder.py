@@ -32,6 +32,8 @@ STATE_TYPE = 'seat_occupant_msgs/msg/OccupantState'
 
 # A reliable writer resends what the reader missed only while its history holds it: deeper
 # than any run a test publishes, what a loaded machine's late reader missed is still there.
+# A history that deep also reaches a recorder matched later (Fast DDS gave a new volatile
+# reader 1085 old messages): each recorder gets writers of its own.
 WRITER_DEPTH = 5000
 
 
@@ -41,11 +43,19 @@ class Graph(SpunNode):
     def __init__(self) -> None:
         self.statuses = []
         super().__init__('bag_test_graph')
+        self.imu_pub = self.state_pub = None
+        self.new_writers()
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._diagnostics,
+                                      QoSProfile(depth=100))
+
+    def new_writers(self) -> None:
+        """Publishers of the two topics with an empty history."""
+        for publisher in (self.imu_pub, self.state_pub):
+            if publisher is not None:
+                self.node.destroy_publisher(publisher)
         self.imu_pub = self.node.create_publisher(Imu, 'seat/imu', WRITER_DEPTH)
         self.state_pub = self.node.create_publisher(OccupantState, 'occupant/state',
                                                     WRITER_DEPTH)
-        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._diagnostics,
-                                      QoSProfile(depth=100))
 
     def _diagnostics(self, array) -> None:
         self.statuses += [s for s in array.status if s.name == '/occupant_recorder']
@@ -55,17 +65,19 @@ class Graph(SpunNode):
         return {tuple(info.endpoint_gid) for topic in ('/seat/imu', '/occupant/state')
                 for info in self.node.get_subscriptions_info_by_topic(topic)}
 
-    def _matched_every_reader(self) -> bool:
-        """Each of our writers has matched (DDS) every reader the ROS graph lists for its topic:
-        the graph learns of a new reader before the writer has matched it, and what is
-        published in between never reaches it."""
+    def _matched_every_reader(self, topics: tuple[str, ...]) -> bool:
+        """Each of our writers of ``topics`` has matched (DDS) every reader the ROS graph lists
+        for its topic: the graph learns of a new reader before the writer has matched it, and
+        what is published in between never reaches it."""
         return all(publisher.get_subscription_count()
                    >= max(1, len(self.node.get_subscriptions_info_by_topic(topic)))
                    for publisher, topic in ((self.imu_pub, '/seat/imu'),
-                                            (self.state_pub, '/occupant/state')))
+                                            (self.state_pub, '/occupant/state'))
+                   if topic in topics)
 
     def wait_recording(self, process=None, timeout_s: float = 60.0,
-                       stale: frozenset = frozenset()) -> None:
+                       stale: frozenset = frozenset(),
+                       topics: tuple[str, ...] = ('/seat/imu', '/occupant/state')) -> None:
         """Until the recorder's own status says it subscribed to every topic (a subscription
         count alone may include others' subscribers) and our writers see a reader (one not
         in ``stale``)."""
@@ -73,7 +85,7 @@ class Graph(SpunNode):
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             if any({kv.key: kv.value for kv in s.values}.get('waiting_for') == ''
-                   for s in self.statuses) and self._matched_every_reader() and \
+                   for s in self.statuses) and self._matched_every_reader(topics) and \
                     len(self.readers() - stale) >= (2 if stale else 1):
                 return
             if process is not None and process.poll() is not None:
@@ -138,7 +150,7 @@ class Graph(SpunNode):
                 time.sleep(delay)
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture
 def graph():
     g = Graph()
     yield g
@@ -258,7 +270,7 @@ def test_the_recorder_finalises_when_its_parent_dies(graph, tmp_path):
          *command], cwd=REPO, env=ros_env(DOMAIN), stdout=subprocess.PIPE, text=True)
     child = int(parent.stdout.readline())
     try:
-        graph.wait_recording()
+        graph.wait_recording(topics=('/seat/imu',))
         graph.publish(300)
         graph.wait_received(300)                        # in the file's queue, not in flight
     finally:
@@ -288,6 +300,7 @@ def test_a_recorder_resuming_a_bag_directory_finalises_the_killed_file_and_write
     finally:
         first.kill()
         first.communicate(timeout=10)
+    graph.new_writers()                                  # without the first run's history
     second = _recorder(f'{directory}/', chunk_size=4096, resume=True)
     try:
         graph.wait_recording(second, stale=stale)
