@@ -87,8 +87,8 @@ def _first_sample_after_reset(states, source, span_start_ns: int) -> tuple[int, 
     held = span[moving][1]
     following = next(i for i in range(moving, len(span)) if span[i][1] != held)
     after, before = span[following][0], span[following - 1][0]
-    grid = [source.t0_ns + k * source.period_ns for k in range(
-        (before - source.t0_ns) // source.period_ns, (after - source.t0_ns) // source.period_ns + 2)]
+    first_k, last_k = ((stamp - source.t0_ns) // source.period_ns for stamp in (before, after))
+    grid = [source.t0_ns + k * source.period_ns for k in range(first_k, last_k + 2)]
     return span[moving][0], min(grid, key=lambda stamp: abs(tone(stamp) - held))
 
 
