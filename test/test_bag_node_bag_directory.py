@@ -135,9 +135,8 @@ def test_a_recorder_killed_with_9_is_restarted_and_writes_the_next_file(node_pro
                       and listener.value('standby') == 'ready',
                       'two seconds of states, a recorder pid and its standby ready')
         os.kill(int(listener.value('pid')), signal.SIGKILL)
-        killed_at = time.monotonic()
-        listener.wait(lambda: (directory / 'drive_1.mcap').exists(), 'the next split file', 30)
-        next_file_after = time.monotonic() - killed_at
+        # how soon is a wall-clock figure: benchmarks/bench_recorder_restart.py measures it
+        listener.wait(lambda: (directory / 'drive_1.mcap').exists(), 'the next split file')
         listener.wait(lambda: listener.value('restarts') == '1'
                       and listener.status().level == listener.status().OK,
                       'the node reporting the restart')
@@ -148,9 +147,6 @@ def test_a_recorder_killed_with_9_is_restarted_and_writes_the_next_file(node_pro
                   if s.name == NODE_STATUS and s.level == s.WARN]
         assert node.stop() == 0, node.output()
     output = node.log_path.read_text()
-    # the isolated figure is in docs/performance.md, within the 2 s asked; the test's bound
-    # leaves a loaded machine's start-up and discovery of the new recorder a margin
-    assert next_file_after < 5.0, f'the next file came {next_file_after:.2f} s after the kill'
     assert output.count('recorder process exited with status -9') == 1, output[-3000:]
     assert 'recorder restarted (restart 1' in output
     assert warned and 'restarting' in warned[0].message

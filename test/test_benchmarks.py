@@ -49,6 +49,8 @@ SMALLEST = {
         rf'over DDS, 1 candidate .* round trip p50\s+{NUMBER}',
         rf'burst\s+:\s+\d+ requests of 32, achieved\s+{NUMBER} Hz, overruns\s+\d+']),
     'stall_reference.py': (['200', '100', '0.5'], [r'^\d+ \d+$']),
+    'bench_recorder_restart.py': (['--runs', '1'], [
+        rf'median: next split file {NUMBER} s after the kill, node not recording {NUMBER} s']),
     'bench_topic_input.py': (['--samples', '50', '--runs', '1'], [
         rf'seat at the sensor: {NUMBER} us a sample',
         rf'seat at \(1.5, 0.4, 0.3\) m: {NUMBER} us a sample']),

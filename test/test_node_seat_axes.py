@@ -13,7 +13,7 @@ from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
 from helpers import iso_weighting as iso
-from helpers.graph import diagnostic_values
+from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState, RideComfort
 
@@ -61,17 +61,6 @@ class TiltedAccel:
         self.publisher.publish(msg)
 
 
-def _seat_input(diagnostics) -> dict[str, str]:
-    """The node's newest seat-input status values ({} before one; an array on /diagnostics
-    may hold other statuses only)."""
-    for array in reversed(diagnostics):
-        try:
-            return diagnostic_values(array, 'seat input')
-        except KeyError:
-            continue
-    return {}
-
-
 def _stamp_ns(msg) -> int:
     return msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
 
@@ -107,9 +96,11 @@ def test_tilted_100_hz_input_gives_three_axis_comfort_at_50_hz_publishing(tmp_pa
         # The first sample is stamped LEAD_S ahead: reset once the node's clock is past it.
         # Reset once the vertical is found too (the reset keeps it): the figures then span
         # seat motion only, not the seconds the search leaves out.
-        probe.wait_for(lambda: int(_seat_input(diagnostics).get('accepted', 0))
-                       > 100 * (LEAD_S + 1)
-                       and 'gravity found' in _seat_input(diagnostics).get('vertical', ''), 90,
+        def ready() -> bool:
+            values = newest_values(diagnostics, 'seat input')
+            return (int(values.get('accepted', 0)) > 100 * (LEAD_S + 1)
+                    and 'gravity found' in values.get('vertical', ''))
+        probe.wait_for(ready, 90,
                        'input flowing, the node past the first sample, the vertical found')
         assert probe.call(Trigger, '/occupant_node/reset', Trigger.Request()).success
         comfort.clear()
@@ -151,7 +142,7 @@ def test_tilted_100_hz_input_gives_three_axis_comfort_at_50_hz_publishing(tmp_pa
     assert math.hypot(last['seat_x'].a_w, last['seat_y'].a_w) == pytest.approx(sway, rel=0.015)
     assert last['seat_total'].a_w == pytest.approx(total, rel=0.015)   # ISO 8.2, k = 1
     assert last['head'].a_w > 0 and last['torso'].a_w > 0
-    values = _seat_input(diagnostics)
+    values = newest_values(diagnostics, 'seat input')
     assert int(values['late_samples']) == 0, values         # every sample came LEAD_S early
     assert 'auto (gravity found' in values['vertical'], values['vertical']
     up = Rotation.from_euler('zyx', EULER_DEG, degrees=True).as_matrix().T @ [0, 0, 1]

@@ -65,14 +65,14 @@ def test_two_seats_each_with_its_own_name_parameters_diagnostics_and_file(tmp_pa
             assert (name, namespace) in graph and (f'{name}_recorder', namespace) in graph, graph
             assert get_parameter(probe, fqn, 'excitation.frequency_hz') == SEATS[fqn][1]
             assert get_parameter(probe, f'{fqn}_recorder', 'path') == str(paths[fqn])
-        probe.wait_for(lambda: all(any(s.name == f'{fqn}: stepping' for a in diagnostics
-                                       for s in a.status) for fqn in SEATS),
-                       30, 'stepping diagnostics of both seats')
+        expected = {name for fqn in SEATS for name in (f'{fqn}: stepping',
+                                                      f'{fqn}: recorder process',
+                                                      f'{fqn}_recorder')}
+        probe.wait_for(lambda: expected <= {s.name for a in diagnostics for s in a.status},
+                       60, 'stepping and recorder statuses of both seats')
         statuses = {s.name: s for a in diagnostics for s in a.status}
         hardware = {fqn: statuses[f'{fqn}: stepping'].hardware_id for fqn in SEATS}
         assert len(set(hardware.values())) == 2 and all(fqn in hardware[fqn] for fqn in SEATS)
-        for fqn in SEATS:
-            assert f'{fqn}: recorder process' in statuses and f'{fqn}_recorder' in statuses
     finally:
         codes = {fqn: node.stop() for fqn, node in nodes.items()}
     assert codes == {fqn: 0 for fqn in SEATS}, {f: n.output()[-2000:] for f, n in nodes.items()}

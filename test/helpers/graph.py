@@ -85,6 +85,17 @@ def diagnostic_values(array, name_part: str) -> dict[str, str]:
     raise KeyError(name_part)
 
 
+def newest_values(arrays, name_part: str) -> dict[str, str]:
+    """diagnostic_values of the newest DiagnosticArray holding a status named like name_part
+    ({} before one came: an array on /diagnostics may hold others' statuses only)."""
+    for array in reversed(arrays):
+        try:
+            return diagnostic_values(array, name_part)
+        except KeyError:
+            continue
+    return {}
+
+
 def stamp_s(msg) -> float:
     return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
 

@@ -19,6 +19,7 @@ class ImuSinusoid:
         self.frame_id = frame_id
         self.t0_ns = None
         self.sent = 0
+        self.last_stamp_ns: int | None = None
         self.paused = False
         self.timer = probe.node.create_timer(1.0 / rate_hz, self.publish_now)
 
@@ -39,3 +40,4 @@ class ImuSinusoid:
         msg.linear_acceleration.z = z
         self.publisher.publish(msg)
         self.sent += 1
+        self.last_stamp_ns = stamp_ns
