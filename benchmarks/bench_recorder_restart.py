@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
 ROOT = Path(__file__).resolve().parents[1]
 NODE = ROOT / 'install' / 'seat_occupant_sim' / 'lib' / 'seat_occupant_sim' / 'occupant_node'
@@ -45,7 +45,7 @@ def one_run(probe, executor, directory: Path) -> tuple[float, float]:
             if status.name == STATUS:
                 latest.clear()
                 latest.update({kv.key: kv.value for kv in status.values},
-                              _level=str(status.level))
+                              _ok=status.level == DiagnosticStatus.OK)
     subscription = probe.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics,
                                              100)
     node = subprocess.Popen(
@@ -59,7 +59,7 @@ def one_run(probe, executor, directory: Path) -> tuple[float, float]:
         killed_at = time.monotonic()
         wait(probe, executor, (directory / 'drive_1.mcap').exists, 60, 'the next split file')
         next_file_s = time.monotonic() - killed_at
-        wait(probe, executor, lambda: latest.get('restarts') == '1' and latest['_level'] == '0',
+        wait(probe, executor, lambda: latest.get('restarts') == '1' and latest['_ok'],
              60, 'the node reporting the restart')
         return next_file_s, float(latest['time_not_recording_s'])
     finally:
