@@ -29,6 +29,13 @@ STALE_TIMEOUT_S = 0.5
 STALE_POLICIES = ('zero', 'hold')
 DEFAULT_STALE_POLICY = 'zero'
 GAP_RESET_S = 10.0                     # offline: a longer gap restarts the model at rest
+# The integration step integration.dt = 0 (auto) stands for, in the node and offline alike
+# (model/step.py): nothing of a driver (its tick, a log's rate) enters it, so both step the
+# same model on the same grid.
+AUTO_STEP_S = 1e-4                     # where the friction law allows it
+AUTO_STEP_MARGIN = 0.9                 # else a whole fraction of AUTO_STEP_S within this of
+                                       # the law's limit: any period of whole 0.1 ms (1 kHz,
+                                       # 200 Hz, ...) is still whole steps
 # Where the seat is: its pan centre in the sensor's frame (seat_motion/seat_position.py).
 DEFAULT_SEAT_POSITION_M = (0.0, 0.0, 0.0)   # the sensor is at the seat: no transform
 MAX_SEAT_DISTANCE_M = 10.0             # farther is no seat of the vehicle (a unit mistake)

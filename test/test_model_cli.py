@@ -106,7 +106,7 @@ def test_sweep_with_tanh_and_no_dt_takes_its_stable_step_and_gives_the_reference
     captured = capsys.readouterr()
     assert np.allclose(_table(captured.out), list(REFERENCE.values()), rtol=0,
                        atol=TANH_ROWS_ATOL)
-    assert 'integration step: 1.342e-05 s' in captured.err and 'warning' not in captured.err
+    assert 'integration step: 1.25e-05 s' in captured.err and 'warning' not in captured.err
 
 
 def test_sweep_with_signum_agrees_with_karnopp(capsys):

@@ -1,50 +1,83 @@
 """integration.dt: auto by friction law, an explicit step beyond the law's limit refused."""
 
+import argparse
+import math
 import warnings
 from contextlib import nullcontext
 
 import numpy as np
 import pytest
+import yaml
 
-from seat_occupant_sim.model import IntegrationParams, ParameterError, model_from_options
+from seat_occupant_sim.cli.inputs import load_model
+from seat_occupant_sim.model import (IntegrationParams, MODEL_OPTIONS, ParameterError,
+                                     model_from_options)
 from seat_occupant_sim.model.friction import (FrictionWarning, friction_warnings,
                                               KARNOPP_VALIDATED, stable_step_limit)
 from seat_occupant_sim.model.topology import BACK
+from seat_occupant_sim.model.params import FRICTION_MODELS
 from seat_occupant_sim.model.step import AUTO_MARGIN, DEFAULT_DT
+from seat_occupant_sim.ros.model_rule import model_for
+from seat_occupant_sim.ros.node_options import NODE_OPTIONS
 
 
-def law(name, tick_s=None, **options):
-    return model_from_options({'model.friction_model': name, **options}, tick_s)
+def law(name, **options):
+    return model_from_options({'model.friction_model': name, **options})
+
+
+def whole_steps(period_s: float, dt: float) -> bool:
+    return abs(period_s / dt - round(period_s / dt)) < 1e-9
 
 
 def test_auto_keeps_the_default_step_where_the_law_allows_it():
     params, integration = law('karnopp')
     assert integration == IntegrationParams('rk4', DEFAULT_DT)
     assert not friction_warnings(params, integration)
-    _, in_node = law('karnopp', tick_s=1 / 200)
-    assert in_node.dt == DEFAULT_DT     # the node's default behaviour is unchanged
 
 
 @pytest.mark.parametrize('name', ['tanh', 'signum'])
-def test_auto_takes_the_largest_step_under_the_limit_with_margin(name):
+def test_auto_takes_the_largest_whole_fraction_of_the_default_under_the_limit(name):
     params, integration = law(name)
     limit = stable_step_limit(params)
-    assert limit < DEFAULT_DT and integration.dt == pytest.approx(AUTO_MARGIN * limit)
+    assert limit < DEFAULT_DT and integration.dt <= AUTO_MARGIN * limit
     assert not friction_warnings(params, integration)
-    for tick in (1 / 200, 1 / 1000, 1 / 30):      # the node: a tick is whole steps
-        _, in_node = law(name, tick_s=tick)
-        steps = tick / in_node.dt
-        assert abs(steps - round(steps)) < 1e-9 and in_node.dt <= AUTO_MARGIN * limit
-        assert (tick / (round(steps) - 1)) > AUTO_MARGIN * limit   # and the largest such
+    n = round(DEFAULT_DT / integration.dt)
+    assert whole_steps(DEFAULT_DT, integration.dt) and DEFAULT_DT / (n - 1) > AUTO_MARGIN * limit
+    for rate_hz in (1000, 500, 200, 100, 50):      # a node's tick of whole 0.1 ms: whole steps
+        assert whole_steps(1 / rate_hz, integration.dt)
 
 
 def test_karnopp_with_a_narrow_stick_band_needs_a_shorter_step():
     params, integration = law('karnopp', **{'model.friction_v_eps': 3.048e-5})
-    assert integration.dt == pytest.approx(AUTO_MARGIN * 1e-5)
+    assert stable_step_limit(params) == pytest.approx(1e-5)
+    assert integration.dt == pytest.approx(DEFAULT_DT / math.ceil(DEFAULT_DT / (AUTO_MARGIN * 1e-5)))
+
+
+NODE_DEFAULTS = {**{o.name: o.default for o in MODEL_OPTIONS},
+                 **{o.option.name: o.option.default for o in NODE_OPTIONS}}
+
+
+@pytest.mark.parametrize('name', FRICTION_MODELS)
+@pytest.mark.parametrize('rate_hz', [30.0, 200.0, 300.0, 1000.0, 2000.0])
+@pytest.mark.parametrize('v_eps', [None, 3.048e-5])
+def test_the_node_and_the_offline_tools_resolve_the_same_step(name, rate_hz, v_eps, tmp_path):
+    """One params file, read by the node's rule (at its publish rate) and by the offline
+    tools' --config: the same model and step, for every friction law and stick band."""
+    model = {'friction_model': name, **({} if v_eps is None else {'friction_v_eps': v_eps})}
+    unstable = name == 'signum'     # the node runs signum only when asked to
+    config = tmp_path / 'occupant.yaml'
+    config.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
+        'publish_rate_hz': rate_hz, 'model': model,
+        'integration': {'allow_unstable': unstable}}}}))
+    offline = load_model(argparse.Namespace(config=config, preset=None))
+    node = model_for({**NODE_DEFAULTS, 'publish_rate_hz': rate_hz,
+                      'integration.allow_unstable': unstable,
+                      **{f'model.{key}': value for key, value in model.items()}})
+    assert node == offline
 
 
 @pytest.mark.parametrize('name, dt, words', [
-    ('tanh', 1e-4, ['tanh is stiff', '1.49e-05 s', 'auto: 1.342e-05 s', '--allow-unstable']),
+    ('tanh', 1e-4, ['tanh is stiff', '1.49e-05 s', 'auto: 1.25e-05 s', '--allow-unstable']),
     ('signum', 1e-3, ['signum chatters', '1.06e-05 s', 'allow_unstable']),
     ('karnopp', 5e-4, ['karnopp at dt = 0.0005 s', 'validated']),
 ])

@@ -10,6 +10,7 @@ from std_srvs.srv import Trigger
 from helpers.graph import assert_published_at, diagnostic_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState
+from seat_occupant_sim.model import model_from_options
 from seat_occupant_sim.ros import diagnostics as diag
 
 
@@ -117,7 +118,8 @@ def test_an_unstable_step_is_refused_with_the_reason_unless_asked_for_and_then_r
     with NodeProcess(tmp_path, model__friction_model='tanh'):
         probe.wait_for(lambda: len(states) > 10 and diagnostics, 60, 'states, diagnostics')
         dt = float(diagnostic_values(diagnostics[-1], 'stepping')['substep_dt_s'])
-        assert 1.3e-5 < dt < 1.35e-5       # auto (test_model_step checks it divides the tick)
+        offline = model_from_options({'model.friction_model': 'tanh'})[1].dt
+        assert abs(dt - offline) < 1e-9 * offline    # auto: the offline tools' step, as printed
         for change, words in (({'integration__dt': 1e-4}, 'tanh is stiff'),
                               ({'model__friction_model': 'signum'}, 'signum with accelerations taken at step ends')):
             result = probe.set_parameters('occupant_node', **change)[0]

@@ -90,9 +90,10 @@ MODEL_OPTIONS: tuple[Option, ...] = (
            choices=METHODS),
     Option('integration.dt', AUTO, float,
            'Integration step, s; 0 = auto: 1e-4 s where the friction law allows it (karnopp; '
-           'moves the paper\'s ARs by < 1e-4 against 1e-5 s), else 0.9 of its limit (tanh '
-           '1.49e-5 s, signum 1.06e-5 s), shortened to whole steps per seat period (sweep) or '
-           'per tick (node). An explicit step above the limit is refused',
+           'moves the paper\'s ARs by < 1e-4 against 1e-5 s), else the largest whole fraction '
+           'of 1e-4 s within 0.9 of its limit (tanh: 1.25e-5 s of 1.49e-5 s, signum: 9.09e-6 s '
+           'of 1.06e-5 s); the same in the node and offline. The sweep shortens it to whole '
+           'steps per seat period. An explicit step above the limit is refused',
            minimum=0.0, maximum=DT_RANGE[1], unit='s'),
     Option('integration.allow_unstable', False, bool,
            'Run an explicit integration.dt above the friction law\'s limit anyway (to show the '
@@ -124,18 +125,17 @@ def validate_options(values: Mapping[str, Any]) -> dict[str, Any]:
     return checked
 
 
-def model_from_options(values: Mapping[str, Any], tick_s: float | None = None
-                       ) -> tuple[ModelParams, IntegrationParams]:
+def model_from_options(values: Mapping[str, Any]) -> tuple[ModelParams, IntegrationParams]:
     """Parameters from dotted option values; missing keys take their defaults.
 
     model.preset may also be a path to a preset .yaml file. integration.dt is resolved by
-    step.resolve_step (auto, or checked against the friction law; tick_s: the live node's).
+    step.resolve_step (auto, or checked against the friction law).
     """
     checked = validate_options(values)
     choices = {keyword: checked[name] for name, keyword in _BUILD_KEYWORDS.items()}
     params = build_model(read_preset(checked['model.preset']), **choices)
     integration = resolve_step(params, checked['integration.method'], checked['integration.dt'],
-                               checked['integration.allow_unstable'], tick_s)
+                               checked['integration.allow_unstable'])
     return params, integration
 
 

@@ -1,46 +1,43 @@
 """The integration step: ``auto`` picks one the friction law allows, an explicit one is checked.
 
-Every entry point (CLI, config files, the node) resolves ``integration.dt`` here, so they
-agree on which step is meaningful. AUTO (0) means: DEFAULT_DT where the friction law allows
-it, else AUTO_MARGIN of the law's limit (friction.stable_step_limit). The sweep then shortens
-the step a little more per frequency so that a seat period is a whole number of steps; the
-live node passes its tick, and the step is shortened so that a tick is a whole number of
-steps. An explicit step above the limit is refused with the reason, unless allow_unstable
-asks for it on purpose; every output then carries the reason (friction.friction_warnings).
+Every entry point (CLI, config files, the node) resolves ``integration.dt`` here, by the
+contract's rule, so they agree on which step is meaningful and step alike. AUTO (0) means:
+DEFAULT_DT where the friction law allows it, else the largest whole fraction of DEFAULT_DT
+within AUTO_MARGIN of the law's limit (friction.stable_step_limit), so that a node's tick of
+whole 0.1 ms is whole steps too. The sweep then shortens the step a little more per
+frequency so that a seat period is a whole number of steps. An explicit step above the limit
+is refused with the reason, unless allow_unstable asks for it on purpose; every output then
+carries the reason (friction.friction_warnings).
 """
 
 import math
 
+from seat_occupant_sim.contract import AUTO_STEP_MARGIN as AUTO_MARGIN, AUTO_STEP_S as DEFAULT_DT
 from seat_occupant_sim.model.friction import friction_warnings, stable_step_limit
 from seat_occupant_sim.model.params import (DT_RANGE, IntegrationParams, ModelParams,
                                             ParameterError)
 
 AUTO = 0.0
-DEFAULT_DT = 1e-4
-AUTO_MARGIN = 0.9
 
 
-def auto_step(params: ModelParams, tick_s: float | None = None) -> float:
-    """DEFAULT_DT if the friction law allows it, else the largest step under AUTO_MARGIN of
-    its limit (dividing tick_s into whole steps when given)."""
+def auto_step(params: ModelParams) -> float:
+    """DEFAULT_DT if the friction law allows it, else the largest whole fraction of it under
+    AUTO_MARGIN of the law's limit."""
     limit = stable_step_limit(params)
     if DEFAULT_DT <= limit * (1 + 1e-9):
         return DEFAULT_DT
-    dt = max(DT_RANGE[0], AUTO_MARGIN * limit)
-    if tick_s is not None:
-        dt = tick_s / math.ceil(tick_s / dt - 1e-9)
-    return dt
+    return max(DT_RANGE[0], DEFAULT_DT / math.ceil(DEFAULT_DT / (AUTO_MARGIN * limit) - 1e-9))
 
 
-def resolve_step(params: ModelParams, method: str, dt: float, allow_unstable: bool = False,
-                 tick_s: float | None = None) -> IntegrationParams:
+def resolve_step(params: ModelParams, method: str, dt: float,
+                 allow_unstable: bool = False) -> IntegrationParams:
     """The IntegrationParams to run: dt AUTO chosen by auto_step, an explicit dt checked.
 
     ParameterError when an explicit dt is beyond the friction law's limit and allow_unstable
     is not set; the message says why and how to get a meaningful step.
     """
     if dt == AUTO:
-        return IntegrationParams(method, auto_step(params, tick_s))
+        return IntegrationParams(method, auto_step(params))
     if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
         raise ParameterError(f'integration.dt: 0 (auto) or within [{DT_RANGE[0]:g}, '
                              f'{DT_RANGE[1]:g}] s, got {dt!r}')
@@ -48,7 +45,7 @@ def resolve_step(params: ModelParams, method: str, dt: float, allow_unstable: bo
     reasons = friction_warnings(params, integration)
     if reasons and not allow_unstable:
         raise ParameterError(f'integration.dt: {reasons[0]}. Leave integration.dt at 0 (auto: '
-                             f'{auto_step(params, tick_s):.4g} s here), or set '
+                             f'{auto_step(params):.4g} s here), or set '
                              'integration.allow_unstable (CLI: --allow-unstable) to run it '
                              'anyway')
     return integration

@@ -14,12 +14,11 @@ def model_for(values: dict):
     """(ModelParams, IntegrationParams) of the settings, or ParameterError.
 
     Comfort is rated from the substeps (decimated to 1 kHz when 1/dt allows), so dt is
-    also bounded by what the comfort weighting needs. An auto step divides the tick
-    (1 / publish_rate_hz) into whole steps.
+    also bounded by what the comfort weighting needs. An auto step is the offline tools'
+    (model.step: the tick does not enter it).
     """
     params, integration = model_from_options(
-        {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES},
-        tick_s=1.0 / values['publish_rate_hz'])
+        {k: v for k, v in values.items() if k in MODEL_OPTIONS_NAMES})
     signum = [p for p in step_end_problems(params, integration)
               if p.startswith(SIGNUM_STEP_ENDS)]
     if signum and not values['integration.allow_unstable']:
