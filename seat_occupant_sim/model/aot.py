@@ -1,15 +1,15 @@
 """The compiled kernels built ahead of time (numba.pycc), so sweeps and the node run without numba.
 
-Of the ~1.3 s that ``seat-occupant sweep --plot`` took with the JIT kernels cached, ~0.55 s
-was numba's own start-up: its import, and the first call, which sets up its typing and
-lowering registries (importing scipy.linalg to look for BLAS) before it loads the cached
-machine code. In the live node numba cost memory rather than time: llvmlite's library and
-the compiler state behind the JIT kernels were ~150 MB of its 245 MB resident.
+numba's own start-up (its import, and the first call, which sets up its typing and lowering
+registries before it loads cached machine code) is most of a short sweep's time, and in the
+live node llvmlite and the compiler state behind JIT kernels are most of its memory
+(docs/performance.md has the figures).
 
 ``make setup`` runs tools/build_aot_kernels.py, which (when the sources changed) compiles
 every kernel listed in EXPORTS for this machine's CPU into ``_kernels_aot`` next to this
-file (numba.pycc; docs/performance.md says why it stays) and records a hash of the sources they are built from (the kernels' modules and the
-package modules they import, followed transitively). ``kernel(name)`` returns the AOT
+file (numba.pycc; docs/model.md says why it stays) and records a hash of the sources they
+are built from (the kernels' modules and the package modules they import, followed
+transitively). ``kernel(name)`` returns the AOT
 function while the hash matches and the JIT kernel otherwise (after an edit, until the next
 ``make setup``), so results never depend on which one ran; ``status()`` says which, and why.
 A new compiled kernel needs one line in EXPORTS: the node test that checks numba is never
@@ -31,7 +31,8 @@ HERE = Path(__file__).resolve().parent
 HASH_FILE = HERE / f'{MODULE}.sha256'
 FORCE_JIT_ENV = 'SEAT_OCCUPANT_SIM_KERNELS'
 _W, _V, _M = 'f8[:, ::1]', 'f8[::1]', 'f8[:, :]'
-#: name -> (module defining the JIT kernel of that name, pycc signature).
+#: name -> (module defining the JIT kernel of that name, pycc signature). Module names, not
+#: imports: importing a kernel module imports numba, which the lean node never does.
 EXPORTS = {
     'advance': ('seat_occupant_sim.model.kernels',
                 f'b1({_W}, {_V}, f8, f8, f8, i8, {_V}, i8, {_W}, {_W})'),

@@ -10,7 +10,8 @@ paper's values, and an explicit RK4 step stays stable only below 2.785/|lambda| 
 stable and, for the paper's experiment, agrees with tanh to better than 1 %. ``signum`` keeps
 chattering at any step, but the chatter's velocity jumps shrink with dt, so ARs taken from the
 velocities (ratios.py) converge to karnopp's once a flip moves the back by little enough.
-The laws themselves are equations.add_friction; this module holds their numerical limits.
+The laws themselves are in equations.derivative (the one definition of the forces); this
+module holds their numerical limits.
 """
 
 import math

@@ -70,7 +70,7 @@ MODEL_OPTIONS: tuple[Option, ...] = (
            'karnopp: time constant pulling a stuck contact back to zero slip, s',
            minimum=STICK_TAU_RANGE[0], maximum=STICK_TAU_RANGE[1], unit='s'),
     Option('model.thorax_anchor', _default(ModelParams, 'thorax_anchor'), str,
-           'Body the thoracic viscera column hangs from (the diagram is lost; MODEL.md)',
+           'Body the thoracic viscera column hangs from (the diagram is lost; docs/model.md)',
            choices=THORAX_ANCHORS),
     Option('model.heartbeat.enabled', _default(PulseForce, 'enabled'), bool,
            'Ballistocardiographic force on the thorax on/off'),

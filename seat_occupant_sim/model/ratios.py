@@ -1,4 +1,5 @@
-"""Acceleration ratios (AR) of each body to the seat, in the three definitions MODEL.md names.
+"""Acceleration ratios (AR) of each body to the seat, in the three definitions of the model spec
+(docs/model.md, "The paper's experiment and acceleration ratios").
 
 All three are taken from the acceleration that the bodies' absolute VELOCITIES imply over whole
 steady seat cycles: each velocity is expanded in its Fourier series, kept up to the

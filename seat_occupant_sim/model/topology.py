@@ -1,8 +1,8 @@
 """Which body is which and what joins what: the reconstructed Fig. 1 of Muksian & Nash (1974).
 
-The paper's diagram is lost; MODEL.md fixes the joins. The viscera form one column from the
-pelvis up to the rib cage, and the top of that column (the upper thoracic element) hangs from
-the torso or the back (``thorax_anchor``). The code keeps the joins here, the coefficients in the
+The paper's diagram is lost; the model spec fixes the joins (docs/model.md, "Topology"). The
+viscera form one column from the pelvis up to the rib cage, and the top of that column (the
+upper thoracic element) hangs from the torso or the back (``thorax_anchor``). The code keeps the joins here, the coefficients in the
 presets, so a preset cannot silently change the topology.
 """
 
