@@ -159,3 +159,30 @@ def test_auto_vertical_is_found_in_the_sensors_own_reading_with_the_seat_away(dr
     expected = weighted_rms('Wk', seat_force(t, np.asarray(SEAT_R))[:, 2] - GRAVITY, REFERENCE_FS)
     # as the explicit axis above (-0.16 %), over the stretch rated after the search
     assert summary.comfort.locations['seat'].figures['Wk'].a_w == pytest.approx(expected, rel=0.01)
+
+
+def test_fleet_and_report_rate_the_seat_where_it_is(drives, tmp_path, capsys):
+    """--seat-position reaches every driver of the offline engine: the fleet's row and the
+    report's comfort table hold the replay's seat figures with it (not the sensor's)."""
+    import pyarrow.parquet as pq
+    from seat_occupant_sim.cli import main as cli
+    from seat_occupant_sim.fleet.table import comfort_column
+    from test_report import COMFORT_ROW
+    where = ['--axis', 'z', '--seat-position', ','.join(str(v) for v in SEAT_R)]
+    seat = run_replay(drives['imu'], *MODEL, axis='z',
+                      options=ReplayOptions(seat_position_m=tuple(SEAT_R))).comfort
+    sensor = run_replay(drives['imu'], *MODEL, axis='z').comfort
+    a_w = seat.locations['seat'].figures['Wk'].a_w
+    assert a_w > 2 * sensor.locations['seat'].figures['Wk'].a_w
+    table = tmp_path / 'fleet.parquet'
+    assert cli(['fleet', str(drives['imu'].parent), '--out', str(table), '--workers', '1',
+                '--no-progress', *where]) == 0
+    row, = pq.read_table(table).to_pylist()
+    assert row['status'] == 'ok' and row[comfort_column('seat', 'Wk', 'a_w')] == a_w
+    page = tmp_path / 'report.html'
+    assert cli(['report', str(drives['imu']), '--html', str(page), *where]) == 0
+    capsys.readouterr()
+    printed = {(r[0], r[1]): float(r[2]) for r in COMFORT_ROW.findall(page.read_text())}
+    assert printed[('seat', 'Wk')] == pytest.approx(a_w, abs=5e-4)      # three decimals
+    assert printed[('seat_ry', 'We')] == pytest.approx(
+        seat.locations['seat_ry'].figures['We'].a_w, abs=5e-4)

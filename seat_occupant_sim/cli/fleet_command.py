@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from seat_occupant_sim.cli.inputs import (add_csv_options, add_model_options, add_seat_options,
-                                          csv_format, InputError, load_model)
+                                          csv_format, InputError, load_model, seat_options)
 
 PROG = 'seat-occupant fleet'
 
@@ -41,7 +41,7 @@ def register(subparsers) -> None:
                        help='worker processes of the local cluster (default: one per CPU)')
     parser.add_argument('--topic', help='seat-motion topic (default as replay: /seat/imu, '
                         '/occupant/seat_input or the only such topic)')
-    add_seat_options(parser, forward_help=None, time_source=False)
+    add_seat_options(parser, time_source=False)
     add_csv_options(parser)
     add_model_options(parser)
     parser.add_argument('--group-by', choices=('dir', 'date'), metavar='dir|date',
@@ -80,6 +80,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _settings(args: argparse.Namespace):
     from seat_occupant_sim.fleet.rating import FleetSettings
+    from seat_occupant_sim.offline.replay import ReplayOptions
     from seat_occupant_sim import contract
     csv = csv_format(args)
     reading = {}                    # the replay's defaults stay out: rows rated before stay
@@ -87,7 +88,10 @@ def _settings(args: argparse.Namespace):
         reading['axis'] = args.axis
     if args.keep_gravity:
         reading['remove_gravity'] = False
-    return FleetSettings(*load_model(args), args.topic, tuple(sorted(reading.items())), csv)
+    seat = {key: value for key, value in seat_options(args).items()
+            if value != getattr(ReplayOptions, key)}
+    return FleetSettings(*load_model(args), args.topic, tuple(sorted(reading.items())), csv,
+                         tuple(sorted(seat.items())))
 
 
 def _rate(args: argparse.Namespace, settings, logs) -> int:

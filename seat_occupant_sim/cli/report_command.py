@@ -8,7 +8,7 @@ from pathlib import Path
 
 from seat_occupant_sim.cli.inputs import (add_csv_options, add_exposure_option, add_model_options,
                                           add_seat_options, exposure_s, InputError, load_model,
-                                          log_reading)
+                                          log_reading, seat_options)
 
 
 def register(subparsers) -> None:
@@ -26,7 +26,7 @@ def register(subparsers) -> None:
     parser.add_argument('--png', type=Path, metavar='OUT.png', help='write the figures here')
     parser.add_argument('--overwrite', action='store_true', help='replace existing outputs')
     parser.add_argument('--topic', help='seat-motion topic (as for replay)')
-    add_seat_options(parser, forward_help=None)
+    add_seat_options(parser)
     add_csv_options(parser)
     add_model_options(parser, config_help='node YAML or model YAML')
     add_exposure_option(parser)
@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         exposure = exposure_s(args)
         params, integration = load_model(args)
         from seat_occupant_sim.report.drive import replay_drive
-        drive = replay_drive(args.log, params, integration, exposure,
+        drive = replay_drive(args.log, params, integration, exposure, seat_options(args),
                              **log_reading(args, args.log))
         title = f'Drive report: {args.log.name}'
         if args.html is not None:

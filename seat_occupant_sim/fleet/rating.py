@@ -24,26 +24,28 @@ class FleetSettings:
     topic: str | None = None
     reading: tuple = ()             # other log_reading keywords (axis, remove_gravity), sorted
     csv: object | None = None       # the CsvFormat CSV files are read with; None: no CSV logs
+    seat: tuple = ()                # ReplayOptions of where the seat is, other than defaults
 
     @property
     def key(self) -> str:
         """Changes when anything that changes a rating changes (a re-run then re-rates)."""
         text = repr((self.params, self.integration, self.topic)
-                    + ((self.reading, self.csv) if self.reading or self.csv else ()))
+                    + ((self.reading, self.csv) if self.reading or self.csv else ())
+                    + ((self.seat,) if self.seat else ()))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def replay_summary(path: str, settings: FleetSettings) -> dict:
     """The replay's summary of one log, as ``replay --json`` prints it."""
     from seat_occupant_sim.fleet.logs import is_csv
-    from seat_occupant_sim.offline.replay import run_replay
+    from seat_occupant_sim.offline.replay import ReplayOptions, run_replay
     reading = dict(settings.reading)
     if settings.csv is not None and is_csv(path):
         reading['csv'] = settings.csv
         if len(settings.csv.columns) == 1 and reading.get('axis', 'auto') == 'auto':
             reading['axis'] = 'z'              # one column is the vertical (csv_format)
     return run_replay(path, settings.params, settings.integration, topic=settings.topic,
-                      **reading).to_dict()
+                      options=ReplayOptions(**dict(settings.seat)), **reading).to_dict()
 
 
 def rate_log(log: LogFile, settings: FleetSettings) -> dict:

@@ -62,10 +62,12 @@ class Drive:
 
 
 def replay_drive(path: str | Path, params: ModelParams, integration: IntegrationParams,
-                 exposure_s: float | None = None, **replay_args) -> Drive:
+                 exposure_s: float | None = None, seat: dict | None = None,
+                 **replay_args) -> Drive:
     """Replay ``path`` (as ``seat-occupant replay`` does, without OUT) and gather the drive;
-    ``exposure_s`` is the health assessment's exposure time (default: the rated length)."""
-    options = ReplayOptions(exposure_s=exposure_s)
+    ``exposure_s`` is the health assessment's exposure time (default: the rated length),
+    ``seat`` the ReplayOptions of where the seat is (cli.inputs.seat_options)."""
+    options = ReplayOptions(exposure_s=exposure_s, **(seat or {}))
     tap = DriveTap(options.ratios_window_s, options.ratios_rate_hz)
     summary = run_replay(path, params, integration, options=options, taps=[tap],
                          **replay_args)
