@@ -28,13 +28,12 @@ from seat_occupant_sim.fleet.rating import FleetSettings, empty_row, rate_log
 LOOPBACK = '127.0.0.1'
 LOCAL_CONFIG = {
     # Dask starts workers with MALLOC_TRIM_THRESHOLD_=65536, which also pins glibc's mmap
-    # threshold at 128 KiB: each sample block of a replay (a few hundred KiB) was a fresh mmap
-    # the kernel faults in and zeroes, 0.3 s of system time a one-minute log. Unset (None), the
-    # workers keep glibc's own tuning, as a ``replay`` process has; memory stays flat.
+    # threshold at 128 KiB: each sample block of a replay was then a fresh mmap the kernel
+    # faults in and zeroes, system time spent on every log. Unset (None), the workers keep
+    # glibc's own tuning, as a ``replay`` process has; memory stays flat.
     'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None,
     # Checks and profiles for a dashboard this cluster does not have, off or at a quarter to a
-    # tenth of dask's rates: idle, they took 6 % of a core in the client process and 4 % in
-    # each worker.
+    # tenth of dask's rates: idle, they kept the client and every worker busy.
     'distributed.worker.profile.enabled': False,
     'distributed.admin.tick.interval': '200ms',
     'distributed.admin.system-monitor.interval': '2s',

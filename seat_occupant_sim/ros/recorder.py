@@ -280,7 +280,7 @@ def main(argv: list[str] | None = None) -> int:
         executor.add_node(recorder)
         while not stop and rclpy.ok(context=recorder.context):
             # spin() of this rclpy's EventsExecutor busy-loops and ignores signals; spin_once
-            # with a timeout idles at <1 % of a core and lets the loop see the stop request.
+            # with a timeout idles and lets the loop see the stop request.
             executor.spin_once(timeout_sec=0.1)
         _take_what_arrived(executor, recorder)
     except ValueError as err:
