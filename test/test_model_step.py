@@ -1,7 +1,6 @@
 """integration.dt: auto by friction law, an explicit step beyond the law's limit refused."""
 
 import argparse
-import math
 import warnings
 from contextlib import nullcontext
 
@@ -16,7 +15,7 @@ from seat_occupant_sim.model.friction import (FrictionWarning, friction_warnings
                                               KARNOPP_VALIDATED, stable_step_limit)
 from seat_occupant_sim.model.topology import BACK
 from seat_occupant_sim.model.params import FRICTION_MODELS
-from seat_occupant_sim.model.step import AUTO_MARGIN, DEFAULT_DT
+from seat_occupant_sim.contract import AUTO_STEP_MARGIN, AUTO_STEP_S
 from seat_occupant_sim.ros.model_rule import model_for
 from seat_occupant_sim.ros.node_options import NODE_OPTIONS
 
@@ -31,26 +30,30 @@ def whole_steps(period_s: float, dt: float) -> bool:
 
 def test_auto_keeps_the_default_step_where_the_law_allows_it():
     params, integration = law('karnopp')
-    assert integration == IntegrationParams('rk4', DEFAULT_DT)
+    assert integration == IntegrationParams('rk4', AUTO_STEP_S)
     assert not friction_warnings(params, integration)
 
 
-@pytest.mark.parametrize('name', ['tanh', 'signum'])
-def test_auto_takes_the_largest_whole_fraction_of_the_default_under_the_limit(name):
-    params, integration = law(name)
+def assert_largest_whole_fraction_under_the_limit(params, integration):
     limit = stable_step_limit(params)
-    assert limit < DEFAULT_DT and integration.dt <= AUTO_MARGIN * limit
+    assert limit < AUTO_STEP_S and integration.dt <= AUTO_STEP_MARGIN * limit
     assert not friction_warnings(params, integration)
-    n = round(DEFAULT_DT / integration.dt)
-    assert whole_steps(DEFAULT_DT, integration.dt) and DEFAULT_DT / (n - 1) > AUTO_MARGIN * limit
+    n = round(AUTO_STEP_S / integration.dt)
+    assert whole_steps(AUTO_STEP_S, integration.dt)
+    assert AUTO_STEP_S / (n - 1) > AUTO_STEP_MARGIN * limit      # the largest such
     for rate_hz in (1000, 500, 200, 100, 50):      # a node's tick of whole 0.1 ms: whole steps
         assert whole_steps(1 / rate_hz, integration.dt)
 
 
+@pytest.mark.parametrize('name', ['tanh', 'signum'])
+def test_auto_takes_the_largest_whole_fraction_of_the_default_under_the_limit(name):
+    assert_largest_whole_fraction_under_the_limit(*law(name))
+
+
 def test_karnopp_with_a_narrow_stick_band_needs_a_shorter_step():
     params, integration = law('karnopp', **{'model.friction_v_eps': 3.048e-5})
-    assert stable_step_limit(params) == pytest.approx(1e-5)
-    assert integration.dt == pytest.approx(DEFAULT_DT / math.ceil(DEFAULT_DT / (AUTO_MARGIN * 1e-5)))
+    assert stable_step_limit(params) == pytest.approx(1e-5)    # a tenth of the band: a tenth
+    assert_largest_whole_fraction_under_the_limit(params, integration)
 
 
 NODE_DEFAULTS = {**{o.name: o.default for o in MODEL_OPTIONS},

@@ -206,7 +206,7 @@ def run_sweep_command(args) -> int:
     from seat_occupant_sim.model.experiment import run_sweep
     from seat_occupant_sim.model.friction import (FrictionWarning, friction_warnings,
                                                   stable_step_limit)
-    from seat_occupant_sim.model.step import DEFAULT_DT
+    from seat_occupant_sim.contract import AUTO_STEP_S
     try:
         params, integration = _load(args)
     except (ParameterError, OSError) as error:
@@ -224,7 +224,7 @@ def run_sweep_command(args) -> int:
             loader.start()
 
     unstable = friction_warnings(params, integration)
-    if integration.dt != DEFAULT_DT and not unstable:
+    if integration.dt != AUTO_STEP_S and not unstable:
         print(f'integration step: {integration.dt:.4g} s ({params.friction.model} '
               f'friction allows at most {stable_step_limit(params):.4g} s)', file=sys.stderr)
     with warnings.catch_warnings(record=True) as caught:

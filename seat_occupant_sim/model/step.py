@@ -2,9 +2,9 @@
 
 Every entry point (CLI, config files, the node) resolves ``integration.dt`` here, by the
 contract's rule, so they agree on which step is meaningful and step alike. AUTO (0) means:
-DEFAULT_DT where the friction law allows it, else the largest whole fraction of DEFAULT_DT
-within AUTO_MARGIN of the law's limit (friction.stable_step_limit), so that a node's tick of
-whole 0.1 ms is whole steps too. The sweep then shortens the step a little more per
+AUTO_STEP_S where the friction law allows it, else the largest whole fraction of
+AUTO_STEP_S within AUTO_STEP_MARGIN of the law's limit (friction.stable_step_limit), so that
+a node's tick of whole 0.1 ms is whole steps too. The sweep then shortens the step a little more per
 frequency so that a seat period is a whole number of steps. An explicit step above the limit
 is refused with the reason, unless allow_unstable asks for it on purpose; every output then
 carries the reason (friction.friction_warnings).
@@ -12,7 +12,7 @@ carries the reason (friction.friction_warnings).
 
 import math
 
-from seat_occupant_sim.contract import AUTO_STEP_MARGIN as AUTO_MARGIN, AUTO_STEP_S as DEFAULT_DT
+from seat_occupant_sim.contract import AUTO_STEP_MARGIN, AUTO_STEP_S
 from seat_occupant_sim.model.friction import friction_warnings, stable_step_limit
 from seat_occupant_sim.model.params import (DT_RANGE, IntegrationParams, ModelParams,
                                             ParameterError)
@@ -21,12 +21,13 @@ AUTO = 0.0
 
 
 def auto_step(params: ModelParams) -> float:
-    """DEFAULT_DT if the friction law allows it, else the largest whole fraction of it under
-    AUTO_MARGIN of the law's limit."""
+    """AUTO_STEP_S if the friction law allows it, else the largest whole fraction of it under
+    AUTO_STEP_MARGIN of the law's limit."""
     limit = stable_step_limit(params)
-    if DEFAULT_DT <= limit * (1 + 1e-9):
-        return DEFAULT_DT
-    return max(DT_RANGE[0], DEFAULT_DT / math.ceil(DEFAULT_DT / (AUTO_MARGIN * limit) - 1e-9))
+    if AUTO_STEP_S <= limit * (1 + 1e-9):
+        return AUTO_STEP_S
+    steps = math.ceil(AUTO_STEP_S / (AUTO_STEP_MARGIN * limit) - 1e-9)
+    return max(DT_RANGE[0], AUTO_STEP_S / steps)
 
 
 def resolve_step(params: ModelParams, method: str, dt: float,
