@@ -33,12 +33,6 @@ class Probe:
             QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE))
         return self.messages[topic]
 
-    def spin_for(self, seconds: float) -> None:
-        """Process callbacks for ``seconds``."""
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
-
     def wait_for(self, predicate, timeout: float, what: str = 'condition') -> None:
         """Spin until ``predicate()`` is true; AssertionError after ``timeout`` s."""
         end = time.monotonic() + timeout
