@@ -21,13 +21,11 @@ class Probe:
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.messages: dict[str, list] = defaultdict(list)
-        self.arrivals: dict[str, list] = defaultdict(list)
 
     def listen(self, msg_type, topic: str, depth: int = 1000) -> list:
         """Start collecting ``topic``; returns the (growing) list of messages."""
         def store(msg, topic=topic):
             self.messages[topic].append(msg)
-            self.arrivals[topic].append(time.monotonic())
         self.node.create_subscription(
             msg_type, topic, store,
             QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE))
