@@ -155,7 +155,8 @@ def test_a_recorder_killed_with_9_is_restarted_and_writes_the_next_file(node_pro
     assert next_file_after < 5.0, f'the next file came {next_file_after:.2f} s after the kill'
     assert output.count('recorder process exited with status -9') == 1, output[-3000:]
     assert 'recorder restarted (restart 1' in output
-    assert warned and 'restarting' in warned[0].message
+    # WARN while down and for a while after the restart, so a 1 Hz reader sees it either way
+    assert warned and 'recorder exited with status -9' in warned[0].message
     down_s = float(listener.value('time_not_recording_s'))
     received = listener.stamps()
     stamps, _ = bag_states(directory)

@@ -34,6 +34,8 @@ MAX_RESTART_S = 30.0
 FAILING_RESTARTS = 3                # restarts failed in a row before the status says ERROR
 STABLE_S = 10.0                     # a recorder exiting sooner after its start failed
 DOWN_LOG_INTERVAL_S = 5.0           # while the recorder stays down, an error line this often
+RECOVERED_WARN_S = 5.0              # WARN this long after a restart: a restart quicker than
+                                    # the diagnostics period is still seen on /diagnostics
 _POLL_S = 0.05
 
 
@@ -58,6 +60,7 @@ class RecorderProcess:
         self.exit_code: int | None = None
         self.down_since: float | None = None
         self.down_total_s = 0.0
+        self.recovered_at: float | None = None
         self._last_down_log = -math.inf
         self._standby: subprocess.Popen | None = None
         self._standby_ready = threading.Event()
@@ -231,7 +234,8 @@ class RecorderProcess:
         if self.process.poll() is not None:
             return
         with self._lock:
-            self.down_total_s += time.monotonic() - self.down_since
+            self.recovered_at = time.monotonic()
+            self.down_total_s += self.recovered_at - self.down_since
             self.down_since = None
             self._subscribed_once = True
         self.node.get_logger().info(
@@ -255,7 +259,9 @@ class RecorderProcess:
         """DiagnosticStatus: recording, restarting (WARN) or down (ERROR)?"""
         with self._lock:
             down_since, code, failed = self.down_since, self.exit_code, self.failed_in_a_row
-            down_s = self.down_total_s + (time.monotonic() - down_since if down_since else 0.0)
+            now = time.monotonic()
+            down_s = self.down_total_s + (now - down_since if down_since else 0.0)
+            recovered_s = None if self.recovered_at is None else now - self.recovered_at
             pid, restarts = self.process.pid, self.restarts
             standby = ('ready' if self._standby_ready.is_set() else
                        'starting' if self._standby is not None else 'none')
@@ -263,6 +269,11 @@ class RecorderProcess:
                                   ('topics', ','.join(t for t, _ in self.topics)),
                                   ('restarts', restarts), ('time_not_recording_s', down_s),
                                   ('standby', standby)])
+        if down_since is None and recovered_s is not None and recovered_s < RECOVERED_WARN_S:
+            return self.node.diag_status('recorder process', diag.WARN,
+                                         f'recorder exited with status {code} and was '
+                                         f'restarted: recording again (restart {restarts}, '
+                                         f'{down_s:.2f} s not recorded in all)', values)
         if down_since is None:
             return self.node.diag_status('recorder process', diag.OK, 'running', values)
         if not self.directory:
