@@ -33,14 +33,20 @@ except ImportError:                    # messages not built: record a second Imu
     OccupantState, STATE_TYPE = Imu, 'sensor_msgs/msg/Imu'
 
 
+HISTORY_DEPTH = 5000
+
+
 class Graph(SpunNode):
     """This process's side: publishers of the two recorded topics, a /diagnostics listener."""
 
     def __init__(self) -> None:
         self.statuses = []
         super().__init__('bag_test_graph')
-        self.imu_pub = self.node.create_publisher(Imu, 'seat/imu', 10)
-        self.state_pub = self.node.create_publisher(OccupantState, 'occupant/state', 10)
+        # reliable, with a history deeper than any burst a test publishes: a recorder that a
+        # loaded machine holds up still gets every message (a depth of 10 at 1 kHz lost 6 %)
+        self.imu_pub = self.node.create_publisher(Imu, 'seat/imu', HISTORY_DEPTH)
+        self.state_pub = self.node.create_publisher(OccupantState, 'occupant/state',
+                                                    HISTORY_DEPTH)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._diagnostics,
                                       QoSProfile(depth=100))
 
