@@ -30,11 +30,12 @@ OccupantState = occupant_msgs().OccupantState
 STATE_TYPE = 'seat_occupant_msgs/msg/OccupantState'
 
 
-# A reliable writer resends what the reader missed only while its history holds it: deeper
-# than any run a test publishes, what a loaded machine's late reader missed is still there.
-# A history that deep also reaches a recorder matched later (Fast DDS gave a new volatile
-# reader 1085 old messages): each recorder gets writers of its own.
-WRITER_DEPTH = 5000
+# Reliable writers resend what a reader missed only while their history holds it: deeper
+# than any burst a test publishes, a recorder that a loaded machine holds up still gets every
+# message (a depth of 10 at 1 kHz lost 125 of 2000). A history that deep also reaches a
+# recorder matched later (Fast DDS gave a new volatile reader 1085 old messages): each
+# recorder gets writers of its own.
+HISTORY_DEPTH = 5000
 
 
 class Graph(SpunNode):
@@ -53,9 +54,9 @@ class Graph(SpunNode):
         for publisher in (self.imu_pub, self.state_pub):
             if publisher is not None:
                 self.node.destroy_publisher(publisher)
-        self.imu_pub = self.node.create_publisher(Imu, 'seat/imu', WRITER_DEPTH)
+        self.imu_pub = self.node.create_publisher(Imu, 'seat/imu', HISTORY_DEPTH)
         self.state_pub = self.node.create_publisher(OccupantState, 'occupant/state',
-                                                    WRITER_DEPTH)
+                                                    HISTORY_DEPTH)
 
     def _diagnostics(self, array) -> None:
         self.statuses += [s for s in array.status if s.name == '/occupant_recorder']
