@@ -74,6 +74,11 @@ COMFORT_SITUATION = 'seat_comfort'     # comfort/axes.py: the k factors of seat_
 # Where comfort is rated: (location, what it is). 'seat' is the vertical seat motion the model
 # sees; seat_x/seat_y the levelled fore-aft and lateral seat motion; bodies by BODY_NAMES.
 VERTICAL_LOCATIONS = ('seat', 'head', 'torso')
+# With a seat under the pelvis (input.mounting floor) 'seat' is the seat surface (the pelvis)
+# and 'floor' the input, rated beside it (vertical weighting), and SEAT_KEY their SEAT value
+# (ISO 10326-1: a_w of the seat surface over the floor's, %); with input.mounting seat neither.
+FLOOR_LOCATION = 'floor'
+SEAT_KEY = 'SEAT_percent'
 HORIZONTAL_LOCATIONS = ('seat_x', 'seat_y')
 ROTATION_LOCATIONS = ('seat_rx', 'seat_ry', 'seat_rz')   # roll, pitch, yaw of the seat
 ROTATION_WEIGHTING = 'We'

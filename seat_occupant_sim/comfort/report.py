@@ -11,9 +11,11 @@ import math
 
 import numpy as np
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.digital import filter_error
 from seat_occupant_sim.comfort.health import HealthAssessment, assess_figures
 from seat_occupant_sim.comfort.metrics import ComfortFigures, evaluate
+from seat_occupant_sim.comfort.seat_value import seat_value_percent
 from seat_occupant_sim.comfort.weightings import WEIGHTINGS
 
 #: Above this deviation of the digital |W| from the analogue one the report says so.
@@ -59,8 +61,24 @@ class ComfortReport:
     health: HealthAssessment | None = None      # the seat's, clause 7 (k = 1.4, 1.4, 1)
     health_note: str | None = None              # why there is none
 
+    def seat_value(self) -> tuple[str, float] | None:
+        """(weighting, SEAT %) with a floor location (a seat under the pelvis), through the
+        default vertical weighting when it was rated, else the seat's first; else None."""
+        if contract.FLOOR_LOCATION not in self.locations:
+            return None
+        seat = self.locations[contract.VERTICAL_LOCATIONS[0]].figures
+        floor = self.locations[contract.FLOOR_LOCATION].figures
+        weighting = (contract.DEFAULT_WEIGHTING if contract.DEFAULT_WEIGHTING in seat
+                     else next(iter(seat)))
+        return weighting, seat_value_percent({contract.VERTICAL_LOCATIONS[0]: seat[weighting],
+                                              contract.FLOOR_LOCATION: floor[weighting]})
+
     def to_dict(self) -> dict:
-        """JSON-ready form: locations → weighting → figures; NaN becomes null."""
+        """JSON-ready form: locations → weighting → figures; NaN becomes null; with a floor
+        location the SEAT value (contract.SEAT_KEY) and its weighting."""
+        seat_value = self.seat_value()
+        seat_keys = {} if seat_value is None else {
+            contract.SEAT_KEY: _json_number(seat_value[1]), 'SEAT_weighting': seat_value[0]}
         return {
             'standard': 'ISO 2631-1:1997',
             'source': self.source,
@@ -73,6 +91,7 @@ class ComfortReport:
                         for a in self.accuracy],
             'health': self.health.to_dict() if self.health else None,
             'health_note': self.health_note,
+            **seat_keys,
         }
 
     def to_json(self) -> str:
@@ -99,6 +118,10 @@ class ComfortReport:
         durations = {f'{fig.duration_s:.1f} s' for loc in self.locations.values()
                      for fig in loc.figures.values()}
         lines.append(f'duration: {", ".join(sorted(durations))}')
+        seat_value = self.seat_value()
+        if seat_value is not None:
+            lines.append(f'SEAT (ISO 10326-1, {seat_value[0]}): {_num(seat_value[1], 1)}% '
+                         '(a_w of the seat surface over the floor\'s)')
         if self.health is not None:
             lines.append(self.health.format_text())
         lines.extend(f'filter: {a.describe()}' for a in self.accuracy)

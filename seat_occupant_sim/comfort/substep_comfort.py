@@ -12,7 +12,9 @@ set to 1 at DC, and run by the compiled sosfilt, so the node never imports scipy
 that keeps its state between blocks, so blocks of any size give the same figures. What the input cannot show (above half
 its rate) the interpolated seat does not hold either: the caller reports that bandwidth.
 
-Locations: seat, head, torso (vertical weighting), and with horizontal input seat_x,
+Locations: seat, head, torso (vertical weighting), with a seat under the pelvis
+(input.mounting floor) also floor (the input; seat is then the seat surface), and with
+horizontal input seat_x,
 seat_y (Wd) and seat_total, the point vibration total value of ISO 2631-1 8.2 (k of
 contract.COMFORT_SITUATION); with angular input also the seat's roll, pitch and yaw
 seat_rx, seat_ry, seat_rz (We on the angular acceleration, rad/s²), and seat_total is then
@@ -100,29 +102,32 @@ class SubstepComfort:
     """ISO 2631-1 figures of the seat and occupant from substep rows.
 
     ``update`` takes rows (n, channels) at the substep rate: seat vertical, head, torso,
-    when ``horizontal`` seat fore-aft and lateral, and when ``rotation`` (which needs
+    when ``floor`` the floor (the input under a seat), when ``horizontal`` seat fore-aft
+    and lateral, and when ``rotation`` (which needs
     ``horizontal``) the seat's angular acceleration about fore-aft, lateral and vertical.
     Its ``channels`` and ``update`` let a TickFeed gather the node's ticks in front of it.
     """
 
     def __init__(self, weighting: str, substep_dt_s: float, horizontal: bool,
-                 rotation: bool = False) -> None:
+                 rotation: bool = False, floor: bool = False) -> None:
         if rotation and not horizontal:
             raise ValueError('rotation is rated with the horizontal axes (a six-axis seat)')
         self.weighting = weighting
         self.horizontal = bool(horizontal)
         self.rotation = bool(rotation)
+        self.vertical_locations = contract.VERTICAL_LOCATIONS + (
+            (contract.FLOOR_LOCATION,) if floor else ())
         self.substep_rate_hz = 1.0 / substep_dt_s
         factor = decimation_factor(self.substep_rate_hz)
         self.fs = self.substep_rate_hz / factor
-        self.vertical = ComfortMeterBank(weighting, self.fs, len(contract.VERTICAL_LOCATIONS))
+        self.vertical = ComfortMeterBank(weighting, self.fs, len(self.vertical_locations))
         n_h = len(contract.HORIZONTAL_LOCATIONS)
         self.level = (ComfortMeterBank(contract.HORIZONTAL_WEIGHTING, self.fs, n_h)
                       if self.horizontal else None)
         n_r = len(contract.ROTATION_LOCATIONS)
         self.turn = (ComfortMeterBank(contract.ROTATION_WEIGHTING, self.fs, n_r)
                      if self.rotation else None)
-        self.channels = (len(contract.VERTICAL_LOCATIONS) + (n_h if self.horizontal else 0)
+        self.channels = (len(self.vertical_locations) + (n_h if self.horizontal else 0)
                          + (n_r if self.rotation else 0))
         self.decimator = Decimator(factor, self.channels)
         self._pending: list[np.ndarray] = []        # decimated rows not yet in the meters
@@ -154,7 +159,7 @@ class SubstepComfort:
             return
         rows = np.concatenate(self._pending)
         self._pending, self._pending_rows = [], 0
-        n_v = len(contract.VERTICAL_LOCATIONS)
+        n_v = len(self.vertical_locations)
         n_h = n_v + len(contract.HORIZONTAL_LOCATIONS)
         self.vertical.update(rows[:, :n_v])
         if self.level is not None:
@@ -165,7 +170,7 @@ class SubstepComfort:
     def figures(self) -> dict[str, ComfortFigures]:
         """Figures by location name (contract order), seat_total last when horizontal."""
         self._meter()
-        out = dict(zip(contract.VERTICAL_LOCATIONS, self.vertical.figures()))
+        out = dict(zip(self.vertical_locations, self.vertical.figures()))
         if self.level is not None:
             out.update(zip(contract.HORIZONTAL_LOCATIONS, self.level.figures()))
             axes = {'x': out['seat_x'], 'y': out['seat_y'], 'z': out['seat']}

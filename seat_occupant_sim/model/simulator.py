@@ -99,6 +99,27 @@ class Simulator:
         return self.params.seat is not None
 
     @property
+    def pelvis_relative(self) -> tuple[float, float, float]:
+        """The pelvis's (displacement m, velocity m/s, acceleration m/s^2) relative to the
+        floor now: the seat surface's motion over the input's (zeros without a seat)."""
+        if not self.has_seat:
+            return 0.0, 0.0, 0.0
+        return float(self._state[12]), float(self._state[14]), float(self._work[0, 14])
+
+    def seat_summary(self) -> dict | None:
+        """The seat under the pelvis and what its suspension did since reset (end-stop
+        contacts, largest travel), as the replay summary and the node's diagnostics give
+        it; None with input.mounting seat."""
+        seat = self.params.seat
+        if seat is None:
+            return None
+        suspended = seat.suspended
+        return {'mounting': 'floor', 'preset': seat.name, 'suspended': suspended,
+                'free_travel_m': seat.free_travel if suspended else None,
+                'end_stop_contacts': self.end_stop_contacts if suspended else None,
+                'max_travel_m': self.max_travel if suspended else None}
+
+    @property
     def last_seat_accelerations(self) -> np.ndarray:
         """(n, 2) absolute accelerations of the pelvis (the seat surface) and the suspended
         frame at the end of each step of the last advance (a view; needs has_seat)."""
@@ -109,6 +130,12 @@ class Simulator:
         """(n, 2) displacements of the pelvis and the frame relative to the floor at each
         step's end of the last advance, m (a view; needs has_seat)."""
         return self._states[:self._n_last, 12:14]
+
+    @property
+    def last_seat_velocities(self) -> np.ndarray:
+        """(n, 2) velocities of the pelvis and the frame relative to the floor at each step's
+        end of the last advance, m/s (a view; needs has_seat)."""
+        return self._states[:self._n_last, 14:16]
 
     @property
     def heart_rate_hz(self) -> float:
@@ -126,7 +153,7 @@ class Simulator:
 
         With last_displacements, a long advance can be sampled at any of its steps.
         """
-        return self._states[:self._n_last, 6:]
+        return self._states[:self._n_last, 6:12]
 
     def reset(self) -> None:
         """Back to static equilibrium at rest relative to the seat; time and pulses restart."""
@@ -139,6 +166,8 @@ class Simulator:
         self.end_stop_contacts = 0
         """Times the suspended frame ran onto an end stop since reset (step ends beyond the
         free travel after one within it)."""
+        self.max_travel = 0.0
+        """Largest excursion of the suspended frame from its rest since reset, m."""
 
     def is_finite(self) -> bool:
         """Whether the state and its derivative are finite (a diverged model is not)."""
@@ -173,7 +202,9 @@ class Simulator:
         return self._acc[:n, :6]
 
     def _count_end_stops(self, frame: np.ndarray) -> None:
-        beyond = np.abs(frame) > self._travel
+        travel = np.abs(frame)
+        self.max_travel = max(self.max_travel, float(travel.max()))
+        beyond = travel > self._travel
         if beyond.any():
             entries = beyond[1:] & ~beyond[:-1]
             self.end_stop_contacts += int(entries.sum()) + int(beyond[0] and not self._on_stop)

@@ -23,6 +23,10 @@ yet. How it proceeds, deterministically:
   horizontal) and body accelerations of every model substep it stepped: what comfort is
   rated from (comfort.substep_comfort), and for (n, 6) input the seat's angular acceleration
   in its levelled axes; valid until the next batch (one buffer, reused).
+- With a seat under the pelvis (sim.has_seat, input.mounting floor) the input is the floor:
+  the seat in every answer is the seat surface (the pelvis: the floor's motion plus the
+  pelvis's relative to it), the floor's acceleration beside it, and the substep rows carry
+  the floor after the bodies (rated as location floor).
 - Each sample is answered with the state at the grid point nearest its stamp (at most dt/2
   away): seat acceleration, velocity and displacement (SeatIntegrator, drift-controlled),
   body displacement (absolute and relative to the seat), absolute velocity and absolute
@@ -62,7 +66,8 @@ _MAX_BATCH_SUBSTEPS = 65_536     # substeps of one batch (bounds its rows): memo
 class Substeps:
     """Every model substep of a batch at the substep rate 1/dt, as comfort rates it: rows
     (m, 3) vertical seat acceleration the model saw, then the absolute acceleration of the
-    contract.COMFORT_BODY_NAMES, and for readings (m, 5) the levelled fore-aft and lateral
+    contract.COMFORT_BODY_NAMES (with a seat under the pelvis: the seat surface, the bodies,
+    then the floor, one column more), and for readings (m, 5) the levelled fore-aft and lateral
     seat acceleration (m/s^2), with angular input (m, 8) the seat's angular acceleration
     about fore-aft, lateral and vertical (rad/s^2). Filled in place by the driver, in a
     buffer it reuses: valid until the next batch is asked for (copy them to keep them)."""
@@ -92,6 +97,14 @@ class SampleResponse:
     velocity: np.ndarray | None               # (k, 6) absolute body velocity, m/s
     acceleration: np.ndarray          # (k, 6) absolute body acceleration, m/s^2
     substeps: Substeps | None = None
+    floor_acceleration: np.ndarray | None = None   # (k,) with a seat under the pelvis, m/s^2
+
+    @property
+    def ratio_seat(self) -> np.ndarray:
+        """The seat acceleration the ARs are relative to: the samples' own, or with a seat
+        under the pelvis the seat surface's (the ARs as the paper defines them)."""
+        return self.sample_acceleration if self.floor_acceleration is None \
+            else self.seat_acceleration
 
     def __len__(self) -> int:
         return int(self.t_ns.size)
@@ -323,11 +336,13 @@ class SampleSimulation:
         """What substep rows carry after the bodies: fore-aft, lateral, then angular."""
         return (self._horizontal or ()) + (self._rotation or ())
 
-    def _seat_point(self) -> tuple[float, float, float, np.ndarray]:
-        """State at the current grid point when nothing has been stepped yet in this segment."""
-        seat = float(self._stream.values_at(np.array([self._k * self._dt]))[0])
-        return (seat, self._integrator.velocity, self._integrator.displacement,
-                self._sim.relative_acceleration + seat)
+    def _seat_point(self) -> tuple[float, float, float, np.ndarray, float]:
+        """State at the current grid point when nothing has been stepped yet in this segment:
+        seat surface (acceleration, velocity, displacement), bodies, input."""
+        floor = float(self._stream.values_at(np.array([self._k * self._dt]))[0])
+        d, v, a = self._sim.pelvis_relative
+        return (floor + a, self._integrator.velocity + v, self._integrator.displacement + d,
+                self._sim.relative_acceleration + floor + a, floor)
 
     def _run(self, t_ns: np.ndarray, accel: np.ndarray, grid: np.ndarray,
              rows_in: np.ndarray) -> SampleResponse:
@@ -338,7 +353,8 @@ class SampleSimulation:
         """
         count = t_ns.size
         motion = self._motion
-        seat_a, body_a = np.empty(count), np.empty((count, 6))
+        on_seat = self._sim.has_seat           # the input is the floor under a seat
+        seat_a, body_a, floor_a = np.empty(count), np.empty((count, 6)), np.empty(count)
         if motion:
             seat_v, seat_d = np.empty(count), np.empty(count)
             rel_d, rel_v = np.empty((count, 6)), np.empty((count, 6))
@@ -348,9 +364,11 @@ class SampleSimulation:
         rows = None
         if self._substeps:
             rows = self._substep_rows(max(0, int(grid[-1]) - self._k),
-                                      len(COMFORT_BODIES) + 1 + len(self._comfort_streams))
+                                      len(COMFORT_BODIES) + 1 + on_seat
+                                      + len(self._comfort_streams))
         i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
-        seat_a[:i], body_a[:i] = self._current[0], self._current[3]
+        seat_a[:i], body_a[:i], floor_a[:i] = (self._current[0], self._current[3],
+                                               self._current[4])
         if motion:
             seat_v[:i], seat_d[:i] = self._current[1], self._current[2]
             rel_d[:i], rel_v[:i] = sim.displacement, sim.velocity
@@ -365,22 +383,33 @@ class SampleSimulation:
             if motion:
                 seat_v[i:j], seat_d[i:j] = self._integrator.update(seat, at=2 * steps)
             body = sim.advance(seat)
+            surface = sim.last_seat_accelerations[:, 0] if on_seat else seat[2::2]
             if rows is not None:
                 block = rows[done:done + m]
-                block[:, 0] = seat[2::2]
+                block[:, 0] = surface
                 for column, body_index in enumerate(COMFORT_BODIES, 1):
                     block[:, column] = body[:, body_index]
-                for column, stream in enumerate(self._comfort_streams, 1 + len(COMFORT_BODIES)):
+                streams_at = 1 + len(COMFORT_BODIES)
+                if on_seat:
+                    block[:, streams_at] = seat[2::2]
+                    streams_at += 1
+                for column, stream in enumerate(self._comfort_streams, streams_at):
                     stream.values_on_grid(first + 1, 1.0, m, dt, out=block[:, column])
                 done += m
-            seat_a[i:j] = seat[2 * steps]
+            seat_a[i:j] = surface[steps - 1]
+            floor_a[i:j] = seat[2 * steps]
             body_a[i:j] = body[steps - 1]
             if motion:
                 rel_d[i:j] = sim.last_displacements[steps - 1]
                 rel_v[i:j] = sim.last_velocities[steps - 1]
+                if on_seat:          # the seat surface rides the floor by the pelvis's own
+                    seat_d[i:j] += sim.last_seat_displacements[steps - 1, 0]
+                    seat_v[i:j] += sim.last_seat_velocities[steps - 1, 0]
             self._k = last
-            self._current = (float(seat[-1]), self._integrator.velocity,
-                             self._integrator.displacement, body[-1].copy())
+            d, v, _ = sim.pelvis_relative
+            self._current = (float(surface[-1]), self._integrator.velocity + v,
+                             self._integrator.displacement + d, body[-1].copy(),
+                             float(seat[-1]))
             for stream in self._streams:
                 stream.drop_before(last * dt)
             i = j
@@ -390,7 +419,8 @@ class SampleSimulation:
                       if motion else (None,) * 5)
         return SampleResponse(t_ns.copy(), rows_in.copy(), state_t_ns, accel.copy(), seat_a,
                               *kinematics, body_a,
-                              None if rows is None else Substeps(rows[:done]))
+                              None if rows is None else Substeps(rows[:done]),
+                              floor_a if on_seat else None)
 
     def _substep_rows(self, count: int, width: int) -> np.ndarray:
         """The substep rows of a batch, in one buffer kept from batch to batch: fresh pages

@@ -114,6 +114,7 @@ class ReplaySummary:
     unstable_step: list[str] = field(default_factory=list)   # why the figures are meaningless
     messages_written: int = 0
     log_start_ns: int | None = None     # log (receive) time of the first seat sample
+    seat: dict | None = None            # the seat under the pelvis (Simulator.seat_summary)
 
     @property
     def speed(self) -> float:
@@ -143,6 +144,7 @@ class ReplaySummary:
             'comfort': self.comfort.to_dict() if self.comfort else None,
             'problems': self.problems, 'out': self.out, 'unstable_step': self.unstable_step,
             'messages_written': self.messages_written, 'log_start_ns': self.log_start_ns,
+            **({} if self.seat is None else {'seat': self.seat}),
         }
 
     def format_text(self) -> str:
@@ -155,6 +157,7 @@ class ReplaySummary:
                  f'{_text(self.seat_input.get("bandwidth_hz"))} Hz (half its rate)',
                  f'seat position: {self.seat_input.get("seat_position", "")}',
                  f'seat: peak {self.seat_peak:.4g} m/s^2, rms {self.seat_rms:.4g} m/s^2',
+                 *([] if self.seat is None else [seat_text(self.seat)]),
                  f'{"body":<10}{"peak AR":>10}{"rms AR":>10}   (whole log, absolute '
                  'acceleration over the seat\'s)']
         for name in BODY_NAMES:
@@ -291,7 +294,8 @@ class _Replay:
         self.ratios = RunningRatios(options.ratios_window_s)
         self.ratio_cadence = Cadence(contract.period_ns(options.ratios_rate_hz))
         self.comfort_cadence = Cadence(contract.period_ns(options.comfort_rate_hz))
-        self.meters = SubstepComfort(options.weighting, sim.dt, horizontal=log.horizontal)
+        self.meters = SubstepComfort(options.weighting, sim.dt, horizontal=log.horizontal,
+                                     floor=sim.has_seat)
         self.driver_problems: list[str] = []
         self.unanswered = 0
         self.rows_done = 0                            # input rows answered or skipped
@@ -335,7 +339,7 @@ class _Replay:
         if block.angular is not None and kind is not None and self.log.angular:
             self.position.angular = kind
             self.meters = SubstepComfort(self.options.weighting, self.sim.dt, horizontal=True,
-                                         rotation=True)
+                                         rotation=True, floor=self.sim.has_seat)
         elif self.position.active:
             raise ValueError(f'{self.log.topic} ({self.log.type_name}) carries no angular '
                              'motion: a seat position needs angular velocity (Imu) or '
@@ -372,7 +376,7 @@ class _Replay:
         if self.origin is None:
             self.origin = int(r.state_t_ns[0])
         self.samples += len(r.t_ns)
-        self.whole.update(r.sample_acceleration, r.acceleration)
+        self.whole.update(r.ratio_seat, r.acceleration)
         inserts = self._periodic(r, log_times)
         for tap in self.taps:
             tap(r)
@@ -409,7 +413,7 @@ class _Replay:
                 if row > lo:
                     if kind == 'ratios':
                         self.ratios.update((int(r.state_t_ns[row - 1]) - self.origin) * 1e-9,
-                                           r.sample_acceleration[lo:row], r.acceleration[lo:row])
+                                           r.ratio_seat[lo:row], r.acceleration[lo:row])
                     else:
                         sub_hi = (len(comfort) if row == len(r.t_ns) else int(np.searchsorted(
                             sub_end_ns, int(r.state_t_ns[row - 1]) + half_step, side='right')))
@@ -489,8 +493,18 @@ class _Replay:
             seat_input=seat_input_dict(self.frame, bandwidth, self.position),
             out=str(writer.path) if writer else None,
             messages_written=writer.message_count if writer else 0,
-            log_start_ns=self.first_log_time_ns,
+            log_start_ns=self.first_log_time_ns, seat=self.sim.seat_summary(),
             unstable_step=step_end_problems(self.sim.params, self.sim.integration))
+
+
+def seat_text(seat: dict) -> str:
+    """One line of the seat under the pelvis (Simulator.seat_summary)."""
+    text = f'seat under the pelvis: {seat["preset"]} (the input is the floor)'
+    if seat['suspended']:
+        text += (f'; suspension travel up to {1e3 * seat["max_travel_m"]:.1f} mm of '
+                 f'+-{1e3 * seat["free_travel_m"]:.0f} mm free, '
+                 f'{seat["end_stop_contacts"]} end-stop contacts')
+    return text
 
 
 def _finite(value):
@@ -509,15 +523,20 @@ def comfort_notes(meters: SubstepComfort, bandwidth_hz: float | None) -> tuple[s
     shown = (f'the input shows seat motion up to {bandwidth_hz:.6g} Hz (half its rate); '
              'above that the figures hold only what interpolation between samples gives'
              if bandwidth_hz else 'the input rate is unknown')
-    return (f'rated from the model\'s {meters.substep_rate_hz:.6g} Hz substeps decimated to '
-            f'{meters.fs:.6g} Hz: the seat as the model sees it (the input interpolated), head '
-            'and torso as the model computes them', shown,
-            'the occupant model is vertical only: seat_x, seat_y (Wd), seat_rx, seat_ry, '
-            'seat_rz (We on the angular acceleration, with angular input: a_w and MTVV in '
-            'rad/s², VDV in rad/s^1.75, no Annex C class) and seat_total (point '
-            'vibration total value, ISO 2631-1 8.2) rate the seat alone' if meters.horizontal
-            else 'the input is the vertical alone (one CSV column): no seat_x, seat_y or '
-                 'seat_total')
+    floor = (('input.mounting floor: seat is the seat surface (the pelvis on the seat the '
+              'model carries), floor the input under it; the seat is modelled vertical only, so '
+              'seat_x, seat_y and the seat\'s rotations are the floor\'s',)
+             if contract.FLOOR_LOCATION in meters.vertical_locations else ())
+    return floor + (
+        f'rated from the model\'s {meters.substep_rate_hz:.6g} Hz substeps decimated to '
+        f'{meters.fs:.6g} Hz: the seat as the model sees it (the input interpolated), head '
+        'and torso as the model computes them', shown,
+        'the occupant model is vertical only: seat_x, seat_y (Wd), seat_rx, seat_ry, '
+        'seat_rz (We on the angular acceleration, with angular input: a_w and MTVV in '
+        'rad/s², VDV in rad/s^1.75, no Annex C class) and seat_total (point '
+        'vibration total value, ISO 2631-1 8.2) rate the seat alone' if meters.horizontal
+        else 'the input is the vertical alone (one CSV column): no seat_x, seat_y or '
+             'seat_total')
 
 
 def seat_input_dict(frame: SeatFrame, bandwidth_hz: float | None,

@@ -28,7 +28,7 @@ class MarkerStream:
 
     def inserts(self, r) -> list[tuple[int, int, bytes]]:
         """Marker messages due in the response block ``r`` (a SampleResponse)."""
-        rows, peaks = self.sampler.take(r.state_t_ns, r.sample_acceleration, r.acceleration)
+        rows, peaks = self.sampler.take(r.state_t_ns, r.ratio_seat, r.acceleration)
         if not len(rows):
             return []
         frames = self.geometry.frames(r.relative_displacement[rows], r.seat_displacement[rows],

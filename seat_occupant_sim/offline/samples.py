@@ -31,10 +31,10 @@ def rate_samples(chunks: Iterable[tuple[np.ndarray, np.ndarray]], params, integr
     meters = None
     for response in run:
         rows = response.substeps.rows
-        if meters is None:
-            horizontal = rows.shape[1] > 1 + len(contract.COMFORT_BODY_NAMES)
-            rotation = rows.shape[1] > 3 + len(contract.COMFORT_BODY_NAMES)
-            meters = SubstepComfort(weighting, sim.dt, horizontal=horizontal, rotation=rotation)
+        if meters is None:   # the seat, the bodies, the floor under a seat, then the axes
+            axes = rows.shape[1] - 1 - len(contract.COMFORT_BODY_NAMES) - sim.has_seat
+            meters = SubstepComfort(weighting, sim.dt, horizontal=axes > 0, rotation=axes > 2,
+                                    floor=sim.has_seat)
         meters.update(rows)
     if meters is None:
         raise ValueError('no seat sample could be run through the occupant model: '

@@ -32,10 +32,10 @@ class DriveTap:
         self._head: list[np.ndarray] = []
 
     def __call__(self, r) -> None:
-        self.accel.add(r.state_t_ns, np.column_stack((r.sample_acceleration, r.acceleration)))
-        rows, peaks = self.sampler.take(r.state_t_ns, r.sample_acceleration, r.acceleration)
+        self.accel.add(r.state_t_ns, np.column_stack((r.ratio_seat, r.acceleration)))
+        rows, peaks = self.sampler.take(r.state_t_ns, r.ratio_seat, r.acceleration)
         self.peaks.add(r.state_t_ns[rows], peaks)
-        self._seat.append(np.array(r.sample_acceleration, float))
+        self._seat.append(np.array(r.ratio_seat, float))
         self._head.append(np.array(r.acceleration[:, HEAD], float))
 
     def series(self) -> tuple[np.ndarray, np.ndarray]:
