@@ -79,6 +79,7 @@ VERTICAL_LOCATIONS = ('seat', 'head', 'torso')
 # (ISO 10326-1: a_w of the seat surface over the floor's, %); with input.mounting seat neither.
 FLOOR_LOCATION = 'floor'
 SEAT_KEY = 'SEAT_percent'
+SEAT_FIELD = 'seat_percent'            # RideComfort's field of it (on the 'seat' location)
 HORIZONTAL_LOCATIONS = ('seat_x', 'seat_y')
 ROTATION_LOCATIONS = ('seat_rx', 'seat_ry', 'seat_rz')   # roll, pitch, yaw of the seat
 ROTATION_WEIGHTING = 'We'

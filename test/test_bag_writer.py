@@ -171,7 +171,8 @@ def test_ratio_layout_with_its_constant_string_encodes_like_mcap_ros2():
     ('h', 'W', '')])
 def test_ride_comfort_layout_encodes_like_mcap_ros2(location, weighting, comfort):
     """A RideComfort per (location, class) layout: strings of every length and alignment."""
-    values = dict(zip(contract.COMFORT_FIELDS, (0.5, 0.25, 1.5, 2.0, 3.0, 1.25, 1.75, 60.0)))
+    values = dict(zip(contract.COMFORT_FIELDS + (contract.SEAT_FIELD,),
+                      (0.5, 0.25, 1.5, 2.0, 3.0, 1.25, 1.75, 60.0, 87.5)))
     layout = HeaderedLayout('seat', ride_comfort_fields(location, weighting, comfort))
     row = layout.encode([7 * 10**9 + 11], **{k: [v] for k, v in values.items()})
     name = 'seat_occupant_msgs/msg/RideComfort'

@@ -5,7 +5,8 @@
 std_msgs/Header header
 
 string location               # "seat", "head", "torso" (vertical weighting; the model is
-                              # vertical), "seat_x", "seat_y" (fore-aft, lateral seat, Wd),
+                              # vertical), "floor" (the input under a seat, with
+                              # input.mounting floor; "seat" is then the seat surface), "seat_x", "seat_y" (fore-aft, lateral seat, Wd),
                               # "seat_total" (point vibration total value, ISO 2631-1 8.2)
 string weighting              # frequency weighting applied: "Wk", "Wb", "Wd", ...
 
@@ -19,3 +20,7 @@ float64 vdv_ratio             # vdv / (a_w * duration^(1/4)) (insufficient above
 string comfort                # ISO 2631-1 Annex C reaction(s), e.g. "fairly uncomfortable"
 
 float64 duration_s            # length of the signal these figures cover, s
+float64 seat_percent          # SEAT value (ISO 10326-1), on "seat" with input.mounting floor:
+                              # a_w of the seat surface / a_w of the floor x 100 %, this
+                              # weighting; 0 (undefined) on the other locations, with
+                              # input.mounting seat and while the floor is at rest

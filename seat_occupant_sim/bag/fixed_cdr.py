@@ -28,7 +28,8 @@ def ride_comfort_fields(location: str, weighting: str, comfort: str) -> tuple:
     a layout per (location, weighting, class) encodes it like the fixed-size messages."""
     numbers = [(name, '<f8', 1) for name in contract.COMFORT_FIELDS]
     return (('location', 'string', location), ('weighting', 'string', weighting),
-            *numbers[:-1], ('comfort', 'string', comfort), numbers[-1])
+            *numbers[:-1], ('comfort', 'string', comfort), numbers[-1],
+            (contract.SEAT_FIELD, '<f8', 1))
 
 
 HEALTH_STRINGS = ('factors', 'axes', 'dominant_axis', 'zone')

@@ -27,3 +27,12 @@ def seat_value_percent(figures: Mapping) -> float | None:
     if not floor.a_w > 0.0:
         return math.nan
     return 100.0 * seat.a_w / floor.a_w
+
+
+def published_seat_values(figures: Mapping) -> dict[str, float]:
+    """RideComfort's seat_percent of each location of ``figures``, as both drivers publish
+    it: the SEAT value on 'seat' with a floor location, 0 (undefined) everywhere else."""
+    value = seat_value_percent(figures)
+    seat = contract.VERTICAL_LOCATIONS[0]
+    return {location: contract.published(value) if location == seat and value is not None
+            else contract.UNDEFINED_OUT for location in figures}

@@ -51,3 +51,13 @@ def load_seat(name: str) -> SeatParams | None:
                           free_travel=suspension['free_travel_m'])
     except ParameterError as error:
         raise ParameterError(f'{path.name}: {error}') from None
+
+
+def seat_text(seat: dict) -> str:
+    """One line of the seat under the pelvis (Simulator.seat_summary)."""
+    text = f'seat under the pelvis: {seat["preset"]} (the input is the floor)'
+    if seat['suspended']:
+        text += (f'; suspension travel up to {1e3 * seat["max_travel_m"]:.1f} mm of '
+                 f'+-{1e3 * seat["free_travel_m"]:.0f} mm free, '
+                 f'{seat["end_stop_contacts"]} end-stop contacts')
+    return text

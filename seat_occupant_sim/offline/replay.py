@@ -43,9 +43,11 @@ from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog
 from seat_occupant_sim.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_COMPRESSION, Ros2McapWriter
 from seat_occupant_sim.comfort.health import assess_meter_figures, message_fields
 from seat_occupant_sim.comfort.report import ComfortReport, LocationFigures, build_report
+from seat_occupant_sim.comfort.seat_value import published_seat_values
 from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams, Simulator
 from seat_occupant_sim.model.running_ratios import RunningRatios
+from seat_occupant_sim.model.seats import seat_text
 from seat_occupant_sim.model.step import step_end_problems
 from seat_occupant_sim.offline.driver import simulate_samples
 from seat_occupant_sim.offline.replay_markers import MarkerStream
@@ -443,10 +445,12 @@ class _Replay:
             return [(out.ratios_id, row[0].tobytes())]
         messages = []
         every = self.meters.figures()
+        seat_values = published_seat_values(every)
         for location, figures in every.items():
             layout = out.comfort_layout(location, figures.weighting, figures.comfort_text)
             row = layout.encode([stamp_ns], **{name: [contract.published(getattr(figures, name))]
-                                               for name in contract.COMFORT_FIELDS})
+                                               for name in contract.COMFORT_FIELDS},
+                                **{contract.SEAT_FIELD: [seat_values[location]]})
             messages.append((out.comfort_id, row[0].tobytes()))
         health = assess_meter_figures(every)
         if health is not None:
@@ -495,16 +499,6 @@ class _Replay:
             messages_written=writer.message_count if writer else 0,
             log_start_ns=self.first_log_time_ns, seat=self.sim.seat_summary(),
             unstable_step=step_end_problems(self.sim.params, self.sim.integration))
-
-
-def seat_text(seat: dict) -> str:
-    """One line of the seat under the pelvis (Simulator.seat_summary)."""
-    text = f'seat under the pelvis: {seat["preset"]} (the input is the floor)'
-    if seat['suspended']:
-        text += (f'; suspension travel up to {1e3 * seat["max_travel_m"]:.1f} mm of '
-                 f'+-{1e3 * seat["free_travel_m"]:.0f} mm free, '
-                 f'{seat["end_stop_contacts"]} end-stop contacts')
-    return text
 
 
 def _finite(value):

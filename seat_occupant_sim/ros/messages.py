@@ -60,14 +60,17 @@ def fill_ratios(msg, stamp_ns: int, ratios) -> None:
     msg.sample_count = int(ratios.sample_count)
 
 
-def fill_comfort(msg, stamp_ns: int, location: str, figures) -> None:
-    """RideComfort from ComfortFigures of one location."""
+def fill_comfort(msg, stamp_ns: int, location: str, figures,
+                 seat_percent: float = contract.UNDEFINED_OUT) -> None:
+    """RideComfort from ComfortFigures of one location and its seat_percent
+    (comfort.seat_value.published_seat_values)."""
     set_stamp(msg.header.stamp, stamp_ns)
     msg.location = location
     msg.weighting = figures.weighting
     for name in contract.COMFORT_FIELDS:
         setattr(msg, name, contract.published(getattr(figures, name)))
     msg.comfort = ' / '.join(figures.comfort)
+    msg.seat_percent = seat_percent
 
 
 def fill_health(msg, stamp_ns: int, fields: dict) -> None:

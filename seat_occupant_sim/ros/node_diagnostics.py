@@ -8,6 +8,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 
 from seat_occupant_sim.model import aot
+from seat_occupant_sim.model.seats import seat_text
 from seat_occupant_sim.ros import diagnostics as diag
 from seat_occupant_sim.seat_motion import InputState
 
@@ -87,7 +88,8 @@ class NodeDiagnostics:
                                   ('tick_errors', self.tick_errors),
                                   ('pending_until_reset', ','.join(sorted(self.pending_reset))),
                                   ('kernels', kernels),
-                                  ('unstable_step', '; '.join(self.unstable))])
+                                  ('unstable_step', '; '.join(self.unstable))]
+                                 + self._seat_values())
         if self.divergences or self.tick_errors:
             return self.diag_status('model', diag.ERROR,
                                f'state went non-finite {self.divergences} time(s), tick failed '
@@ -99,7 +101,18 @@ class NodeDiagnostics:
         if kernels != 'aot':  # works, but numba's JIT makes the node far heavier
             return self.diag_status('model', diag.WARN,
                                f'finite; kernels: {kernels}', values)
-        return self.diag_status('model', diag.OK, 'finite', values)
+        seat = self.sim.seat_summary()
+        return self.diag_status('model', diag.OK, 'finite' if seat is None else
+                                f'finite; {seat_text(seat)}', values)
+
+    def _seat_values(self) -> list:
+        """The seat under the pelvis (Simulator.seat_summary: its suspension's end-stop
+        contacts and largest travel since reset), as the replay summary gives it."""
+        seat = self.sim.seat_summary()
+        if seat is None:
+            return [('mounting', 'seat')]
+        return [(k if k == 'mounting' else f'seat_{k}', v) for k, v in seat.items()
+                if v is not None]
 
     def _parameter_status(self):
         values = diag.key_values([(f'refused_{i}', p)
@@ -121,7 +134,8 @@ class NodeDiagnostics:
             f'{source}; publishing state at {s["publish_rate_hz"]:g} Hz, ratios over '
             f'{s["ratios.window_s"]:g} s at {s["ratios.rate_hz"]:g} Hz, comfort '
             f'({s["comfort.weighting"]}) at {s["comfort.rate_hz"]:g} Hz'
-            + (', ' + self.recorder.describe() if self.recorder else ''))
+            + (', ' + self.recorder.describe() if self.recorder else '')
+            + ('' if p.seat is None else f'; the input is the floor under the seat {p.seat.name}'))
         if aot.status() != 'aot':
             self.get_logger().warning(f'compiled kernels: {aot.status()}; numba\'s JIT makes '
                                       'the node much larger than the ahead-of-time build '

@@ -6,6 +6,7 @@ import numpy as np
 
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.health import assess_meter_figures, message_fields
+from seat_occupant_sim.comfort.seat_value import published_seat_values
 from seat_occupant_sim.comfort.substep_comfort import COMFORT_BODIES
 from seat_occupant_sim.model import BODY_NAMES
 from seat_occupant_sim.ros.gc_tuning import schedule_collections
@@ -26,12 +27,15 @@ class NodeOutputs:
         self.state_heard = self.state_pub.get_subscription_count() > 0
         self.seat_heard = self.seat_pub is not None and self.seat_pub.get_subscription_count() > 0
 
-    def _add_comfort_rows(self, seat_ends, accel) -> None:
-        """The tick's substep rows to the comfort filters: seat, the rated bodies and (from
-        a topic) the levelled horizontals."""
-        bodies = accel[:, COMFORT_BODIES]
-        self.comfort.add(seat_ends, np.hstack((bodies, self.seat_xy)) if self.topic_mode
-                         else bodies)
+    def _add_comfort_rows(self, seat_ends, accel, floor_ends) -> None:
+        """The tick's substep rows to the comfort filters: seat, the rated bodies, the floor
+        (with a seat under the pelvis) and (from a topic) the levelled horizontals."""
+        columns = [accel[:, COMFORT_BODIES]]
+        if floor_ends is not None:
+            columns.append(floor_ends[:, None])
+        if self.topic_mode:
+            columns.append(self.seat_xy)
+        self.comfort.add(seat_ends, columns[0] if len(columns) == 1 else np.hstack(columns))
 
     def _publish_ratios(self) -> None:
         if self.started:
@@ -46,8 +50,9 @@ class NodeOutputs:
             return
         stamp = self.planner.stamp_ns(self.sim.time)
         every = self.comfort.figures()
+        seat_values = published_seat_values(every)
         for location, figures in every.items():
-            fill_comfort(self.comfort_msg, stamp, location, figures)
+            fill_comfort(self.comfort_msg, stamp, location, figures, seat_values[location])
             self.comfort_pub.publish(self.comfort_msg)
         health = assess_meter_figures(every)      # the exposure so far (comfort.health)
         if health is not None:

@@ -50,8 +50,13 @@ class NodeSeatMotion:
         return self.topic_input.seat_acceleration(times + offset)
 
     def _seat_kinematics(self, seat: np.ndarray) -> tuple[float, float, float]:
-        """Seat (displacement, velocity, acceleration) at the end of the tick."""
+        """Seat surface (displacement, velocity, acceleration) at the end of the tick: the
+        input's, and with a seat under the pelvis the pelvis's motion over it added."""
         if not self.topic_mode:
-            return self.seat_end
-        velocity, displacement = self.integrator.update(seat)
-        return float(displacement[-1]), float(velocity[-1]), float(seat[-1])
+            base = self.seat_end
+        else:
+            velocity, displacement = self.integrator.update(seat)
+            base = float(displacement[-1]), float(velocity[-1]), float(seat[-1])
+        if not self.sim.has_seat:
+            return base
+        return tuple(b + p for b, p in zip(base, self.sim.pelvis_relative))

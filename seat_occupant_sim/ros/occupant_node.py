@@ -148,7 +148,8 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         # rotation only from a topic (every input type carries angular motion)
         self.comfort = TickFeed(SubstepComfort(self.settings['comfort.weighting'], self.dt,
                                                horizontal=self.topic_mode,
-                                               rotation=self.topic_mode),
+                                               rotation=self.topic_mode,
+                                               floor=self.sim.has_seat),
                                 capacity=2 * round(COMFORT_FILTER_PERIOD_S / self.dt))
         self.source = None if self.topic_mode else build_source(self.settings)
         self.integrator = SeatIntegrator(self.dt) if self.topic_mode else None
@@ -215,9 +216,11 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         if not self.sim.is_finite():
             self._diverged()
             return
-        seat_ends = seat[2::2]
+        seat_ends, floor_ends = seat[2::2], None
+        if self.sim.has_seat:      # the input is the floor: the seat surface is the pelvis
+            seat_ends, floor_ends = self.sim.last_seat_accelerations[:, 0], seat_ends
         self.ratios.update(self.sim.time, seat_ends, accel)
-        self._add_comfort_rows(seat_ends, accel)
+        self._add_comfort_rows(seat_ends, accel, floor_ends)
         seat_now = self.seat_now = self._seat_kinematics(seat)
         stamp_ns = self.planner.stamp_ns(self.sim.time)
         if self.state_heard and (self.state_cadence is None or self.state_cadence.due(stamp_ns)):

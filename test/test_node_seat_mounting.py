@@ -1,0 +1,55 @@
+"""occupant_node with a seat under the pelvis: input.mounting and seat.preset are structural
+(validated together, a refusal with the reason, applied at ~/reset), and then the node rates
+the seat surface as `seat` and the input as `floor`, publishes the SEAT value on the seat's
+RideComfort and counts the suspension's end-stop contacts in its diagnostics."""
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray
+from std_srvs.srv import Trigger
+
+from helpers.graph import diagnostic_values
+from helpers.node_process import NodeProcess
+from seat_occupant_msgs.msg import RideComfort
+
+
+def test_a_seat_applies_at_reset_and_the_node_rates_floor_and_seat_surface(tmp_path, probe):
+    comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    # 2 Hz, 1 g at the floor: 62 mm of floor travel near the suspension's 1.5 Hz resonance,
+    # so its frame runs beyond the +-40 mm free travel onto the end stops
+    with NodeProcess(tmp_path, excitation__frequency_hz=2.0) as node:
+        probe.wait_for(lambda: any(m.location == 'torso' for m in comfort), 60, 'comfort')
+        assert {m.location for m in comfort} == {'seat', 'head', 'torso'}
+        assert all(m.seat_percent == 0.0 for m in comfort)     # undefined: no floor
+        refused = probe.set_parameters('occupant_node', seat__preset='car_cushion')[0]
+        assert not refused.successful
+        assert 'needs input.mounting floor' in refused.reason, refused.reason
+        unknown = probe.set_parameters('occupant_node', input__mounting='ceiling')[0]
+        assert not unknown.successful and 'one of seat, floor' in unknown.reason
+        results = probe.set_parameters('occupant_node', input__mounting='floor',
+                                       seat__preset='suspension_seat')
+        assert all(r.successful for r in results), [r.reason for r in results]
+        response = probe.call(Trigger, '/occupant_node/reset', Trigger.Request())
+        assert response.success
+        assert 'input.mounting' in response.message and 'seat.preset' in response.message
+        count = len(comfort)
+        probe.wait_for(lambda: any(m.location == 'floor' and m.duration_s > 5.0
+                                   for m in comfort[count:]), 90, '5 s of floor comfort')
+        # the round's messages come one by one (seat, head, torso, floor): floor is its last
+        reports = len(diagnostics)
+        probe.wait_for(lambda: len(diagnostics) > reports, 30, 'diagnostics after the seat')
+        assert node.alive()
+    after = comfort[count:]
+    assert {m.location for m in after} == {'seat', 'head', 'torso', 'floor'}
+    last = {m.location: m for m in after}
+    # one round: the SEAT value is the seat surface's a_w over the floor's, on 'seat' alone
+    assert last['seat'].header.stamp == last['floor'].header.stamp
+    assert last['seat'].seat_percent == 100.0 * last['seat'].a_w / last['floor'].a_w
+    assert math.isfinite(last['seat'].seat_percent) and last['seat'].seat_percent > 0.0
+    assert all(last[name].seat_percent == 0.0 for name in ('head', 'torso', 'floor'))
+    model = diagnostic_values(diagnostics[-1], 'model')
+    assert model['mounting'] == 'floor' and model['seat_preset'] == 'suspension_seat'
+    assert int(model['seat_end_stop_contacts']) >= 1, model
+    assert float(model['seat_max_travel_m']) > float(model['seat_free_travel_m']), model
+    assert 'end-stop contacts' in model['_message'], model
