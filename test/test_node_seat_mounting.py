@@ -10,11 +10,12 @@ from std_srvs.srv import Trigger
 
 from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
-from seat_occupant_msgs.msg import RideComfort
+from seat_occupant_msgs.msg import OccupantState, RideComfort
 
 
 def test_a_seat_applies_at_reset_and_the_node_rates_floor_and_seat_surface(tmp_path, probe):
     comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
+    states = probe.listen(OccupantState, 'occupant/state')
     diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
     # 2 Hz, 1 g at the floor: 62 mm of floor travel near the suspension's 1.5 Hz resonance,
     # so its frame runs beyond the +-40 mm free travel onto the end stops
@@ -33,13 +34,17 @@ def test_a_seat_applies_at_reset_and_the_node_rates_floor_and_seat_surface(tmp_p
         response = probe.call(Trigger, '/occupant_node/reset', Trigger.Request())
         assert response.success
         assert 'input.mounting' in response.message and 'seat.preset' in response.message
-        count = len(comfort)
+        count, state_count = len(comfort), len(states)
         probe.wait_for(lambda: any(m.location == 'floor' and m.duration_s > 5.0
                                    for m in comfort[count:]), 90, '5 s of floor comfort')
         # the round's messages come one by one (seat, head, torso, floor): floor is its last
         reports = len(diagnostics)
         probe.wait_for(lambda: len(diagnostics) > reports, 30, 'diagnostics after the seat')
         assert node.alive()
+    assert 'tick failed' not in node.output(), node.output()
+    assert len(states) > state_count + 100
+    assert all(math.isfinite(v) for m in states[state_count:]
+               for v in (m.seat_acceleration, *m.displacement, *m.velocity))
     after = comfort[count:]
     assert {m.location for m in after} == {'seat', 'head', 'torso', 'floor'}
     last = {m.location: m for m in after}

@@ -11,6 +11,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from helpers.graph import Probe, stamp_s
+from seat_occupant_sim import contract
 from test_bag_fixtures import occupant_msgs
 
 DOMAIN = int(os.environ['ROS_DOMAIN_ID'])
@@ -83,19 +84,29 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
     assert offline.vdv_exposure == pytest.approx(live.vdv, rel=0.01)
 
 
+# The sensor on the seat surface (the default), and on the floor under a car seat's cushion
+# (input.mounting floor: the seat surface is then the pelvis on it, the input rated as floor).
+MOUNTINGS = [{}, {'input.mounting': 'floor', 'seat.preset': 'car_cushion'}]
+
+
+@pytest.mark.parametrize('mounting', MOUNTINGS, ids=['seat', 'floor'])
 def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_path,
-                                                                           monkeypatch):
+                                                                           monkeypatch,
+                                                                           mounting):
     """The same logged drive (a) offline through the engine and (b) live through the player
     (replay --live --clock) into occupant_node under use_sim_time: every sample taken and
     stepped on (the seat acceleration the model saw is the offline one), settled running peak
-    ARs within 0.5 %, comfort a_w within 1 %."""
+    ARs within 0.5 %, comfort a_w within 1 %; on the floor the SEAT value within 0.5 %."""
     occupant_msgs()
     from helpers.cli import play_live
     from helpers.node_process import NodeProcess
     from seat_occupant_sim.bag import read_seat_motion
-    from seat_occupant_sim.model import load_config_file
+    from seat_occupant_sim.comfort.seat_value import seat_value_percent
+    from seat_occupant_sim.model import model_from_options
+    from seat_occupant_sim.model.options import read_config_options
     from seat_occupant_sim.offline import rate_samples, ReplayOptions, run_replay
     from test_bag_fixtures import GRAVITY, imu, T0_NS, write_foreign
+    model = model_from_options({**read_config_options('config/occupant.yaml'), **mounting})
     monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
     # 12 s of 5 Hz, 2 m/s^2 at 200 Hz, a vehicle IMU's rate class (comfort comes from the
     # model's substeps whatever the rate). At 500 Hz and more, rclpy's executor, which also
@@ -119,7 +130,8 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     try:
         with NodeProcess(tmp_path, excitation__source='topic', use_sim_time=True,
                          input__delay_s=delay_s, stepping__max_catchup_s=1.0,
-                         recording__enabled=True, recording__path=str(record)) as node:
+                         recording__enabled=True, recording__path=str(record),
+                         **{k.replace('.', '__'): v for k, v in mounting.items()}) as node:
             probe.wait_for(lambda: probe.node.count_subscribers('/seat/imu')
                            and probe.node.count_publishers('/occupant/state'), 60,
                            'the node up and subscribed')
@@ -150,8 +162,7 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     assert (last['late_samples'], last['lost_in_transport'], last['rejected_total']) == (
         '0', '0', '0'), last
     out = tmp_path / 'offline.mcap'
-    summary = run_replay(log, *load_config_file('config/occupant.yaml'),
-                         options=ReplayOptions(out=out))
+    summary = run_replay(log, *model, options=ReplayOptions(out=out))
     # one search on the same samples: the node found the vertical where the replay did
     found_s = summary.seat_input['vertical_found_after_s']
     assert float(last['vertical_found_after_s']) == pytest.approx(found_s, abs=1e-6), last
@@ -173,9 +184,18 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     live_seat = np.array([m.seat_acceleration for m in live_states])
     on_log = (live_t >= stamps[0]) & (live_t <= stamps[-1])
     assert on_log.sum() > 0.5 * LIVE_SAMPLES           # a tick after a stall steps several
-    expected = np.interp(live_t[on_log], [stamp_ns(m) for m in offline_states],
-                         [m.seat_acceleration for m in offline_states])
-    np.testing.assert_allclose(live_seat[on_log], expected, atol=5e-3)
+    offline_seat = np.array([m.seat_acceleration for m in offline_states])
+    atol = 5e-3
+    if mounting:
+        # On the floor the seat surface is the model's pelvis: not linear between samples (the
+        # chord is off by at most max|second difference| / 8), and it carries the model's own
+        # history: the live model ran the heartbeat for the 2 s of the vertical search before
+        # the first offline state, which moves the pelvis by up to 0.019 m/s^2 (measured: the
+        # model at rest, and the settled difference here), held to 0.03.
+        on_log &= live_t >= stamp_ns(offline_states[0])
+        atol += np.abs(np.diff(offline_seat, 2)).max() / 8 + 0.03
+    expected = np.interp(live_t[on_log], [stamp_ns(m) for m in offline_states], offline_seat)
+    np.testing.assert_allclose(live_seat[on_log], expected, atol=atol)
     live_comfort = {m.location: m for topic, m in decoded if topic == '/occupant/ride_comfort'}
     live_ratios = [m for topic, m in decoded if topic == '/occupant/acceleration_ratios']
     offline_ratios = [m for topic, m in offline if topic == '/occupant/acceleration_ratios']
@@ -187,11 +207,14 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     until_ns = origin_ns + round(live_comfort['seat'].duration_s * 1e9)
     chunks = [(b.t_ns[b.t_ns <= until_ns], b.xyz[b.t_ns <= until_ns])
               for b in read_seat_motion(log).blocks()]
-    figures, _, problems = rate_samples(chunks, *load_config_file('config/occupant.yaml'))
+    figures, _, problems = rate_samples(chunks, *model)
     assert problems == [] and live_comfort['seat'].duration_s > 8.0
     head_s = (stamp_ns(offline_states[0]) - origin_ns) * 1e-9
     assert 0.0 < head_s - found_s <= delay_s + 0.01
-    for location in ('seat', 'head', 'torso'):
+    floor = (contract.FLOOR_LOCATION,) if mounting else ()
+    assert (contract.FLOOR_LOCATION in live_comfort) == (contract.FLOOR_LOCATION in figures) \
+        == bool(mounting)
+    for location in contract.VERTICAL_LOCATIONS + floor:
         live, offline_figures = live_comfort[location], figures[location]
         assert live.duration_s - offline_figures.duration_s == pytest.approx(head_s, abs=0.01)
         live_energy_a_w = live.a_w * np.sqrt(live.duration_s / offline_figures.duration_s)
@@ -205,3 +228,9 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
         t_ns = int(stamps[0]) + int(t_s * 1e9)
         live, offline_ratio = at(live_ratios, t_ns), at(offline_ratios, t_ns)
         np.testing.assert_allclose(live.peak, offline_ratio.peak, rtol=0.005)
+    # the SEAT value: the energies' shared head cancels in the ratio
+    offline_seat_value = seat_value_percent(figures)
+    if mounting:
+        assert live_comfort['seat'].seat_percent == pytest.approx(offline_seat_value, rel=0.005)
+    else:
+        assert offline_seat_value is None and live_comfort['seat'].seat_percent == 0.0

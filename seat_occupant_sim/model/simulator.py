@@ -86,7 +86,7 @@ class Simulator:
     @property
     def velocity(self) -> np.ndarray:
         """Velocity of each body relative to the seat, m/s (a copy)."""
-        return self._state[6:].copy()
+        return self._state[6:12].copy()
 
     @property
     def relative_acceleration(self) -> np.ndarray:
