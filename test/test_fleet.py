@@ -107,9 +107,13 @@ def test_table_is_the_replay_of_each_log_and_a_rerun_skips(fleet, client, tmp_pa
             assert row[f'{body}_peak_ar'] == summary['peak_ratio'][body]
             assert row[f'{body}_rms_ar'] == summary['rms_ratio'][body]
         locations = summary['comfort']['locations']
+        # sensors on the seat surface (input.mounting seat): no floor, no seat
+        slots = [slot for slot in table.COMFORT_SLOTS if slot[0] != 'floor']
         assert [(loc, w) for loc in locations for w in locations[loc]] == [
-            (loc, w) for loc, w, _ in table.COMFORT_SLOTS]
-        for location, weighting, tag in table.COMFORT_SLOTS:
+            (loc, w) for loc, w, _ in slots]
+        assert row['comfort_floor_Wk_a_w'] is None and row['seat_preset'] is None
+        assert row['seat_SEAT_percent'] is None
+        for location, weighting, tag in slots:
             figures = locations[location][weighting]
             prefix = table.comfort_column(location, tag, '')
             for figure in FIGURES:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 
+from seat_occupant_sim import contract
 from seat_occupant_sim.fleet.logs import LogFile
 from seat_occupant_sim.fleet.table import (COMFORT_FIGURES, COMFORT_SLOTS, NAMES, comfort_column,
                                            health_columns)
@@ -85,6 +86,11 @@ def summary_row(log: LogFile, settings: FleetSettings, summary: dict) -> dict:
                samples=samples, input_rate_hz=rate, wall_s=summary['wall_s'],
                seat_peak_m_s2=summary['seat_peak_m_s2'], seat_rms_m_s2=summary['seat_rms_m_s2'],
                problem_count=len(summary['problems']), problems='\n'.join(summary['problems']))
+    seat = summary.get('seat')
+    if seat is not None:
+        row.update(seat_preset=seat['preset'], seat_end_stop_contacts=seat['end_stop_contacts'],
+                   seat_max_travel_m=seat['max_travel_m'],
+                   seat_SEAT_percent=(comfort or {}).get(contract.SEAT_KEY))
     for body in BODY_NAMES:
         row[f'{body}_peak_ar'] = summary['peak_ratio'][body]
         row[f'{body}_rms_ar'] = summary['rms_ratio'][body]

@@ -26,13 +26,16 @@ _TOTAL = '+'.join((contract.HORIZONTAL_WEIGHTING, contract.HORIZONTAL_WEIGHTING,
                    contract.DEFAULT_WEIGHTING)                # x, y, z, rx, ry, rz:
                   + (contract.ROTATION_WEIGHTING,) * 3)      # comfort.substep_comfort
 COMFORT_SLOTS = (tuple((loc, contract.DEFAULT_WEIGHTING, contract.DEFAULT_WEIGHTING)
-                       for loc in contract.VERTICAL_LOCATIONS)
+                       for loc in contract.VERTICAL_LOCATIONS + (contract.FLOOR_LOCATION,))
                  + tuple((loc, contract.HORIZONTAL_WEIGHTING, contract.HORIZONTAL_WEIGHTING)
                          for loc in contract.HORIZONTAL_LOCATIONS)
                  + tuple((loc, contract.ROTATION_WEIGHTING, contract.ROTATION_WEIGHTING)
                          for loc in contract.ROTATION_LOCATIONS)
                  + ((contract.TOTAL_LOCATION, _TOTAL, None),))
-_WHERE = {'seat': 'seat, vertical', 'seat_x': 'seat, fore-aft (levelled)',
+_WHERE = {'seat': 'seat, vertical (with input.mounting floor: the seat surface)',
+          contract.FLOOR_LOCATION: 'floor under the seat, vertical: the input with '
+                                   'input.mounting floor (null with mounting seat)',
+          'seat_x': 'seat, fore-aft (levelled)',
           'seat_y': 'seat, lateral (levelled)',
           'seat_rx': 'seat, roll (angular: rad/s^2, VDV rad/s^1.75; no Annex C class)',
           'seat_ry': 'seat, pitch (angular: rad/s^2, VDV rad/s^1.75; no Annex C class)',
@@ -93,6 +96,14 @@ def _columns() -> tuple[Column, ...]:
         Column('seat_peak_m_s2', pa.float64(), 'peak |seat acceleration| (gravity removed), '
                'm/s^2'),
         Column('seat_rms_m_s2', pa.float64(), 'RMS seat acceleration, m/s^2'),
+        Column('seat_preset', pa.string(), 'the seat under the pelvis with input.mounting '
+               'floor (null with mounting seat, or seat.preset rigid: no seat)'),
+        Column('seat_SEAT_percent', pa.float64(), 'SEAT value (ISO 10326-1) of that seat: '
+               'a_w of the seat surface / a_w of the floor x 100 %, Wk (null without a seat)'),
+        Column('seat_end_stop_contacts', pa.int64(), 'times its suspension ran onto an end '
+               'stop (null without a suspension)'),
+        Column('seat_max_travel_m', pa.float64(), 'largest excursion of its suspension from '
+               'rest, m (null without a suspension)'),
     ]
     for body in BODY_NAMES:
         columns += [Column(f'{body}_peak_ar', pa.float64(), f'peak |{body} acceleration| / '

@@ -15,6 +15,7 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 from seat_occupant_sim.model import BODY_NAMES
+from seat_occupant_sim.model.seats import seat_text
 from seat_occupant_sim.report.drive import Drive
 from seat_occupant_sim.report.figures import (COHERENCE_TRUSTED, COLOURS, SIGNALS,
                                               comfort_rows, measured_transmissibility,
@@ -45,7 +46,7 @@ def write_html(drive: Drive, path: str | Path, title: str) -> int:
              _html(peaks_figure(drive)),
              '<h2>Ride comfort (ISO 2631-1:1997)</h2><p>Comfort factors: seat_total is the '
              'point vibration total value with k = 1 on every axis (8.2); the health factors '
-             'are in the next section.</p>', _comfort_table(drive),
+             'are in the next section.</p>', _comfort_table(drive), _seat_paragraph(drive),
              health_section(drive.summary.comfort),
              '<h2>Seat-to-head transmissibility</h2>']
     measured = measured_transmissibility(drive)
@@ -83,6 +84,18 @@ def _summary(drive: Drive) -> str:
             '<table><tr><th class="t">body</th><th>peak AR</th><th>rms AR</th></tr>'
             f'{rows}</table><p>Whole drive, absolute acceleration over the seat\'s.</p>'
             + (f'<ul>{problems}</ul>' if problems else ''))
+
+
+def _seat_paragraph(drive: Drive) -> str:
+    """The seat under the pelvis (input.mounting floor) and its SEAT value; nothing without."""
+    s = drive.summary
+    if s.seat is None:
+        return ''
+    seat_value = s.comfort.seat_value() if s.comfort is not None else None
+    value = ('' if seat_value is None else
+             f' SEAT (ISO 10326-1, {seat_value[0]}): {_num(seat_value[1], 1)} % (a_w of the '
+             'seat surface over the floor\'s; below 100 % the seat isolates).')
+    return f'<p>{html.escape(seat_text(s.seat))}.{value}</p>'
 
 
 def _acceleration_figure(drive: Drive) -> go.Figure:
