@@ -64,6 +64,10 @@ def run(args: argparse.Namespace) -> int:
                              '--time-column NAME or --interval-column NAME')
         engine = not args.seat_only or (
             not args.settle and all(w in contract.VERTICAL_WEIGHTINGS for w in weightings))
+        if not engine and load_model(args)[0].seat is not None:
+            raise InputError('--mounting floor with a seat: the seat surface is the model\'s '
+                             '(its pelvis), rated from the engine only: give a vertical '
+                             'weighting and no --settle, or no --seat')
         report = (_engine_report(args, path, reading, weightings) if engine
                   else _filtered_report(args, path, reading, weightings))
     except (InputError, SeatMotionError, ValueError, OSError) as error:
@@ -96,7 +100,8 @@ def _engine_report(args: argparse.Namespace, path: Path, reading: dict,
         if summary.comfort is None:
             raise InputError('; '.join(summary.problems) or f'{path}: nothing to rate')
         for name, loc in summary.comfort.locations.items():
-            if args.seat_only and not name.startswith(contract.VERTICAL_LOCATIONS[0]):
+            if args.seat_only and not (name.startswith(contract.VERTICAL_LOCATIONS[0])
+                                       or name == contract.FLOOR_LOCATION):
                 continue
             if name in locations:
                 locations[name].figures.update(loc.figures)

@@ -64,6 +64,18 @@ class Column:
     doc: str
 
 
+# The seat under the pelvis (input.mounting floor; the replay summary's seat block): (name
+# after seat_, type, meaning).
+SEAT_COLUMNS = (
+    ('preset', pa.string(), 'the seat under the pelvis with input.mounting floor (null with '
+                            'mounting seat, or seat.preset rigid: no seat)'),
+    ('SEAT_percent', pa.float64(), 'SEAT value (ISO 10326-1) of that seat: a_w of the seat '
+                                   'surface / a_w of the floor x 100 %, Wk (null without a seat)'),
+    ('end_stop_contacts', pa.int64(), 'times its suspension ran onto an end stop (null without '
+                                      'a suspension)'),
+    ('max_travel_m', pa.float64(), 'largest excursion of its suspension from rest, m (null '
+                                   'without a suspension)'),
+)
 # A row without figures says why in its status (and error).
 STATUSES = {
     'ok': 'rated: the figures are in the row',
@@ -96,15 +108,8 @@ def _columns() -> tuple[Column, ...]:
         Column('seat_peak_m_s2', pa.float64(), 'peak |seat acceleration| (gravity removed), '
                'm/s^2'),
         Column('seat_rms_m_s2', pa.float64(), 'RMS seat acceleration, m/s^2'),
-        Column('seat_preset', pa.string(), 'the seat under the pelvis with input.mounting '
-               'floor (null with mounting seat, or seat.preset rigid: no seat)'),
-        Column('seat_SEAT_percent', pa.float64(), 'SEAT value (ISO 10326-1) of that seat: '
-               'a_w of the seat surface / a_w of the floor x 100 %, Wk (null without a seat)'),
-        Column('seat_end_stop_contacts', pa.int64(), 'times its suspension ran onto an end '
-               'stop (null without a suspension)'),
-        Column('seat_max_travel_m', pa.float64(), 'largest excursion of its suspension from '
-               'rest, m (null without a suspension)'),
     ]
+    columns += [Column(f'seat_{name}', kind, doc) for name, kind, doc in SEAT_COLUMNS]
     for body in BODY_NAMES:
         columns += [Column(f'{body}_peak_ar', pa.float64(), f'peak |{body} acceleration| / '
                            'peak |seat acceleration|, whole log'),
