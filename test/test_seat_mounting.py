@@ -154,3 +154,34 @@ def test_a_pothole_drives_the_end_stops_without_losing_the_model():
     travel = params.seat.free_travel
     assert np.abs(frame).max() > travel
     assert np.abs(frame).max() < travel + 0.03     # measured: 9 mm into the stops, one contact
+
+
+def test_the_sweep_on_a_seat_is_its_linearisation_at_small_amplitude():
+    """`sweep --seat`: at 0.02 g the cubic terms are idle, so the nonlinear sweep's
+    fundamental ratios (time integration to steady state) equal the frequency-domain
+    linearisation: the seat surface over the floor (the seat's transmissibility), the bodies
+    over the floor and over the seat surface. Measured: within 2.5e-6 relative; held to 1e-4."""
+    from seat_occupant_sim.model import run_sweep
+    params, integration = _floor('car_cushion', **{'model.preset': 'muksian_nash_1974_linear',
+                                                   **QUIET})
+    freqs = [2.0, 4.0, 9.0]
+    result = run_sweep(params, integration, freqs, g=0.02, ratio='fundamental')
+    linear = np.abs(floor_response(params, freqs))
+    np.testing.assert_allclose(result.floor_ratios, linear[:, [6, 0, 1, 2, 3, 4, 5]], rtol=1e-4)
+    np.testing.assert_allclose(result.ratios, linear[:, :6] / linear[:, 6:7], rtol=1e-4)
+    assert result.floor_ratios[1, 0] > 1.5 > result.floor_ratios[2, 0]   # 4 Hz resonance
+
+
+def test_the_sweep_command_takes_a_seat_and_adds_the_floor_columns(tmp_path):
+    from seat_occupant_sim.cli import main as cli
+    out = tmp_path / 'sweep.csv'
+    assert cli(['sweep', '--seat', 'suspension_seat', '--freqs', '1.5,8', '--no-heart',
+                '--csv', str(out)]) == 0
+    header, *rows = out.read_text().splitlines()
+    names = header.split(',')
+    assert names[7:] == ['seat_over_floor'] + [f'{b}_over_floor' for b in
+                                               ('head', 'back', 'torso', 'thorax', 'diaphragm',
+                                                'abdomen')]
+    table = np.array([[float(v) for v in row.split(',')] for row in rows])
+    seat = table[:, names.index('seat_over_floor')]
+    assert seat[0] > 1.0 > seat[1]      # the suspension resonates at 1.5 Hz, isolates at 8 Hz

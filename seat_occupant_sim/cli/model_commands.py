@@ -1,7 +1,9 @@
 """``seat-occupant sweep | response | modes``: the paper's experiment and the linear analysis.
 
 CSV columns are a contract other tools read: ``frequency_hz,head,back,torso,thorax,diaphragm,
-abdomen``, plus ``<body>_phase_deg`` columns for the fundamental ratio (or response --phase).
+abdomen``, plus ``<body>_phase_deg`` columns for the fundamental ratio (or response --phase),
+and with ``sweep --seat NAME`` (the sinusoid at the seat's floor; the ARs above are over the
+seat surface) ``seat_over_floor`` (the seat's transmissibility) and ``<body>_over_floor``.
 Heavy imports (numba through the model kernels, matplotlib) happen inside the handlers, so the
 other sub-commands do not pay for them.
 """
@@ -96,6 +98,10 @@ def register(subparsers) -> None:
                             'transmissibility (seated, 0.5-20 Hz) beside the head curve')
     sweep.add_argument('--jobs', type=int, default=min(2, os.cpu_count() or 1), metavar='N',
                        help='frequencies run on N threads at once (default %(default)s)')
+    sweep.add_argument('--seat', metavar='NAME',
+                       help='a seat under the pelvis (config/seats or a seat .yaml): the sinusoid '
+                            'moves its floor (input.mounting floor); adds the seat\'s '
+                            'transmissibility and the ARs over the floor')
     sweep.set_defaults(func=run_sweep_command)
 
     response = subparsers.add_parser(
@@ -134,6 +140,8 @@ def _load(args) -> tuple:
         values['model.heartbeat.enabled'] = values['model.diaphragm.enabled'] = False
     if getattr(args, 'allow_unstable', False):
         values['integration.allow_unstable'] = True
+    if getattr(args, 'seat', None) is not None:
+        values.update({'input.mounting': 'floor', 'seat.preset': args.seat})
     return model_from_options(values)
 
 
@@ -147,14 +155,21 @@ def _header(phase: bool) -> list[str]:
             + ([f'{b}_phase_deg' for b in BODY_NAMES] if phase else []))
 
 
-def _write_csv(path: str | None, freqs, ratios, phases=None, unstable=()) -> None:
-    """The table; each reason in ``unstable`` goes first as a '# ' comment line."""
+def _write_csv(path: str | None, freqs, ratios, phases=None, unstable=(),
+               over_floor=None) -> None:
+    """The table; each reason in ``unstable`` goes first as a '# ' comment line;
+    ``over_floor``: (n, 7) the seat surface and the bodies over the floor (a seat)."""
     lines = [f'# {UNSTABLE_MARK}: {reason}' for reason in unstable]
-    lines.append(','.join(_header(phases is not None)))
+    header = _header(phases is not None)
+    if over_floor is not None:
+        header += [f'{name}_over_floor' for name in ('seat', *BODY_NAMES)]
+    lines.append(','.join(header))
     for i, f in enumerate(freqs):
         row = [f'{f:g}', *(f'{r:.6f}' for r in ratios[i])]
         if phases is not None:
             row += [f'{p:.3f}' for p in phases[i]]
+        if over_floor is not None:
+            row += [f'{r:.6f}' for r in over_floor[i]]
         lines.append(','.join(row))
     text = '\n'.join(lines) + '\n'
     if path is None:
@@ -242,7 +257,8 @@ def run_sweep_command(args) -> int:
     for reason in unstable:
         print(f'warning: {UNSTABLE_MARK}: {reason}', file=sys.stderr)
     phases = result.phase_deg if args.ratio == 'fundamental' else None
-    _write_csv(args.csv, result.frequency_hz, result.ratios, phases, unstable)
+    _write_csv(args.csv, result.frequency_hz, result.ratios, phases, unstable,
+               result.floor_ratios)
     if args.plot:
         if loader.ident is None:
             loader.start()
@@ -250,7 +266,9 @@ def run_sweep_command(args) -> int:
         forces = 'forces on' if params.heartbeat.enabled or params.diaphragm.enabled \
             else 'forces off'
         title = (f'{params.name}: {params.friction.model} friction, {forces}, {args.g:g} g, '
-                 f'{integration.method} dt={integration.dt:.4g} s')
+                 f'{integration.method} dt={integration.dt:.4g} s'
+                 + ('' if params.seat is None else f', on {params.seat.name} (ARs over the '
+                                                   'seat surface)'))
         if unstable:
             title += f'\n{UNSTABLE_MARK}'
         _plot(args.plot, list(result.frequency_hz), result.ratios, title,

@@ -19,6 +19,13 @@ converges to), the model itself is run that long, and the ratios are taken over 
 whole number of seat cycles covering one full period of the forces (two beats). Forces off:
 over the one cycle after the criterion is met. The ratios come from the bodies' velocities
 (ratios.py), which converge with dt for every friction law.
+
+With a seat under the pelvis (params.seat, input.mounting floor) the sinusoid moves the floor:
+the ARs are then relative to the seat surface (the pelvis), as the paper defines them, and the
+same definitions relative to the floor are kept beside them for the seat surface (the seat's
+transmissibility with the occupant on it) and the bodies. The steady-state criterion then
+watches the head relative to the seat surface plus the floor's displacement: the seat's own
+transient drives the head, so it shows there.
 """
 
 import importlib
@@ -36,7 +43,7 @@ from seat_occupant_sim.contract import GRAVITY_M_S2 as G_STANDARD
 from seat_occupant_sim.model.aot import holds_gil, sweep_kernels
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS, heart_rate_hz
 from seat_occupant_sim.model.friction import warn_about_friction
-from seat_occupant_sim.model.integrators import METHOD_CODES, WORK_SHAPE
+from seat_occupant_sim.model.integrators import METHOD_CODES, SEAT_STATES, WORK_SHAPE
 from seat_occupant_sim.model.packing import pack
 from seat_occupant_sim.model.params import IntegrationParams, ModelParams
 from seat_occupant_sim.model.ratios import (
@@ -67,6 +74,8 @@ class SteadyResponse:
     body_acc: np.ndarray      # (n, 6) absolute body accelerations at the same instants
     seat_vel: np.ndarray      # (n + 1,) absolute seat velocity at the window start and those
     body_vel: np.ndarray      # (n + 1, 6) absolute body velocities, ditto: the ARs' source
+    surface_vel: np.ndarray | None = None   # (n + 1,) with a seat: the seat surface's, ditto
+    #                                         (seat_acc and seat_vel are then the floor's)
 
     @property
     def settle_time_s(self) -> float:
@@ -86,11 +95,23 @@ class SweepResult:
     converged: np.ndarray
     ratio: str
     g: float
+    # with a seat under the pelvis: (n_freq, 7) the seat surface, then the bodies, over the
+    # floor, in each definition (the ARs above are over the seat surface); else None
+    floor_peak: np.ndarray | None = None
+    floor_fundamental: np.ndarray | None = None
+    floor_phase_deg: np.ndarray | None = None
+    floor_rms: np.ndarray | None = None
 
     @property
     def ratios(self) -> np.ndarray:
         """(n_freq, 6) ARs in the definition asked for (``ratio``)."""
         return getattr(self, self.ratio)
+
+    @property
+    def floor_ratios(self) -> np.ndarray | None:
+        """(n_freq, 7) the seat surface and the bodies over the floor in that definition
+        (None without a seat)."""
+        return getattr(self, f'floor_{self.ratio}')
 
     @property
     def definition(self) -> str:
@@ -147,7 +168,8 @@ def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: f
     seat_disp = amplitude / omega ** 2 * np.sin(omega * dt * np.arange(1, n + 1))
     heart_hz = heart_rate_hz(f_hz)
     method = METHOD_CODES[integration.method]
-    work = np.zeros(WORK_SHAPE)
+    on_seat = params.seat is not None
+    work = np.zeros((WORK_SHAPE[0], SEAT_STATES) if on_seat else WORK_SHAPE)
     # settling needs only the head's displacement: no accelerations, one state entry
     acc, disp, head_prev = np.zeros((n, 0)), np.zeros((n, 1)), np.zeros(n)
 
@@ -168,16 +190,21 @@ def steady_response(params: ModelParams, integration: IntegrationParams, f_hz: f
     window = max(1, math.ceil(PHASE_WRAP_BEATS / heart_hz * f_hz - 1e-9)) \
         if _forces_on(params) else 1
     seat = np.concatenate([np.tile(seat_cycle[:-1], window), seat_cycle[-1:]])
-    body_acc, body_state = np.zeros((n * window, 6)), np.zeros((n * window, 12))
+    states = work.shape[1]
+    body_acc = np.zeros((n * window, 8 if on_seat else 6))   # with a seat: and pelvis, frame
+    body_state = np.zeros((n * window, states))
     packed = pack(params)
     phase0 = math.fmod(heart_hz * dt * n * cycles, PHASE_WRAP_BEATS)
-    start_vel = work[5, 6:].copy()
+    start = work[5].copy()
     kernels.advance(work, seat, phase0, heart_hz, dt, method, packed.q, packed.anchor, body_acc,
                     body_state)
     seat_vel = amplitude / omega * np.cos(omega * dt * np.arange(n * window + 1))
-    body_vel = np.vstack([start_vel, body_state[:, 6:]]) + seat_vel[:, None]
+    states_vel = np.vstack([start, body_state])
+    surface_vel = states_vel[:, 14] + seat_vel if on_seat else None   # the pelvis's u_p'
+    ride = seat_vel if surface_vel is None else surface_vel
+    body_vel = states_vel[:, 6:12] + ride[:, None]
     return SteadyResponse(f_hz, dt, cycles, bool(converged), window, seat[2::2].copy(),
-                          body_acc, seat_vel, body_vel)
+                          body_acc[:, :6], seat_vel, body_vel, surface_vel)
 
 
 def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Sequence[float],
@@ -198,6 +225,7 @@ def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Seq
     freqs = np.asarray(freqs_hz, dtype=np.float64).reshape(-1)
     shape = (freqs.size, 6)
     peak, fundamental, phase, rms = (np.zeros(shape) for _ in range(4))
+    floor = [np.zeros((freqs.size, 7)) for _ in range(4)] if params.seat is not None else None
     settle_time, converged = np.zeros(freqs.size), np.zeros(freqs.size, dtype=bool)
     kernels = kernels or sweep_kernels()
     args = (params, integration, g, tol, max_settle_s, kernels.__name__)
@@ -207,15 +235,19 @@ def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Seq
                 for i in np.argsort(freqs)}
         for done, job in enumerate(as_completed(jobs), start=1):
             i = jobs[job]
-            peak[i], fundamental[i], phase[i], rms[i], settle_time[i], converged[i] = \
-                job.result()
+            (peak[i], fundamental[i], phase[i], rms[i], settle_time[i], converged[i],
+             over_floor) = job.result()
+            if floor is not None:
+                for table, values in zip(floor, over_floor):
+                    table[i] = values
             if progress is not None:
                 progress(done, freqs.size)
     if not converged.all():
         warnings.warn(f'no steady state within {max_settle_s} s at '
                       f'{", ".join(f"{f:g}" for f in freqs[~converged])} Hz; their ARs are '
                       'from the last cycles run', SteadyStateWarning, stacklevel=2)
-    return SweepResult(freqs, peak, fundamental, phase, rms, settle_time, converged, ratio, g)
+    return SweepResult(freqs, peak, fundamental, phase, rms, settle_time, converged, ratio, g,
+                       *(floor or ()))
 
 
 def _pool(workers: int, gil: bool):
@@ -229,12 +261,25 @@ def _pool(workers: int, gil: bool):
 def measure_frequency(f_hz: float, params: ModelParams, integration: IntegrationParams,
                       g: float, tol: float, max_settle_s: float, kernels_name: str) -> tuple:
     """One frequency of run_sweep: (peak, fundamental, phase_deg, rms, settle_time_s,
-    converged). Module-level so that process workers can run it."""
+    converged, over the floor: None, or with a seat (peak, fundamental, phase_deg, rms) of
+    the seat surface and the bodies). Module-level so that process workers can run it."""
     response = steady_response(params, integration, f_hz, g, tol, max_settle_s,
                                importlib.import_module(kernels_name))
     cycles = response.window_cycles
     body_acc = velocity_acceleration(response.body_vel, cycles, 1.0 / f_hz)
-    seat_acc = velocity_acceleration(response.seat_vel, cycles, 1.0 / f_hz)
-    fundamental, phase = fundamental_ratio(body_acc, seat_acc, cycles)
-    return (peak_ratio(body_acc, seat_acc), fundamental, phase, rms_ratio(body_acc, seat_acc),
-            response.settle_time_s, response.converged)
+    floor_acc = velocity_acceleration(response.seat_vel, cycles, 1.0 / f_hz)
+    over_floor = None
+    if response.surface_vel is None:
+        seat_acc = floor_acc
+    else:
+        seat_acc = velocity_acceleration(response.surface_vel, cycles, 1.0 / f_hz)
+        over_floor = _ratios(np.column_stack((seat_acc, body_acc)), floor_acc, cycles)
+    peak, fundamental, phase, rms = _ratios(body_acc, seat_acc, cycles)
+    return (peak, fundamental, phase, rms, response.settle_time_s, response.converged,
+            over_floor)
+
+
+def _ratios(acc: np.ndarray, reference: np.ndarray, cycles: int) -> tuple:
+    """(peak, fundamental, phase_deg, rms) of the columns of ``acc`` over ``reference``."""
+    fundamental, phase = fundamental_ratio(acc, reference, cycles)
+    return peak_ratio(acc, reference), fundamental, phase, rms_ratio(acc, reference)
