@@ -110,3 +110,33 @@ def test_the_cli_rigid_floor_is_the_seat_mounting_and_a_seat_adds_its_outputs(ra
     floor = cushion['comfort']['locations']['floor']['Wk']
     assert floor == seat['comfort']['locations']['seat']['Wk']  # the input, rated alike
     assert cushion['comfort']['SEAT_percent'] > 0.0
+
+
+def test_the_report_measures_the_floor_to_seat_transmissibility(random_floor, tmp_path):
+    """The report's floor-to-seat H1 (the seat surface over the floor, Welch) of the linear
+    occupant on car_cushion is the linearised floor_response over 2.5-19.5 Hz (the excited
+    band less the Hann window's leakage at its edges; the cushion's cubic term is idle at
+    1 m/s^2). Measured: within 2.2 %, coherence above 0.996; held to 3 %, as the seat-to-head
+    check of test_report.py. The page draws both."""
+    from seat_occupant_sim.cli import main as cli
+    from seat_occupant_sim.model import model_from_options
+    from seat_occupant_sim.model.linear import floor_response
+    from seat_occupant_sim.report.drive import replay_drive
+    from seat_occupant_sim.report.figures import measured_seat_transmissibility
+    log, _ = random_floor
+    params, integration = model_from_options({'model.preset': 'muksian_nash_1974_linear',
+                                              'input.mounting': 'floor',
+                                              'seat.preset': 'car_cushion'})
+    measured = measured_seat_transmissibility(replay_drive(log, params, integration,
+                                                           axis='z'))
+    band = (measured.frequency_hz >= 2.5) & (measured.frequency_hz <= 19.5)
+    good = band & (measured.coherence > 0.95)
+    assert good.sum() == band.sum()
+    exact = np.abs(floor_response(params, measured.frequency_hz[good])[:, 6])
+    np.testing.assert_allclose(np.abs(measured.h1[good]), exact, rtol=0.03)
+    page = tmp_path / 'report.html'
+    assert cli(['report', str(log), '--html', str(page), '--axis', 'z', '--mounting', 'floor',
+                '--seat', 'car_cushion']) == 0
+    text = page.read_text()
+    assert 'floor-to-seat transmissibility</h2>' in text and 'SEAT (ISO 10326-1, Wk)' in text
+    assert 'measured H1 (seat \\u002f floor)' in text   # a trace name, '/' escaped by plotly

@@ -30,6 +30,7 @@ class DriveTap:
         self.sampler = PeakSampler(window_s, ratios_rate_hz)
         self._seat: list[np.ndarray] = []
         self._head: list[np.ndarray] = []
+        self._floor: list[np.ndarray] = []      # with a seat under the pelvis
 
     def __call__(self, r) -> None:
         self.accel.add(r.state_t_ns, np.column_stack((r.ratio_seat, r.acceleration)))
@@ -37,6 +38,12 @@ class DriveTap:
         self.peaks.add(r.state_t_ns[rows], peaks)
         self._seat.append(np.array(r.ratio_seat, float))
         self._head.append(np.array(r.acceleration[:, HEAD], float))
+        if r.floor_acceleration is not None:
+            self._floor.append(np.array(r.floor_acceleration, float))
+
+    def floor_series(self) -> np.ndarray | None:
+        """The floor's acceleration under a seat, every sample (m/s^2); None without a seat."""
+        return np.concatenate(self._floor) if self._floor else None
 
     def series(self) -> tuple[np.ndarray, np.ndarray]:
         """Seat and head acceleration, every sample (m/s^2)."""

@@ -17,7 +17,7 @@ import numpy as np
 
 from seat_occupant_sim.model import BODY_NAMES
 from seat_occupant_sim.model.iso5982 import band_frequencies, seat_to_head
-from seat_occupant_sim.model.linear import linearised_response
+from seat_occupant_sim.model.linear import floor_response, linearised_response
 from seat_occupant_sim.report.drive import HEAD, Drive
 from seat_occupant_sim.report.transmissibility import NotMeasurable, Transmissibility, measure
 
@@ -32,21 +32,26 @@ class ReferenceCurves:
     frequency_hz: np.ndarray
     iso5982: np.ndarray          # |H| of ISO 5982:2001 seated seat-to-head
     model_head: np.ndarray       # |AR| of the linearised model's head
+    model_seat: np.ndarray | None = None   # with a seat: |seat surface / floor|, linearised
 
 
 def reference_curves(drive: Drive) -> ReferenceCurves:
     f = band_frequencies()
+    seat = None if drive.params.seat is None else np.abs(floor_response(drive.params, f)[:, 6])
     return ReferenceCurves(f, np.abs(seat_to_head(f)),
-                           np.abs(linearised_response(drive.params, f)[:, HEAD]))
+                           np.abs(linearised_response(drive.params, f)[:, HEAD]), seat)
 
 
-def transmissibility_range(curves: ReferenceCurves,
-                           measured: Transmissibility | None) -> tuple[float, float]:
+def transmissibility_range(curves: ReferenceCurves, *measured: Transmissibility | None
+                           ) -> tuple[float, float]:
     """|H| axis: from 0 to the largest of the coherent H1 points and the model and ISO curves."""
     tops = [curves.iso5982.max(), curves.model_head.max()]
-    if measured is not None:
-        trusted = measured.coherence >= COHERENCE_TRUSTED
-        tops += list(np.abs(measured.h1[trusted]))
+    if curves.model_seat is not None:
+        tops.append(curves.model_seat.max())
+    for estimate in measured:
+        if estimate is not None:
+            trusted = estimate.coherence >= COHERENCE_TRUSTED
+            tops += list(np.abs(estimate.h1[trusted]))
     return 0.0, HEADROOM * float(max(tops))
 
 
@@ -82,12 +87,25 @@ def running_ratio_view(drive: Drive) -> RunningRatioView:
 
 
 def measured_transmissibility(drive: Drive) -> Transmissibility | str:
-    """H1 of the drive, or the reason there is none."""
+    """H1 of the drive (head over seat), or the reason there is none."""
+    seat, head = drive.tap.series()
+    return _measured(drive, seat, head)
+
+
+def measured_seat_transmissibility(drive: Drive) -> Transmissibility | str | None:
+    """With a seat under the pelvis, H1 of the seat surface over the floor, or the reason
+    there is none; None without a seat."""
+    floor = drive.tap.floor_series()
+    if floor is None:
+        return None
+    return _measured(drive, floor, drive.tap.series()[0])
+
+
+def _measured(drive: Drive, x: np.ndarray, y: np.ndarray) -> Transmissibility | str:
     if drive.sample_rate_hz is None:
         return 'too few samples to know the sample rate'
-    seat, head = drive.tap.series()
     try:
-        return measure(seat, head, drive.sample_rate_hz)
+        return measure(x, y, drive.sample_rate_hz)
     except NotMeasurable as reason:
         return str(reason)
 

@@ -18,7 +18,8 @@ from seat_occupant_sim.model import BODY_NAMES
 from seat_occupant_sim.model.seats import seat_text
 from seat_occupant_sim.report.drive import Drive
 from seat_occupant_sim.report.figures import (COHERENCE_TRUSTED, COLOURS, SIGNALS,
-                                              comfort_rows, measured_transmissibility,
+                                              comfort_rows, measured_seat_transmissibility,
+                                              measured_transmissibility,
                                               beyond_axis_note, reference_curves,
                                               running_ratio_view, transmissibility_range)
 from seat_occupant_sim.report.health_table import health_section
@@ -48,8 +49,19 @@ def write_html(drive: Drive, path: str | Path, title: str) -> int:
              'point vibration total value with k = 1 on every axis (8.2); the health factors '
              'are in the next section.</p>', _comfort_table(drive), _seat_paragraph(drive),
              health_section(drive.summary.comfort),
-             '<h2>Seat-to-head transmissibility</h2>']
+             '<h2>Seat-to-head transmissibility</h2>' if drive.params.seat is None else
+             '<h2>Seat-to-head and floor-to-seat transmissibility</h2>']
     measured = measured_transmissibility(drive)
+    seat = measured_seat_transmissibility(drive)
+    if isinstance(seat, str):
+        parts.append(f'<p class="problem">Floor-to-seat not measured from this drive: '
+                     f'{html.escape(seat)}.</p>')
+        seat = None
+    elif seat is not None:
+        parts.append(f'<p>With the seat {html.escape(drive.params.seat.name)} under the pelvis '
+                     'the seat is its surface: H1 = G<sub>floor,seat</sub> / '
+                     'G<sub>floor,floor</sub> (the seat\'s transmissibility with the occupant on '
+                     'it, the same segments) beside the model\'s seat linearised.</p>')
     if isinstance(measured, str):
         parts.append(f'<p class="problem">Not measured from this drive: '
                      f'{html.escape(measured)}.</p>')
@@ -61,7 +73,7 @@ def write_html(drive: Drive, path: str | Path, title: str) -> int:
                      'scale (zoom out to see any above it). Beside it the model linearised about '
                      'equilibrium and the ISO 5982:2001 idealised seated curve (defined over '
                      '0.5-20 Hz).</p>')
-    parts += [_html(transmissibility_figure(drive, measured)), '</body></html>']
+    parts += [_html(transmissibility_figure(drive, measured, seat)), '</body></html>']
     text = '\n'.join(parts)
     Path(path).write_text(text, encoding='utf-8')
     return len(text.encode())
@@ -133,11 +145,13 @@ def peaks_figure(drive: Drive) -> go.Figure:
     return figure
 
 
-def transmissibility_figure(drive: Drive, measured: Transmissibility | None) -> go.Figure:
-    """Measured H1 over its coherence, beside the model's and ISO 5982's curves; the |H| axis
-    set by the coherent points and the curves."""
+def transmissibility_figure(drive: Drive, measured: Transmissibility | None,
+                            seat: Transmissibility | None = None) -> go.Figure:
+    """Measured H1 over its coherence, beside the model's and ISO 5982's curves (and with a
+    seat under the pelvis the floor-to-seat H1 and the model's seat); the |H| axis set by the
+    coherent points and the curves."""
     curves = reference_curves(drive)
-    y_range = transmissibility_range(curves, measured)
+    y_range = transmissibility_range(curves, measured, seat)
     figure = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=(0.7, 0.3),
                            vertical_spacing=0.04)
     if measured is not None:
@@ -151,6 +165,22 @@ def transmissibility_figure(drive: Drive, measured: Transmissibility | None) -> 
         figure.add_trace(go.Scatter(x=measured.frequency_hz, y=measured.coherence,
                                     line={'color': COLOURS[1]}, name='coherence'),
                          row=2, col=1)
+    if seat is not None:
+        trusted = seat.coherence >= COHERENCE_TRUSTED
+        figure.add_trace(go.Scatter(
+            x=seat.frequency_hz, y=abs(seat.h1), mode='markers',
+            marker={'color': COLOURS[2], 'size': 5, 'symbol': 'square',
+                    'opacity': [1.0 if ok else 0.25 for ok in trusted]},
+            name='measured H1 (seat / floor)' + beyond_axis_note(seat, y_range[1])),
+            row=1, col=1)
+        figure.add_trace(go.Scatter(x=seat.frequency_hz, y=seat.coherence,
+                                    line={'color': COLOURS[2]}, name='coherence (seat / floor)'),
+                         row=2, col=1)
+    if curves.model_seat is not None:
+        figure.add_trace(go.Scatter(x=curves.frequency_hz, y=curves.model_seat,
+                                    line={'color': COLOURS[2], 'width': 2},
+                                    name=f'model seat {drive.params.seat.name} / floor, '
+                                         'linearised'), row=1, col=1)
     figure.add_trace(go.Scatter(x=curves.frequency_hz, y=curves.model_head,
                                 line={'color': COLOURS[4], 'width': 2},
                                 name=f'model {drive.params.name}, linearised'), row=1, col=1)
@@ -159,7 +189,9 @@ def transmissibility_figure(drive: Drive, measured: Transmissibility | None) -> 
                                 name='ISO 5982:2001 seated'), row=1, col=1)
     figure.update_xaxes(type='log', range=[math.log10(0.5), math.log10(20.0)])
     figure.update_xaxes(title_text='frequency (Hz)', row=2, col=1)
-    figure.update_yaxes(title_text='|head / seat|', range=list(y_range), row=1, col=1)
+    figure.update_yaxes(title_text='|head / seat|' + ('' if curves.model_seat is None else
+                                                      ', |seat / floor|'),
+                        range=list(y_range), row=1, col=1)
     figure.update_yaxes(title_text='coherence', range=[0, 1.05], row=2, col=1)
     figure.update_layout(height=620, margin={'t': 20})
     return figure
