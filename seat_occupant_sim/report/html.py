@@ -154,28 +154,20 @@ def transmissibility_figure(drive: Drive, measured: Transmissibility | None,
     y_range = transmissibility_range(curves, measured, seat)
     figure = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=(0.7, 0.3),
                            vertical_spacing=0.04)
-    if measured is not None:
-        trusted = measured.coherence >= COHERENCE_TRUSTED
+    for estimate, ratio, colour, symbol, coherence in (
+            (measured, 'head / seat', COLOURS[1], 'circle', 'coherence'),
+            (seat, 'seat / floor', COLOURS[2], 'square', 'coherence (seat / floor)')):
+        if estimate is None:
+            continue
+        trusted = estimate.coherence >= COHERENCE_TRUSTED
         figure.add_trace(go.Scatter(
-            x=measured.frequency_hz, y=abs(measured.h1), mode='markers',
-            marker={'color': COLOURS[1], 'size': 5,
+            x=estimate.frequency_hz, y=abs(estimate.h1), mode='markers',
+            marker={'color': colour, 'size': 5, 'symbol': symbol,
                     'opacity': [1.0 if ok else 0.25 for ok in trusted]},
-            name='measured H1 (head / seat)' + beyond_axis_note(measured, y_range[1])),
+            name=f'measured H1 ({ratio})' + beyond_axis_note(estimate, y_range[1])),
             row=1, col=1)
-        figure.add_trace(go.Scatter(x=measured.frequency_hz, y=measured.coherence,
-                                    line={'color': COLOURS[1]}, name='coherence'),
-                         row=2, col=1)
-    if seat is not None:
-        trusted = seat.coherence >= COHERENCE_TRUSTED
-        figure.add_trace(go.Scatter(
-            x=seat.frequency_hz, y=abs(seat.h1), mode='markers',
-            marker={'color': COLOURS[2], 'size': 5, 'symbol': 'square',
-                    'opacity': [1.0 if ok else 0.25 for ok in trusted]},
-            name='measured H1 (seat / floor)' + beyond_axis_note(seat, y_range[1])),
-            row=1, col=1)
-        figure.add_trace(go.Scatter(x=seat.frequency_hz, y=seat.coherence,
-                                    line={'color': COLOURS[2]}, name='coherence (seat / floor)'),
-                         row=2, col=1)
+        figure.add_trace(go.Scatter(x=estimate.frequency_hz, y=estimate.coherence,
+                                    line={'color': colour}, name=coherence), row=2, col=1)
     if curves.model_seat is not None:
         figure.add_trace(go.Scatter(x=curves.frequency_hz, y=curves.model_seat,
                                     line={'color': COLOURS[2], 'width': 2},
