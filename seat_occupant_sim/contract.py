@@ -29,6 +29,9 @@ STALE_TIMEOUT_S = 0.5
 STALE_POLICIES = ('zero', 'hold')
 DEFAULT_STALE_POLICY = 'zero'
 GAP_RESET_S = 10.0                     # offline: a longer gap restarts the model at rest
+GAP_PERIODS = 3.0                      # an interval of stamps this many sample periods long
+GAP_NOMINAL_INTERVALS = 16             # ... the period: the median of the first intervals
+GAP_WARN_S = 10.0                      # live: WARN while the newest gap is this recent
 # The integration step integration.dt = 0 (auto) stands for, in the node and offline alike
 # (model/step.py): nothing of a driver (its tick, a log's rate) enters it, so both step the
 # same model on the same grid.

@@ -128,8 +128,11 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     # first sample (seat held at that sample's 2.5 mm/s^2) moved the settled thorax peak 0.9 %.
     delay_s = 0.2
     try:
+        # a queue for 20 s of input: a loaded machine held the executor up for over 0.5 s
+        # (the default depth's 100 samples) and the oldest samples were dropped unreported
         with NodeProcess(tmp_path, excitation__source='topic', use_sim_time=True,
                          input__delay_s=delay_s, stepping__max_catchup_s=1.0,
+                         input__qos_depth=4000,
                          recording__enabled=True, recording__path=str(record),
                          **{k.replace('.', '__'): v for k, v in mounting.items()}) as node:
             probe.wait_for(lambda: probe.node.count_subscribers('/seat/imu')
@@ -159,8 +162,8 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     # Diagnostics follow sim time, so the last one comes while the log still plays.
     last = inputs[-1]
     assert int(last['accepted']) > 0.8 * LIVE_SAMPLES, last
-    assert (last['late_samples'], last['lost_in_transport'], last['rejected_total']) == (
-        '0', '0', '0'), last
+    assert (last['late_samples'], last['lost_in_transport'], last['rejected_total'],
+            last['gaps'], last['missing_samples']) == ('0', '0', '0', '0', '0'), last
     out = tmp_path / 'offline.mcap'
     summary = run_replay(log, *model, options=ReplayOptions(out=out))
     # one search on the same samples: the node found the vertical where the replay did

@@ -26,12 +26,11 @@ from seat_occupant_sim import contract
 from seat_occupant_sim.bag.log_files import CSV, LogPathError, resolve_log
 from seat_occupant_sim.bag.log_reader import LogBatch, LogReader, LogTopic
 from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES, decode_seat, undecodable_reason
+from seat_occupant_sim.stamp_gaps import StampGaps
 
 PREFERRED_TOPICS = (contract.in_log(contract.INPUT_TOPIC),
                     contract.in_log(contract.SEAT_INPUT_TOPIC))
-GAP_FACTOR = 3.0                      # an interval this many nominal periods long is a gap
 _EXAMPLES = 3                         # irregularities described one by one before only counting
-_NOMINAL_INTERVALS = 16               # intervals whose median is the nominal sample period
 
 
 UNREADABLE, NO_SEAT_TOPIC, NO_SAMPLES = 'unreadable', 'no_seat_topic', 'no_samples'
@@ -233,7 +232,7 @@ class _Samples:
         self.keep_payloads = keep_payloads
         self.use_log_time: bool | None = None if log.time_source == 'header' else True
         self.newest = np.iinfo(np.int64).min
-        self.intervals: list[int] = []
+        self.gaps = StampGaps()
         self.notes: list[str] = []
         self.pending: list[SeatBlock] = []
         self.pending_count = 0
@@ -255,7 +254,7 @@ class _Samples:
         first_block = stats.first_t_ns is None
         if first_block:
             stats.first_t_ns = int(times[0])
-        self._gaps(times, first_block)
+        self._gaps(times)
         self.newest = max(self.newest, int(times.max()))
         stats.last_t_ns = self.newest
         stats.samples += len(rows)
@@ -291,21 +290,11 @@ class _Samples:
                          payloads[:count] if payloads is not None else None,
                          whole.angular[:count])
 
-    def _gaps(self, times: np.ndarray, first_block: bool) -> None:
-        """Intervals longer than GAP_FACTOR nominal periods, between each stamp and the
-        newest before it (a repeated or backwards stamp is not a gap)."""
-        stats = self.stats
-        first = times[0] if first_block else self.newest
-        previous = np.maximum.accumulate(np.concatenate(([first], times[:-1])))
-        intervals = times - previous
-        if stats.nominal_period_s is None:
-            self.intervals.extend(intervals[intervals > 0][:_NOMINAL_INTERVALS].tolist())
-            if len(self.intervals) < _NOMINAL_INTERVALS:
-                return
-            stats.nominal_period_s = float(np.median(self.intervals)) * 1e-9
-        gap = intervals * 1e-9 > GAP_FACTOR * stats.nominal_period_s
-        if gap.any():
-            stats.largest_gap_s = max(stats.largest_gap_s, float(intervals[gap].max()) * 1e-9)
+    def _gaps(self, times: np.ndarray) -> None:
+        """Gaps by the one rule of stamp_gaps (the live node's too), listed with examples."""
+        stats, gaps = self.stats, self.gaps
+        gap, intervals = gaps.update(times)
+        stats.nominal_period_s, stats.largest_gap_s = gaps.nominal_period_s, gaps.largest_s
         self._count('gaps', gap, times,
                     lambda i: f'{intervals[i] * 1e-9:.4g} s before {self._at(times[i])}')
 
@@ -333,7 +322,7 @@ class _Samples:
         stats = self.stats
         out = ([self.log._note] if self.log._note else []) + self.notes
         labels = {'undecodable': 'undecodable messages skipped',
-                  'gaps': f'gaps longer than {GAP_FACTOR:g} sample periods'}
+                  'gaps': f'gaps longer than {contract.GAP_PERIODS:g} sample periods'}
         for kind, label in labels.items():
             count = getattr(stats, kind)
             if count:

@@ -59,6 +59,7 @@ class NodeDiagnostics:
         state = self.topic_input.state(now_ns)
         frame = self.topic_input.frame
         self._log_vertical(frame)
+        self._log_gaps()
         if frame.failure is not None:
             return self.diag_status(name, diag.ERROR, frame.failure, key_values)
         searching = f'; {frame.unresolved()}' if frame.searching else ''
@@ -70,9 +71,25 @@ class NodeDiagnostics:
         if searching:
             return self.diag_status(name, diag.WARN, f'receiving, seat at rest{searching}',
                                     key_values)
+        if self.topic_input.gaps.recent():
+            return self.diag_status(name, diag.WARN, f'receiving; {self._gap_cause()}',
+                                    key_values)
         return self.diag_status(name, diag.WARN if rejected else diag.OK,
                                 f'receiving; {rejected} samples rejected' if rejected
                                 else 'receiving', key_values)
+
+    def _gap_cause(self) -> str:
+        return (f'{self.topic_input.gaps.describe()}: the sensor paused, or samples were lost '
+                f'on the way (the node\'s input queue, input.qos_depth '
+                f'{self.settings["input.qos_depth"]}, overflows unreported while the node is '
+                'held up)')
+
+    def _log_gaps(self) -> None:
+        """A warning line when gaps came since the last diagnostics."""
+        count = self.topic_input.gaps.count
+        if count > self.gaps_logged:
+            self.get_logger().warning(f'seat input: {self._gap_cause()}')
+        self.gaps_logged = count
 
     def _log_vertical(self, frame) -> None:
         """One log line when the auto vertical is found or found anew."""

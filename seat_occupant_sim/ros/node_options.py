@@ -84,7 +84,9 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
          'geometry_msgs/AccelStamped or geometry_msgs/AccelWithCovarianceStamped.',
          applies='startup', choices=('imu', 'accel', 'accel_cov')),
     _opt('input.qos_depth', 100, 'History depth of the best-effort (sensor data) input '
-         'subscription: room for samples arriving between two ticks.', applies='startup',
+         'subscription: room for the samples arriving between two ticks, and while the node is '
+         'held up (beyond it the oldest are dropped, which DDS does not report: the seat '
+         'input\'s diagnostics count them as gaps in the stamps).', applies='startup',
          minimum=1, maximum=100000),
     _opt('input.axis', c.DEFAULT_VERTICAL_AXIS, 'The seat\'s vertical in sensor axes: auto '
          '(the gravity direction the accelerometer reads in its first steady '

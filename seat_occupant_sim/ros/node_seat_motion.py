@@ -17,6 +17,7 @@ class NodeSeatMotion:
     def _start_topic_input(self) -> None:
         """Fresh input state (limits from the settings); one subscription for the node's life."""
         self.topic_input = topic_input_from(self.settings, self.epoch_ns)
+        self.gaps_logged = 0
         if self.subscriber is None:
             self.subscriber = TopicSeatSubscriber(self, self.settings, self.topic_input, self.lock,
                                                   self._on_rejected_sample)

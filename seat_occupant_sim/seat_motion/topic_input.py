@@ -16,6 +16,10 @@ samples on both sides instead of holding the newest; it costs that much latency 
 published state. A sample stamped earlier than the grid already stepped is still used from
 then on, and counted as late (raise the delay if that count grows).
 
+Gaps in the accepted stamps (stamp_gaps: the log reader's rule) are counted with the
+samples they span: samples that never came, which DDS does not report when they overflowed
+the node's own input queue while it was held up (a deeper input.qos_depth keeps them).
+
 The input is STALE when the newest accepted sample is more than stale_timeout_s older than
 the input time; with policy 'zero' the seat is then at rest (the occupant settles), with
 'hold' it keeps the last value. Model time never jumps: the node keeps stepping, and when
@@ -35,6 +39,7 @@ from seat_occupant_sim.seat_motion.sample_rule import Rejection
 from seat_occupant_sim.seat_motion.sample_stream import SampleStream
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
 from seat_occupant_sim.seat_motion.seat_position import SeatPosition, seat_axes
+from seat_occupant_sim.stamp_gaps import StampGaps
 
 
 class InputState(enum.Enum):
@@ -79,6 +84,7 @@ class TopicInput:
         self.rotation = tuple(SampleStream(capacity, stale_timeout_s, stale_policy, origin_ns)
                               for _ in range(3))
         self.late = 0
+        self.gaps = StampGaps()                 # in the accepted stamps, left out or not
         self.newest_ns: int | None = None      # the newest sample accepted, left out or not
         self._stepped_to_s = -math.inf
         self._pending: list[tuple[int, float, float, float]] = []   # accepted, not yet streamed
@@ -97,6 +103,7 @@ class TopicInput:
             stream.clear()
             stream.origin_ns = int(origin_ns)
         self.gate.reset()
+        self.gaps.restart()
         self.newest_ns = None
         self._stepped_to_s = -math.inf
 
@@ -156,6 +163,7 @@ class TopicInput:
         stamps = np.array(self._moving_t, dtype=np.int64)
         rows = np.array(self._moving, dtype=float).reshape(-1, 6)
         self._moving_t, self._moving = [], []
+        self.gaps.update(stamps)
         moved, turn = self.position.push(stamps, rows[:, :3], rows[:, 3:],
                                          np.zeros(stamps.size, dtype=np.int64))
         if self.position.active:
@@ -233,6 +241,8 @@ class TopicInput:
                   'stale_policy': self.stream.stale_policy,
                   'newest_sample_age_s': f'{self.age_s(now_ns):.4f}',
                   'late_samples': str(self.late),
+                  'gaps': str(self.gaps.count), 'missing_samples': str(self.gaps.missing),
+                  'largest_gap_s': f'{self.gaps.largest_s:.4f}',
                   'overflow_dropped': str(self.stream.overflow_dropped)}
         values.update({f'rejected_{name.lower()}': str(n)
                        for name, n in self.gate.counts.items() if name != 'ACCEPTED'})
