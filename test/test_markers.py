@@ -130,3 +130,66 @@ def test_replay_command_leaves_markers_out_at_rate_zero(tmp_path, capsys):
     assert cli(['replay', str(log), '--out', str(out), '--markers-rate', '-1',
                 '--overwrite']) == 1
     assert 'markers_rate_hz must be >= 0' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('seat', ['car_cushion', 'suspension_seat'])
+def test_a_seat_under_the_pelvis_is_drawn_and_moves_by_its_travel(seat):
+    """The floor below the seat surface, the cushion's springs between them (and a suspension
+    seat's frame and linkage): the floor moves against the seat surface by the pelvis's travel
+    over it, the frame by its own less the pelvis's, scaled as the bodies are."""
+    from seat_occupant_sim.model import model_from_options
+    params, _ = model_from_options({'input.mounting': 'floor', 'seat.preset': seat})
+    markers = OccupantMarkers(params, scale=10.0)
+    at_rest = {s.ns: s for s in markers.build(np.zeros(6), 0.0, [1.0] * 6)}
+    travel = (0.004, 0.010)                           # pelvis, frame over the floor (m)
+    moved = {s.ns: s for s in markers.build(np.zeros(6), 0.0, [1.0] * 6, travel)}
+    suspended = seat == 'suspension_seat'
+    assert {'floor', 'cushion'} <= set(moved) and ('seat_frame' in moved) == suspended \
+        and ('suspension' in moved) == suspended
+    assert moved['seat'].position == at_rest['seat'].position       # the seat surface stays
+    assert moved['floor'].position[2] == pytest.approx(at_rest['floor'].position[2] - 0.04)
+    springs = np.array(moved['cushion'].points)
+    assert len(springs) == 4 and np.all(springs[1::2, 2] < springs[0::2, 2])   # top to bottom
+    if suspended:
+        assert moved['seat_frame'].position[2] == pytest.approx(
+            at_rest['seat_frame'].position[2] + 10.0 * (travel[1] - travel[0]))
+        bars = np.array(moved['suspension'].points)
+        assert bars[:, 2].min() == pytest.approx(moved['floor'].position[2] + 0.01)  # on it
+    else:
+        assert springs[1, 2] == pytest.approx(moved['floor'].position[2] + 0.01)
+    plain = OccupantMarkers(PARAMS).build(np.zeros(6), 0.0, [1.0] * 6)
+    assert {s.ns for s in plain}.isdisjoint({'floor', 'cushion', 'seat_frame', 'suspension'})
+
+
+def test_replay_out_draws_the_seats_travel(tmp_path):
+    """A floor log (rosbags' writer, a 1.5 Hz sine from numpy) replayed on the suspension
+    seat: the drawn floor moves against the seat surface by 20 x the pelvis's travel over it,
+    whose settled amplitude is the linearised seat's |T - 1| x the floor's displacement
+    (linear.floor_response, column 6: the seat surface over the floor), the occupant's own
+    forces off."""
+    from seat_occupant_sim.model import model_from_options
+    from seat_occupant_sim.model.linear import floor_response
+    from test_bag_fixtures import GRAVITY, T0_NS, write_foreign, imu
+    params = model_from_options({'input.mounting': 'floor', 'seat.preset': 'suspension_seat',
+                                 'model.heartbeat.enabled': False,
+                                 'model.diaphragm.enabled': False})
+    f_hz, amplitude = 1.5, 0.5              # within the suspension's free travel: linear
+    t = np.arange(20000) / 1000.0
+    log = write_foreign(tmp_path / 'bag', {'/seat/imu': [
+        (T0_NS + k * 10**6, imu(T0_NS + k * 10**6, float(z) + GRAVITY))
+        for k, z in enumerate(amplitude * np.sin(2 * np.pi * f_hz * t))]})
+    out = tmp_path / 'out.mcap'
+    run_replay(log, *params, axis='z', options=ReplayOptions(out=out, markers_rate_hz=50.0))
+    with AnyReader([out]) as reader:
+        connections = [c for c in reader.connections if c.topic == '/occupant/markers']
+        arrays = [(t, reader.deserialize(raw, c.msgtype))
+                  for c, t, raw in reader.messages(connections=connections)]
+    rest = {s.ns: s.position[2] for s in OccupantMarkers(params[0]).build(
+        np.zeros(6), 0.0, [1.0] * 6)}
+    settled = [rest['floor'] - next(m for m in a.markers if m.ns == 'floor').pose.position.z
+               for log_time, a in arrays if log_time >= T0_NS + 12 * 10**9]
+    drawn = np.ptp(settled) / 2 / 20.0                       # the default scale
+    linear = abs(floor_response(params[0], [f_hz])[0, 6] - 1) * amplitude / (2 * np.pi * f_hz) ** 2
+    # measured 0.025 % apart (the heart and diaphragm forces, off here, add 8.5 %); the
+    # markers sample the travel at 50 Hz (up to 0.2 % of a 1.5 Hz peak): held at 1 %
+    assert drawn == pytest.approx(linear, rel=0.01)

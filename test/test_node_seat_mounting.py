@@ -11,12 +11,14 @@ from std_srvs.srv import Trigger
 from helpers.graph import diagnostic_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState, RideComfort
+from visualization_msgs.msg import MarkerArray
 
 
 def test_a_seat_applies_at_reset_and_the_node_rates_floor_and_seat_surface(tmp_path, probe):
     comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
     states = probe.listen(OccupantState, 'occupant/state')
     diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    markers = probe.listen(MarkerArray, 'occupant/markers')
     # 2 Hz, 1 g at the floor: 62 mm of floor travel near the suspension's 1.5 Hz resonance,
     # so its frame runs beyond the +-40 mm free travel onto the end stops
     with NodeProcess(tmp_path, excitation__frequency_hz=2.0) as node:
@@ -34,7 +36,7 @@ def test_a_seat_applies_at_reset_and_the_node_rates_floor_and_seat_surface(tmp_p
         response = probe.call(Trigger, '/occupant_node/reset', Trigger.Request())
         assert response.success
         assert 'input.mounting' in response.message and 'seat.preset' in response.message
-        count, state_count = len(comfort), len(states)
+        count, state_count, marker_count = len(comfort), len(states), len(markers)
         probe.wait_for(lambda: any(m.location == 'floor' and m.duration_s > 5.0
                                    for m in comfort[count:]), 90, '5 s of floor comfort')
         # the round's messages come one by one (seat, head, torso, floor): floor is its last
@@ -58,3 +60,9 @@ def test_a_seat_applies_at_reset_and_the_node_rates_floor_and_seat_surface(tmp_p
     assert int(model['seat_end_stop_contacts']) >= 1, model
     assert float(model['seat_max_travel_m']) > float(model['seat_free_travel_m']), model
     assert 'end-stop contacts' in model['_message'], model
+    # the markers draw the seat: its floor moving against the seat surface by the travel
+    drawn = [{m.ns: m for m in array.markers} for array in markers[marker_count:]]
+    seat_drawn = [d for d in drawn if 'suspension' in d]
+    assert len(seat_drawn) > 10 and all('cushion' in d and 'seat_frame' in d for d in seat_drawn)
+    floor_z = [d['floor'].pose.position.z for d in seat_drawn]
+    assert max(floor_z) - min(floor_z) > 0.1        # centimetres of travel, drawn x20

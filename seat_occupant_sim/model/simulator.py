@@ -106,6 +106,12 @@ class Simulator:
             return 0.0, 0.0, 0.0
         return float(self._state[12]), float(self._state[14]), float(self._work[0, 14])
 
+    @property
+    def seat_travel(self) -> np.ndarray:
+        """(2,) the pelvis's and the suspended frame's displacement over the floor now, m
+        (zeros without a seat; the frame's stays zero on a cushion alone)."""
+        return self._state[12:14].copy() if self.has_seat else np.zeros(2)
+
     def seat_summary(self) -> dict | None:
         """The seat under the pelvis and what its suspension did since reset (end-stop
         contacts, largest travel), as the replay summary and the node's diagnostics give

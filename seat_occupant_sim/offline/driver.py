@@ -98,6 +98,7 @@ class SampleResponse:
     acceleration: np.ndarray          # (k, 6) absolute body acceleration, m/s^2
     substeps: Substeps | None = None
     floor_acceleration: np.ndarray | None = None   # (k,) with a seat under the pelvis, m/s^2
+    seat_travel: np.ndarray | None = None   # (k, 2) pelvis and frame over the floor, m (motion)
 
     @property
     def ratio_seat(self) -> np.ndarray:
@@ -358,6 +359,7 @@ class SampleSimulation:
         if motion:
             seat_v, seat_d = np.empty(count), np.empty(count)
             rel_d, rel_v = np.empty((count, 6)), np.empty((count, 6))
+            travel = np.empty((count, 2)) if on_seat else None
         sim, dt = self._sim, self._dt
         if self._current is None:
             self._current = self._seat_point()
@@ -403,7 +405,8 @@ class SampleSimulation:
                 rel_d[i:j] = sim.last_displacements[steps - 1]
                 rel_v[i:j] = sim.last_velocities[steps - 1]
                 if on_seat:          # the seat surface rides the floor by the pelvis's own
-                    seat_d[i:j] += sim.last_seat_displacements[steps - 1, 0]
+                    travel[i:j] = sim.last_seat_displacements[steps - 1]
+                    seat_d[i:j] += travel[i:j, 0]
                     seat_v[i:j] += sim.last_seat_velocities[steps - 1, 0]
             self._k = last
             d, v, _ = sim.pelvis_relative
@@ -420,7 +423,7 @@ class SampleSimulation:
         return SampleResponse(t_ns.copy(), rows_in.copy(), state_t_ns, accel.copy(), seat_a,
                               *kinematics, body_a,
                               None if rows is None else Substeps(rows[:done]),
-                              floor_a if on_seat else None)
+                              floor_a if on_seat else None, travel if motion else None)
 
     def _substep_rows(self, count: int, width: int) -> np.ndarray:
         """The substep rows of a batch, in one buffer kept from batch to batch: fresh pages

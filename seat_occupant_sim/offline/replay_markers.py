@@ -31,7 +31,8 @@ class MarkerStream:
         rows, peaks = self.sampler.take(r.state_t_ns, r.ratio_seat, r.acceleration)
         if not len(rows):
             return []
+        travel = None if r.seat_travel is None else r.seat_travel[rows]
         frames = self.geometry.frames(r.relative_displacement[rows], r.seat_displacement[rows],
-                                      peaks)
+                                      peaks, travel)
         payloads = self.encoder.encode(frames, r.state_t_ns[rows])
         return [(row, self.channel, payload) for row, payload in zip(rows.tolist(), payloads)]

@@ -28,12 +28,13 @@ class MarkerOutput:
         self.lifetime = Duration(sec=int(life), nanosec=round((life % 1.0) * 1e9))
 
     def publish(self, stamp_ns: int, relative_displacement, seat_displacement: float,
-                peak_ratio) -> None:
+                peak_ratio, seat_travel) -> None:
         """Build and publish the markers of one state, if anyone listens."""
         if self.publisher.get_subscription_count() == 0:
             return
         array = MarkerArray()
-        for spec in self.geometry.build(relative_displacement, seat_displacement, peak_ratio):
+        for spec in self.geometry.build(relative_displacement, seat_displacement, peak_ratio,
+                                        seat_travel):
             marker = Marker(ns=spec.ns, id=spec.id, type=spec.type, action=Marker.ADD,
                             lifetime=self.lifetime, text=spec.text)
             marker.header.frame_id = self.frame_id

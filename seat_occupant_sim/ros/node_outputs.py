@@ -62,7 +62,7 @@ class NodeOutputs:
     def _publish_markers(self) -> None:
         if self.started:
             self.markers.publish(self.planner.stamp_ns(self.sim.time), self.sim.displacement,
-                                 self.seat_now[0], self.ratios.peak())
+                                 self.seat_now[0], self.ratios.peak(), self.sim.seat_travel)
 
     def _log_ratios(self) -> None:
         peak = ', '.join(f'{n} {r:.3f}' for n, r in zip(BODY_NAMES, self.ratios.peak()))

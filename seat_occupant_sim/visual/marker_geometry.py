@@ -1,7 +1,9 @@
 """The occupant drawn for RViz and Foxglove: one MarkerArray's content, built without ROS.
 
 A side view in the seat frame (x forward, z up, REP 103): the seat, each body at a schematic
-height above it, the joins of topology.py as lines between the bodies they join. Bodies move
+height above it, the joins of topology.py as lines between the bodies they join; with a seat
+under the pelvis (input.mounting floor) the floor below it, the cushion between them as
+springs and a suspension seat's frame and scissor linkage, moving by the seat's travel. Bodies move
 with their displacement times ``scale`` (they move millimetres; the default makes that
 visible) and are coloured by their running peak AR with AR_COLOURS. Both drivers share this
 module: the node converts the result to visualization_msgs messages
@@ -43,6 +45,15 @@ JOIN_RGBA = (0.75, 0.75, 0.75, 1.0)   # spring + dashpot of each element (in par
 FRICTION_RGBA = (1.0, 0.55, 0.0, 1.0)  # the Coulomb contact between back and torso
 SEAT_RGBA = (0.35, 0.35, 0.40, 1.0)
 UNDEFINED_RGBA = (0.5, 0.5, 0.5, 1.0)  # AR undefined: the seat has not moved yet
+# A seat under the pelvis, drawn below the seat surface (z = 0) at equilibrium: the cushion's
+# springs down to the frame (a suspension seat) or the floor, the linkage to the floor.
+CUSHION_H = 0.10
+FRAME_SIZE = (0.45, 0.45, 0.03)
+SUSPENSION_H = 0.15
+FLOOR_SIZE = (0.60, 0.60, 0.02)
+SPRING_X = (-0.15, 0.15)              # the cushion's two springs, fore and aft
+CUSHION_RGBA = (0.55, 0.45, 0.35, 1.0)
+FRAME_RGBA = (0.25, 0.25, 0.30, 1.0)
 
 AR_COLOURS = ((0.0, (0.0, 0.2, 1.0)), (1.0, (0.0, 0.8, 0.2)), (2.0, (1.0, 0.85, 0.0)),
               (3.0, (1.0, 0.0, 0.0)))
@@ -137,19 +148,36 @@ class OccupantMarkers:
         for ns, width, colour, line in lines:
             layout.append(MarkerSpec(ns, 0, LINE_LIST, (0.0, 0.0, 0.0), (width, 0.0, 0.0),
                                      colour, ((0.0, 0.0, 0.0),) * len(line)))
+        self.seat = params.seat
+        if self.seat is not None:
+            if self.seat.suspended:
+                layout.append(MarkerSpec('seat_frame', 0, CUBE, (0.0, 0.0, 0.0), FRAME_SIZE,
+                                         FRAME_RGBA))
+            layout.append(MarkerSpec('floor', 0, CUBE, (0.0, 0.0, 0.0), FLOOR_SIZE, SEAT_RGBA))
+            layout.append(MarkerSpec('cushion', 0, LINE_LIST, (0.0, 0.0, 0.0),
+                                     (2 * LINE_WIDTH, 0.0, 0.0), CUSHION_RGBA,
+                                     ((0.0, 0.0, 0.0),) * 4))
+            if self.seat.suspended:
+                layout.append(MarkerSpec('suspension', 0, LINE_LIST, (0.0, 0.0, 0.0),
+                                         (2 * LINE_WIDTH, 0.0, 0.0), FRAME_RGBA,
+                                         ((0.0, 0.0, 0.0),) * 4))
         self._layout = layout            # what frames() fills in, the same for every state
 
     def build(self, relative_displacement: Sequence[float], seat_displacement: float,
-              peak_ratio: Sequence[float]) -> list[MarkerSpec]:
+              peak_ratio: Sequence[float], seat_travel: Sequence[float] = (0.0, 0.0)
+              ) -> list[MarkerSpec]:
         """Markers for one state: body displacements relative to the seat (m), the seat's own
-        (m, used when motion is 'absolute') and the running peak AR of each body."""
+        (m, used when motion is 'absolute'), the running peak AR of each body and, with a
+        seat under the pelvis, the pelvis's and the suspended frame's travel over the floor
+        (m; Simulator.seat_travel)."""
         return self.frames(np.asarray(relative_displacement, float)[None],
                            np.array([float(seat_displacement)]),
-                           np.asarray(peak_ratio, float)[None]).specs(0)
+                           np.asarray(peak_ratio, float)[None],
+                           np.asarray(seat_travel, float)[None]).specs(0)
 
     def frames(self, relative_displacement: np.ndarray, seat_displacement: np.ndarray,
-               peak_ratio: np.ndarray) -> MarkerFrames:
-        """The markers of k states: (k, 6), (k,), (k, 6) as in build()."""
+               peak_ratio: np.ndarray, seat_travel: np.ndarray | None = None) -> MarkerFrames:
+        """The markers of k states: (k, 6), (k,), (k, 6) and (k, 2) as in build()."""
         k = relative_displacement.shape[0]
         seat_z = (self.scale * seat_displacement if self.motion == 'absolute'
                   else np.zeros(k))
@@ -173,11 +201,51 @@ class OccupantMarkers:
         body = self._end_body >= 0
         points[:, body, 2] = z[:, self._end_body[body]]
         points[:, ~body, 2] = (seat_z + PELVIS_Z)[:, None]
+        if self.seat is not None:
+            positions, rgba, points = self._seat_frames(
+                positions, rgba, points, seat_z, np.zeros((k, 2)) if seat_travel is None
+                else np.asarray(seat_travel, float))
         texts = [[''] + [t for name, ratio in zip(BODY_NAMES, row)
                          for t in ('', f'{name} {ratio:.2f}' if math.isfinite(ratio)
-                                   else f'{name} -')] + [''] * len(self._lines)
+                                   else f'{name} -')] + [''] * (len(self._layout) - 13)
                  for row in np.asarray(peak_ratio, float).tolist()]
         return MarkerFrames(self._layout, positions, rgba, points, texts)
+
+    def _seat_frames(self, positions, rgba, points, seat_z, travel):
+        """The seat's markers appended. At equilibrium the cushion's springs hang CUSHION_H
+        below the seat surface's plate down to the frame (a suspension seat, its linkage
+        SUSPENSION_H tall below it) or the floor; the floor moves against the seat surface by
+        the pelvis's travel over it, the frame by its own less the pelvis's (scaled as the
+        bodies are)."""
+        underside = seat_z - SEAT_SIZE[2]
+        floor = underside - CUSHION_H - self.scale * travel[:, 0]
+        cushion_end, markers = floor, []                     # the springs' lower end
+        if self.seat.suspended:
+            cushion_end = underside - CUSHION_H + self.scale * (travel[:, 1] - travel[:, 0])
+            floor = floor - FRAME_SIZE[2] - SUSPENSION_H
+            markers.append((cushion_end - FRAME_SIZE[2] / 2, FRAME_RGBA))
+        markers.append((floor - FLOOR_SIZE[2] / 2, SEAT_RGBA))
+        ends = [(x, z) for x in SPRING_X for z in (underside, cushion_end)]
+        colours = [CUSHION_RGBA]
+        if self.seat.suspended:                             # a scissor: two crossed bars
+            bottom = cushion_end - FRAME_SIZE[2]
+            ends += [(SPRING_X[0], bottom), (SPRING_X[1], floor),
+                     (SPRING_X[1], bottom), (SPRING_X[0], floor)]
+            colours.append(FRAME_RGBA)
+        k = seat_z.size
+        more = np.zeros((k, len(markers) + len(colours), 3))
+        more_rgba = np.empty(more.shape[:2] + (4,))
+        for m, (z, colour) in enumerate(markers):
+            more[:, m, 2] = z
+            more_rgba[:, m] = colour
+        more_rgba[:, len(markers):] = colours
+        more_points = np.zeros((k, len(ends), 3))
+        for q, (x, z) in enumerate(ends):
+            more_points[:, q, 0] = x
+            more_points[:, q, 2] = z
+        return (np.concatenate((positions, more), axis=1),
+                np.concatenate((rgba, more_rgba), axis=1),
+                np.concatenate((points, more_points), axis=1))
 
 
 def lifetime_s(rate_hz: float) -> float:
