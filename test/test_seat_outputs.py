@@ -117,7 +117,7 @@ def test_the_report_measures_the_floor_to_seat_transmissibility(random_floor, tm
     occupant on car_cushion is the linearised floor_response over 2.5-19.5 Hz (the excited
     band less the Hann window's leakage at its edges; the cushion's cubic term is idle at
     1 m/s^2). Measured: within 2.2 %, coherence above 0.996; held to 3 %, as the seat-to-head
-    check of test_report.py. The page draws both."""
+    check of test_report.py. The page and the PNG draw both."""
     from seat_occupant_sim.cli import main as cli
     from seat_occupant_sim.model import model_from_options
     from seat_occupant_sim.model.linear import floor_response
@@ -127,13 +127,23 @@ def test_the_report_measures_the_floor_to_seat_transmissibility(random_floor, tm
     params, integration = model_from_options({'model.preset': 'muksian_nash_1974_linear',
                                               'input.mounting': 'floor',
                                               'seat.preset': 'car_cushion'})
-    measured = measured_seat_transmissibility(replay_drive(log, params, integration,
-                                                           axis='z'))
+    from seat_occupant_sim.report.figures import COHERENCE_TRUSTED
+    from seat_occupant_sim.report.png import TRANSMISSIBILITY_TITLE, report_figure
+    drive = replay_drive(log, params, integration, axis='z')
+    measured = measured_seat_transmissibility(drive)
     band = (measured.frequency_hz >= 2.5) & (measured.frequency_hz <= 19.5)
     good = band & (measured.coherence > 0.95)
     assert good.sum() == band.sum()
     exact = np.abs(floor_response(params, measured.frequency_hz[good])[:, 6])
     np.testing.assert_allclose(np.abs(measured.h1[good]), exact, rtol=0.03)
+    axes = next(a for a in report_figure(drive, 'seat').axes
+                if a.get_title().startswith(TRANSMISSIBILITY_TITLE))
+    lines = {line.get_label(): line for line in axes.get_lines()}
+    trusted = measured.coherence >= COHERENCE_TRUSTED
+    np.testing.assert_array_equal(lines['measured H1 (seat / floor)'].get_ydata(),
+                                  np.abs(measured.h1[trusted]))
+    assert 'model seat car_cushion / floor, linearised' in lines
+    assert 'floor-to-seat' in axes.get_title()
     page = tmp_path / 'report.html'
     assert cli(['report', str(log), '--html', str(page), '--axis', 'z', '--mounting', 'floor',
                 '--seat', 'car_cushion']) == 0

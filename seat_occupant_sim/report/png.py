@@ -7,8 +7,9 @@ from pathlib import Path
 from seat_occupant_sim.model import BODY_NAMES
 from seat_occupant_sim.report.drive import Drive
 from seat_occupant_sim.report.figures import (COHERENCE_TRUSTED, COLOURS, SIGNALS,
-                                              comfort_rows, measured_transmissibility,
-                                              beyond_axis_note, reference_curves,
+                                              comfort_rows, measured_seat_transmissibility,
+                                              measured_transmissibility, beyond_axis_note,
+                                              reference_curves,
                                               running_ratio_view, transmissibility_range)
 
 PEAKS_TITLE = 'running peak AR'
@@ -22,8 +23,9 @@ def write_png(drive: Drive, path: str | Path, title: str) -> None:
 
 def report_figure(drive: Drive, title: str):
     """Accelerations (envelopes), running peak ARs, ride comfort, transmissibility with its
-    coherence, as one matplotlib Figure (the axes titles start with PEAKS_TITLE and
-    TRANSMISSIBILITY_TITLE)."""
+    coherence (and with a seat under the pelvis the floor-to-seat H1 and the model's seat, as
+    the page draws them), as one matplotlib Figure (the axes titles start with PEAKS_TITLE
+    and TRANSMISSIBILITY_TITLE)."""
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib.figure import Figure
@@ -52,25 +54,35 @@ def report_figure(drive: Drive, title: str):
     trans = figure.add_subplot(grid[1, 1])
     coherence = figure.add_subplot(grid[2, 1], sharex=trans)
     curves = reference_curves(drive)
-    measured = measured_transmissibility(drive)
-    y_range = transmissibility_range(curves, None if isinstance(measured, str) else measured)
-    if isinstance(measured, str):
-        trans.text(0.5, 0.9, f'not measured: {measured}', transform=trans.transAxes,
-                   ha='center', wrap=True, color='#a00')
-    else:
-        ok = measured.coherence >= COHERENCE_TRUSTED
-        trans.plot(measured.frequency_hz[ok], abs(measured.h1[ok]), '.', color=COLOURS[1],
-                   label='measured H1')
-        trans.plot(measured.frequency_hz[~ok], abs(measured.h1[~ok]), '.', color=COLOURS[1],
-                   alpha=0.25, label=f'H1, coherence < {COHERENCE_TRUSTED:g}'
-                   + beyond_axis_note(measured, y_range[1]))
-        coherence.plot(measured.frequency_hz, measured.coherence, color=COLOURS[1])
+    measured, seat = measured_transmissibility(drive), measured_seat_transmissibility(drive)
+    estimates = [(e, ratio, colour, marker) for e, ratio, colour, marker in (
+        (measured, 'head / seat', COLOURS[1], '.'), (seat, 'seat / floor', COLOURS[2], 's'))
+        if e is not None]
+    y_range = transmissibility_range(curves, *(None if isinstance(e, str) else e
+                                               for e, *_ in estimates))
+    for row, (estimate, ratio, colour, marker) in enumerate(estimates):
+        if isinstance(estimate, str):
+            trans.text(0.5, 0.9 - 0.08 * row, f'{ratio} not measured: {estimate}',
+                       transform=trans.transAxes, ha='center', wrap=True, color='#a00')
+            continue
+        ok = estimate.coherence >= COHERENCE_TRUSTED
+        trans.plot(estimate.frequency_hz[ok], abs(estimate.h1[ok]), marker, markersize=4,
+                   color=colour, label=f'measured H1 ({ratio})')
+        trans.plot(estimate.frequency_hz[~ok], abs(estimate.h1[~ok]), marker, markersize=4,
+                   color=colour, alpha=0.25, label=f'H1 ({ratio}), coherence < '
+                   f'{COHERENCE_TRUSTED:g}' + beyond_axis_note(estimate, y_range[1]))
+        coherence.plot(estimate.frequency_hz, estimate.coherence, color=colour)
+    if curves.model_seat is not None:
+        trans.plot(curves.frequency_hz, curves.model_seat, color=COLOURS[2], linewidth=2,
+                   label=f'model seat {drive.params.seat.name} / floor, linearised')
     trans.plot(curves.frequency_hz, curves.model_head, color=COLOURS[4], linewidth=2,
                label=f'model {drive.params.name}, linearised')
     trans.plot(curves.frequency_hz, curves.iso5982, 'k--', linewidth=2,
                label='ISO 5982:2001 seated')
-    trans.set(xscale='log', xlim=(0.5, 20.0), ylim=y_range, ylabel='|head / seat|',
-              title=TRANSMISSIBILITY_TITLE)
+    trans.set(xscale='log', xlim=(0.5, 20.0), ylim=y_range,
+              ylabel='|head / seat|' + ('' if curves.model_seat is None else ', |seat / floor|'),
+              title=TRANSMISSIBILITY_TITLE + ('' if curves.model_seat is None
+                                              else ' and floor-to-seat'))
     trans.legend(fontsize='small')
     coherence.set(xlabel='frequency (Hz)', ylabel='coherence', ylim=(0, 1.05))
     table = figure.add_subplot(grid[2, 0])
