@@ -39,8 +39,10 @@ def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch, pro
     record = tmp_path / 'node.mcap'
     states = probe.listen(occupant_msgs().OccupantState, '/occupant/state')
     delay_s = 0.2                  # as the player parity test: sim time runs ahead of samples
+    # and a queue for 20 s of input: a stalled executor drops the oldest unreported
     with NodeProcess(tmp_path, excitation__source='topic', use_sim_time=True,
                      input__delay_s=delay_s, stepping__max_catchup_s=1.0, input__axis='z',
+                     input__qos_depth=4000,
                      input__seat_position_m=list(SEAT), recording__enabled=True,
                      recording__path=str(record)) as node:
         probe.wait_for(lambda: probe.node.count_subscribers('/seat/imu')
@@ -67,7 +69,8 @@ def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch, pro
                 if topic == '/diagnostics' for s in m.status if s.name.endswith('stepping')]
     assert 'seat at (+1.500, +0.400, +0.300) m' in inputs[-1]['seat_position'], inputs[-1]
     assert float(stepping[-1]['skipped_model_time_s']) == 0.0, stepping[-1]
-    assert (inputs[-1]['late_samples'], inputs[-1]['lost_in_transport']) == ('0', '0')
+    assert (inputs[-1]['late_samples'], inputs[-1]['lost_in_transport'], inputs[-1]['gaps'],
+            inputs[-1]['missing_samples']) == ('0', '0', '0', '0'), inputs[-1]
     out = tmp_path / 'offline.mcap'
     model = load_config_file(REPO / 'config' / 'occupant.yaml')
     run_replay(log, *model, axis='z', options=ReplayOptions(out=out, seat_position_m=SEAT))
