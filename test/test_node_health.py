@@ -10,9 +10,10 @@ from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import Imu
 from std_srvs.srv import Trigger
 
+from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import HealthExposure, RideComfort
-from test_node_seat_axes import LEAD_S, TiltedAccel, _accepted
+from test_node_seat_axes import LEAD_S, TiltedAccel
 
 EIGHT_HOURS = 8 * 3600.0
 K = {'x': 1.4, 'y': 1.4, 'z': 1.0}
@@ -71,7 +72,8 @@ def test_running_exposure_of_a_three_axis_topic_input(tmp_path, probe):
     # TiltedAccel sends each sample LEAD_S ahead of its stamp: the node must take them
     with NodeProcess(tmp_path, excitation__source='topic', input__type='imu',
                      input__max_future_s=2 * LEAD_S) as node:
-        probe.wait_for(lambda: _accepted(diagnostics) > 100, 90, 'input flowing')
+        probe.wait_for(lambda: int(newest_values(diagnostics, 'seat input').get('accepted', 0))
+                       > 100, 90, 'input flowing')
         assert probe.call(Trigger, '/occupant_node/reset', Trigger.Request()).success
         health.clear()
         comfort.clear()
