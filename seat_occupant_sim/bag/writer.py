@@ -15,13 +15,18 @@ level as soon as they are added, so even a file cut off in its first chunk names
 
 The file is unbuffered: each chunk reaches the kernel when it is finished, so a process killed
 with -9 leaves a file readable up to its last complete chunk. Chunk CRCs are kept so readers can
-tell a damaged chunk from a good one.
+tell a damaged chunk from a good one. ``background=True`` hands finished chunks to a thread of
+their own (compression, CRC and the disk release the GIL, so a producer faster than one core's
+compression keeps stepping meanwhile); the file's bytes are the same, only a kill loses the
+chunks still queued as well.
 """
 
 from __future__ import annotations
 
 import os
+import queue
 import struct
+import threading
 import zlib
 from collections import defaultdict
 from collections.abc import Sequence
@@ -49,6 +54,7 @@ _MESSAGE_HEAD = struct.Struct('<BQHIQQ')  # opcode, length, channel, sequence, l
 _HEAD_DTYPE = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                         ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
 _INDEX_HEAD = struct.Struct('<BQHI')      # opcode, length, channel, records length
+_QUEUED_CHUNKS = 2                         # background: finished chunks waiting at most
 
 
 @dataclass
@@ -109,6 +115,51 @@ class _UnbufferedFile:
             self._fd = -1
 
 
+class _ChunkThread:
+    """Runs the writer's chunk writing on one thread, in order; a failure is kept and raised
+    to the producer at its next hand-over (or at ``drain``), later chunks are dropped."""
+
+    def __init__(self, write) -> None:
+        self._write = write
+        self._queue: queue.Queue = queue.Queue(_QUEUED_CHUNKS)
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name='mcap-chunks', daemon=True)
+        self._thread.start()
+
+    def submit(self, chunk: _Chunk) -> None:
+        self._raise()
+        self._queue.put(chunk)
+
+    def drain(self) -> None:
+        """Wait until every chunk handed over is written (or failed); raise its failure."""
+        self._queue.join()
+        self._raise()
+
+    def stop(self) -> None:
+        """Drain and end the thread; a failure stays for ``drain`` to raise."""
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+
+    def _run(self) -> None:
+        while True:
+            chunk = self._queue.get()
+            try:
+                if chunk is None:
+                    return
+                if self._error is None:
+                    self._write(chunk)
+            except BaseException as error:         # handed to the producer, not lost
+                self._error = error
+            finally:
+                self._queue.task_done()
+
+    def _raise(self) -> None:
+        if self._error is not None:
+            error, self._error = self._error, None
+            raise error
+
+
 class _Chunk:
     """The open chunk: record bytes, per-channel (log time, offset) index, time range."""
 
@@ -138,13 +189,15 @@ class Ros2McapWriter:
     Refuses to overwrite an existing file unless ``overwrite=True``. OSError from the disk
     propagates; the file then stays readable up to its last complete chunk. ``cut_off=True``
     takes up a file a killed writer left without summary (cut_off.py), so that ``close``
-    finalises what it holds.
+    finalises what it holds. ``background=True``: finished chunks are written by a thread
+    (module docstring); a disk error then raises at a later write, ``flush`` or ``close``.
     """
 
     def __init__(self, path: str | os.PathLike, *, chunk_size: int = DEFAULT_CHUNK_SIZE,
                  compression: str = DEFAULT_COMPRESSION, overwrite: bool = False,
                  definitions: DefinitionSource | None = None,
-                 custom_data: dict[str, str] | None = None, cut_off: bool = False) -> None:
+                 custom_data: dict[str, str] | None = None, cut_off: bool = False,
+                 background: bool = False) -> None:
         if compression not in COMPRESSIONS:
             raise ValueError(f'compression must be one of {COMPRESSIONS}, got {compression!r}')
         if chunk_size < 1024:
@@ -168,6 +221,7 @@ class Ros2McapWriter:
         self._end = 0
         self.message_count = 0
         self.closed = False
+        self._thread = _ChunkThread(self._write_chunk) if background else None
         if cut_off:
             found = index_cut_off(self.path)
             self._file = _UnbufferedFile(self.path, overwrite, at=found.data_end)
@@ -199,11 +253,13 @@ class Ros2McapWriter:
     @property
     def bytes_written(self) -> int:
         """Bytes handed to the kernel so far (the open chunk is not among them)."""
+        self._written()
         return self._file.position
 
     @property
     def time_range(self) -> tuple[int, int]:
         """(first, last) log time of the messages in finished chunks; (0, 0) before any."""
+        self._written()
         return (self._start, self._end) if self._chunk_indexes else (0, 0)
 
     @property
@@ -335,6 +391,7 @@ class Ros2McapWriter:
     def flush(self) -> None:
         """Finish the open chunk now, so a crash after this loses nothing written before."""
         self._finish_chunk()
+        self._written()
 
     def close(self) -> None:
         """Finalise: last chunk, metadata record, summary, footer. Idempotent."""
@@ -348,12 +405,18 @@ class Ros2McapWriter:
             self._write_summary()
             finalised = True
         finally:
+            self._stop_thread()
             self._file.close(finalised)
 
     def abandon(self) -> None:
         """Close the file without finalising it (after a write error it cannot be)."""
         self.closed = True
+        self._stop_thread()
         self._file.close(finalised=False)
+
+    def _stop_thread(self) -> None:
+        if self._thread is not None:
+            self._thread.stop()
 
     def __enter__(self) -> Ros2McapWriter:
         return self
@@ -362,12 +425,22 @@ class Ros2McapWriter:
         self.close()
 
     def _emit(self, record: Any) -> None:
+        self._written()                     # after the chunks before it
         self._file.write(_records(record))
 
     def _finish_chunk(self) -> None:
         chunk = self._chunk
         if not chunk.count:
             return
+        if self._thread is None:
+            self._write_chunk(chunk)
+            self._chunk = _Chunk()          # only now: after a failed write it is still there
+        else:
+            self._chunk = _Chunk()
+            self._thread.submit(chunk)
+
+    def _write_chunk(self, chunk: _Chunk) -> None:
+        """Compress, frame and write one chunk with its message indexes; note its index."""
         data = b''.join(chunk.parts)
         compressed = self._compress(data)
         start = self._file.position
@@ -390,11 +463,16 @@ class Ros2McapWriter:
             compression=self.compression if self.compression != 'none' else '',
             compressed_size=len(compressed), uncompressed_size=len(data)))
         self._start, self._end = min(self._start, chunk.start), max(self._end, chunk.end)
-        self._chunk = _Chunk()              # only now: after a failed write it is still there
+
+    def _written(self) -> None:
+        """Wait for the chunks handed to the background thread (their failure raises)."""
+        if self._thread is not None:
+            self._thread.drain()
 
     def open_chunk_counts(self) -> dict[int, int]:
         """Messages per channel id in the chunk not yet handed to the kernel (lost if the
         disk fails before it is)."""
+        self._written()
         chunk = self._chunk
         return {channel: len(chunk.times[channel]) + sum(len(t) for t in chunk.row_times[channel])
                 for channel in set(chunk.times) | set(chunk.row_times)}
@@ -403,6 +481,7 @@ class Ros2McapWriter:
         record = Metadata(name='rosbag2', metadata={
             'serialized_metadata': self._serialized_metadata(),
             'ROS_DISTRO': os.environ.get('ROS_DISTRO', 'jazzy')})
+        self._written()
         offset = self._file.position
         self._emit(record)
         self._metadata_indexes.append(MetadataIndex(

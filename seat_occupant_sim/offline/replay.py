@@ -202,7 +202,7 @@ class _Outputs:
     def __init__(self, options: ReplayOptions, log: SeatMotionLog, params: ModelParams) -> None:
         self.writer = Ros2McapWriter(options.out, chunk_size=options.chunk_size,
                                      compression=options.compression,
-                                     overwrite=options.overwrite)
+                                     overwrite=options.overwrite, background=True)
         metadata = log.channel.metadata if log.channel else {}
         definition = None
         if log.schema is not None and log.schema.encoding == 'ros2msg':
