@@ -345,37 +345,43 @@ class Ros2McapWriter:
         inserts = sorted(after, key=lambda item: item[0])
         if inserts and not 0 <= inserts[0][0] <= inserts[-1][0] < rows:
             raise ValueError(f'an insert row is outside 0..{rows - 1}')
-        framed = _Framed(channel_ids, [_uniform(c) for c in columns], log_times)
+        block = _Block(_Framed(channel_ids, [_uniform(c) for c in columns], log_times),
+                       inserts)
         for channel_id in channel_ids:
             self._by_channel[channel_id].count += rows
-        self.message_count += rows * len(columns)
-        first = 0
-        for stop in [row + 1 for row, _, _ in inserts] + [rows]:
-            while first < stop:                                   # split at chunk boundaries
-                base = framed.offsets[first, 0]
-                room = self.chunk_size - self._chunk.size
-                last = min(stop, max(first + 1, int(np.searchsorted(framed.row_end - base,
-                                                                    room, 'right'))))
-                self._append_rows(channel_ids, framed.piece(first, last),
-                                  framed.offsets[first:last] - base, log_times[first:last])
-                first = last
-                if self._chunk.size >= self.chunk_size:
-                    self._finish_chunk()
-            while inserts and inserts[0][0] == stop - 1:
-                _, channel_id, payload = inserts.pop(0)
-                self.write(channel_id, payload, int(log_times[stop - 1]))
+        for _, channel_id, _ in inserts:
+            self._by_channel[channel_id].count += 1
+        self.message_count += len(block.positions)
+        self._append_block(block)
 
-    def _append_rows(self, channel_ids: Sequence[int], data: bytes, offsets: np.ndarray,
-                     log_times: np.ndarray) -> None:
+    def _append_block(self, block: _Block) -> None:
+        """Cut the block's records into the open chunk and the next ones: a chunk ends after
+        the first row or insert that brings it to ``chunk_size`` (as ``write`` cuts)."""
+        at = 0
+        while at < block.size:
+            room = self.chunk_size - self._chunk.size
+            cut = int(np.searchsorted(block.unit_end, at + room, 'left'))
+            stop = int(block.unit_end[cut]) if cut < len(block.unit_end) else block.size
+            self._append_records(block, at, stop)
+            at = stop
+            if self._chunk.size >= self.chunk_size:
+                self._finish_chunk()
+
+    def _append_records(self, block: _Block, start: int, stop: int) -> None:
         chunk = self._chunk
-        for c, channel_id in enumerate(channel_ids):
-            chunk.row_times[channel_id].append(log_times)
-            chunk.row_offsets[channel_id].append(offsets[:, c] + chunk.size)
-        chunk.parts.append(data)
-        chunk.size += len(data)
-        chunk.count += offsets.size
-        chunk.start = min(chunk.start, int(log_times.min()))
-        chunk.end = max(chunk.end, int(log_times.max()))
+        first, last = np.searchsorted(block.positions, (start, stop), 'left')
+        channels = block.channels[first:last]
+        times = block.log_times[first:last]
+        offsets = block.positions[first:last] - start + chunk.size
+        for channel_id in np.unique(channels).tolist():
+            mine = channels == channel_id
+            chunk.row_times[channel_id].append(times[mine])
+            chunk.row_offsets[channel_id].append(offsets[mine])
+        chunk.parts.append(block.data[start:stop])
+        chunk.size += stop - start
+        chunk.count += last - first
+        chunk.start = min(chunk.start, int(times.min()))
+        chunk.end = max(chunk.end, int(times.max()))
 
     def encode(self, type_name: str, message: Any) -> bytes:
         """CDR bytes of a message given as a dict or object (mcap_ros2's dynamic encoder), for
@@ -534,15 +540,17 @@ class Ros2McapWriter:
 
 
 class _Framed:
-    """Message records of a block of rows, ready to be cut into chunk-sized pieces.
+    """Message records of a block of rows, one per channel a row, as one buffer.
 
     When every column is fixed-size (the usual case: one frame_id per topic) all records are
-    one numpy table and a piece is a slice of its bytes; otherwise each row is a header and
-    payload per column, joined per piece.
+    one numpy table and the buffer is its memory; otherwise each row is a header and payload
+    per column, joined.
     """
 
     def __init__(self, channel_ids: Sequence[int], columns: list, log_times: np.ndarray):
         rows = len(log_times)
+        self.log_times = log_times
+        self.channel_ids = np.asarray(channel_ids, np.int64)
         if all(isinstance(c, np.ndarray) for c in columns):
             fields = []
             for c, column in enumerate(columns):
@@ -554,13 +562,13 @@ class _Framed:
             for c, (channel_id, column) in enumerate(zip(channel_ids, columns)):
                 _fill_heads(table, str(c), channel_id, column.shape[1], log_times)
                 table[f'payload{c}'] = column
-            self._raw, self._row = table.tobytes(), table.itemsize
+            self.data = memoryview(table.view(np.uint8))
             sizes = np.array([_HEAD_DTYPE.itemsize + c.shape[1] for c in columns], np.int64)
             starts = np.cumsum(sizes) - sizes
-            self.offsets = np.arange(rows, dtype=np.int64)[:, None] * self._row + starts
-            self.row_end = (np.arange(rows, dtype=np.int64) + 1) * self._row
+            self.offsets = np.arange(rows, dtype=np.int64)[:, None] * table.itemsize + starts
+            self.row_end = (np.arange(rows, dtype=np.int64) + 1) * table.itemsize
         else:
-            self._raw, sizes, pieces = None, [], []
+            sizes, pieces = [], []
             for channel_id, column in zip(channel_ids, columns):
                 lengths = (np.full(rows, column.shape[1], np.int64)
                            if isinstance(column, np.ndarray)
@@ -572,19 +580,49 @@ class _Framed:
                            [bytes(row) for row in column] if isinstance(column, np.ndarray)
                            else list(column)]
                 sizes.append(size + lengths)
-            self._per_row = len(pieces)
-            self._parts: list[bytes] = [b''] * (rows * self._per_row)
+            parts: list[bytes] = [b''] * (rows * len(pieces))
             for slot, piece in enumerate(pieces):
-                self._parts[slot::self._per_row] = piece
+                parts[slot::len(pieces)] = piece
+            self.data = memoryview(b''.join(parts))
             sizes = np.stack(sizes, axis=1)
             self.offsets = np.cumsum(sizes.ravel()).reshape(sizes.shape) - sizes
             self.row_end = self.offsets[:, -1] + sizes[:, -1]
 
-    def piece(self, first: int, last: int) -> bytes:
-        """The records of rows first..last-1."""
-        if self._raw is not None:
-            return self._raw[first * self._row:last * self._row]
-        return b''.join(self._parts[first * self._per_row:last * self._per_row])
+
+class _Block:
+    """A block of rows with the lower-rate messages inserted after their rows, as one buffer
+    of records in file order, with each message's position, channel and log time (sorted by
+    position) and where each row or insert ends (where a chunk may be cut)."""
+
+    def __init__(self, framed: _Framed, inserts: list[tuple[int, int, bytes]]) -> None:
+        rows, columns = framed.offsets.shape
+        after = np.array([row for row, _, _ in inserts], np.int64)
+        sizes = np.array([_MESSAGE_HEAD.size + len(p) for _, _, p in inserts], np.int64)
+        ahead = np.concatenate(([0], np.cumsum(sizes)))      # insert bytes before each insert
+        shift = ahead[np.searchsorted(after, np.arange(rows), 'left')]   # ... before each row
+        inserted = framed.row_end[after] + ahead[:-1]
+        self.unit_end = np.sort(np.concatenate((framed.row_end + shift, inserted + sizes)))
+        self.size = int(self.unit_end[-1])
+        times = framed.log_times
+        positions = np.concatenate(((framed.offsets + shift[:, None]).ravel(), inserted))
+        order = np.argsort(positions, kind='stable')
+        self.positions = positions[order]
+        self.channels = np.concatenate((np.tile(framed.channel_ids, rows), np.array(
+            [channel for _, channel, _ in inserts], np.int64)))[order]
+        self.log_times = np.concatenate((np.repeat(times, columns), times[after]))[order]
+        if not inserts:
+            self.data = framed.data
+            return
+        parts, taken = [], 0
+        for (row, channel_id, payload), end in zip(inserts, framed.row_end[after].tolist()):
+            if end > taken:
+                parts.append(framed.data[taken:end])
+                taken = end
+            time = int(times[row])
+            parts += [_MESSAGE_HEAD.pack(Opcode.MESSAGE, 22 + len(payload), channel_id, 0,
+                                         time, time), payload]
+        parts.append(framed.data[taken:])
+        self.data = memoryview(b''.join(parts))
 
 
 def _fill_heads(table: np.ndarray, suffix: str, channel_id: int, lengths, log_times) -> None:
@@ -607,8 +645,8 @@ def _uniform(column: Any) -> Any:
 
 
 def _message_index(channel_id: int, t: np.ndarray, o: np.ndarray) -> bytes:
-    """One MessageIndex record, entries sorted by log time (stable)."""
-    order = np.argsort(t, kind='stable')
+    """One MessageIndex record, entries sorted by log time, then by offset."""
+    order = np.lexsort((o, t))
     entries = np.empty((len(t), 2), '<u8')
     entries[:, 0], entries[:, 1] = t[order], o[order]
     body = entries.tobytes()
