@@ -1,6 +1,11 @@
 """The writer's files are rosbag2-shaped and decode in independent readers, message by message."""
 
+import resource
+import signal
 import struct
+import subprocess
+import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -16,7 +21,7 @@ from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPAN
                                              HeaderedLayout, ride_comfort_fields)
 from seat_occupant_sim.bag.qos import QosProfile, parse_profiles
 from seat_occupant_sim.bag.writer import Ros2McapWriter
-from test_bag_fixtures import T0_NS, TYPESTORE, imu, occupant_msgs, serialize
+from test_bag_fixtures import REPO, T0_NS, TYPESTORE, imu, occupant_msgs, serialize
 
 STATE = 'seat_occupant_msgs/msg/OccupantState'
 
@@ -28,9 +33,10 @@ def _state(i: int):
                     np.full(6, i * 0.25), np.arange(6.0) * i)
 
 
-def _write_sample(path, compression='zstd', chunk_size=4096):
+def _write_sample(path, compression='zstd', chunk_size=4096, background=False):
     """Singles, rows (list and array columns) and inserted low-rate messages."""
-    with Ros2McapWriter(path, compression=compression, chunk_size=chunk_size) as writer:
+    with Ros2McapWriter(path, compression=compression, chunk_size=chunk_size,
+                        background=background) as writer:
         imu_id = writer.add_topic('seat/imu', 'sensor_msgs/msg/Imu',
                                   qos_profiles=[QosProfile(reliability='best_effort')])
         state_id = writer.add_topic('/occupant/state', STATE)
@@ -150,6 +156,100 @@ def test_rows_are_split_at_chunk_boundaries_without_losing_order(tmp_path):
         chunks = reader.get_summary().statistics.chunk_count
     assert logged == times.tolist()
     assert chunks > 100
+
+
+@pytest.mark.parametrize('compression', ['none', 'zstd'])
+def test_the_chunk_thread_writes_the_bytes_of_the_synchronous_writer(tmp_path, compression):
+    """background=True moves only where chunks are compressed and written, not what."""
+    for mode in ('sync', 'thread'):                  # the file name is in the metadata
+        (tmp_path / mode).mkdir()
+        _write_sample(tmp_path / mode / 'a.mcap', compression, background=mode == 'thread')
+    assert (tmp_path / 'thread/a.mcap').read_bytes() == (tmp_path / 'sync/a.mcap').read_bytes()
+
+
+def test_rows_with_inserts_are_the_bytes_of_their_messages_written_one_by_one(tmp_path):
+    """The one-message path is the reference for the block framing: the same messages (rows
+    of one topic, inserts of two others after chosen rows, in several blocks) give the same
+    file, chunk cuts and indexes included."""
+    rng = np.random.default_rng(3)
+    blocks = []
+    for first in range(0, 2000, 500):
+        times = T0_NS + (first + np.arange(500, dtype=np.int64)) * 1000
+        rows = [serialize(imu(int(t), float(k), frame_id='f' * (k % 3)))
+                for k, t in enumerate(times)]
+        after = sorted((int(r), 2 + int(r) % 2, bytes(rng.integers(0, 255, 8 + int(r) % 50,
+                                                                   np.uint8)))
+                       for r in [0, 499, 499, *rng.integers(0, 500, 40)])
+        blocks.append((times, rows, after))
+
+    def write(path, by_rows):
+        with Ros2McapWriter(path, chunk_size=1024, compression='none') as writer:
+            imu_id = writer.add_topic('/x', 'sensor_msgs/msg/Imu')
+            for topic in ('/a', '/b'):
+                writer.add_topic(topic, 'sensor_msgs/msg/Imu')
+            for times, rows, after in blocks:
+                if by_rows:
+                    writer.write_rows([imu_id], [rows], times, after=after)
+                    continue
+                inserts = list(after)
+                for k, (t, payload) in enumerate(zip(times.tolist(), rows)):
+                    writer.write(imu_id, payload, t)
+                    while inserts and inserts[0][0] == k:
+                        writer.write(inserts[0][1], inserts.pop(0)[2], t)
+    for mode in ('rows', 'one_by_one'):
+        (tmp_path / mode).mkdir()
+        write(tmp_path / mode / 'a.mcap', mode == 'rows')
+    assert (tmp_path / 'rows/a.mcap').read_bytes() == (tmp_path / 'one_by_one/a.mcap').read_bytes()
+    with open(tmp_path / 'rows/a.mcap', 'rb') as stream:
+        assert make_reader(stream).get_summary().statistics.chunk_count > 100
+
+
+def test_a_disk_error_on_the_chunk_thread_raises_and_leaves_the_chunks_before_it(tmp_path):
+    """A file-size limit stands in for a full disk (EFBIG): the producer hears of it at a
+    later write and at close, and the file holds a gapless prefix of what was handed over."""
+    script = textwrap.dedent(f'''
+        import sys
+        import numpy as np
+        sys.path.insert(0, {str(REPO)!r}); sys.path.insert(0, {str(REPO / 'test')!r})
+        from seat_occupant_sim.bag.writer import Ros2McapWriter
+        from test_bag_fixtures import T0_NS, imu, serialize
+        payload = serialize(imu(T0_NS, 9.8))
+        writer = Ros2McapWriter(sys.argv[1], chunk_size=4096, compression='none',
+                                background=True)
+        key = writer.add_topic('/seat/imu', 'sensor_msgs/msg/Imu')
+        handed = 0
+        try:
+            for block in range(200):
+                times = T0_NS + (handed + np.arange(100, dtype=np.int64)) * 10**6
+                writer.write_rows([key], [[payload] * 100], times)
+                handed += 100
+        except OSError as error:
+            print('write', handed, error)
+        try:
+            writer.close()
+        except OSError as error:
+            print('close', error)
+    ''')
+    limit = 200_000
+
+    def limit_file_size():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)          # EFBIG instead of a kill
+    path = tmp_path / 'a.mcap'
+    done = subprocess.run([sys.executable, '-c', script, str(path)], capture_output=True,
+                          text=True, timeout=60, preexec_fn=limit_file_size)
+    assert done.returncode == 0, done.stderr
+    write, close = done.stdout.splitlines()
+    assert write.startswith('write ') and 'File too large' in write
+    assert close.startswith('close ') and 'File too large' in close
+    offered = int(write.split()[1]) + 100              # with the rows of the call that raised
+    with open(path, 'rb') as stream:
+        logged = [m.log_time for _, _, m in make_reader(stream).iter_messages(
+            log_time_order=False)]
+    assert 0 < len(logged) < offered and path.stat().st_size <= limit
+    assert logged == (T0_NS + np.arange(len(logged), dtype=np.int64) * 10**6).tolist()
+    with AnyReader([path]) as reader:                      # rosbags: by its end magic
+        assert sum(1 for _ in reader.messages()) == len(logged)
 
 
 def test_ratio_layout_with_its_constant_string_encodes_like_mcap_ros2():

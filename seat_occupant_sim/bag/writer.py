@@ -116,8 +116,10 @@ class _UnbufferedFile:
 
 
 class _ChunkThread:
-    """Runs the writer's chunk writing on one thread, in order; a failure is kept and raised
-    to the producer at its next hand-over (or at ``drain``), later chunks are dropped."""
+    """Runs the writer's chunk writing on one thread, in order. A failure is kept and raised
+    to the producer at every later hand-over and ``drain``, and the chunks after it are not
+    written: the file then holds exactly the chunks before it, as after a failed synchronous
+    write."""
 
     def __init__(self, write) -> None:
         self._write = write
@@ -156,8 +158,7 @@ class _ChunkThread:
 
     def _raise(self) -> None:
         if self._error is not None:
-            error, self._error = self._error, None
-            raise error
+            raise self._error
 
 
 class _Chunk:
