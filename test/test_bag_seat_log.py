@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from seat_occupant_sim.bag.seat_log import SeatMotionError, read_seat_motion
+from seat_occupant_sim.bag.seat_log import SeatMotionError, join_payloads, read_seat_motion
 from seat_occupant_sim.bag.writer import Ros2McapWriter
 from seat_occupant_sim.model import model_from_options
 from seat_occupant_sim.offline import run_replay
@@ -69,10 +69,19 @@ def test_blocks_are_bounded_and_carry_log_times_and_payloads(tmp_path):
     t, _, blocks = _samples(log, keep_payloads=True)
     assert [len(b.t_ns) for b in blocks] == [1000, 1000, 500]
     assert all(np.array_equal(b.log_time_ns, b.t_ns + 123) for b in blocks)
-    payloads = [p for b in blocks for p in b.payloads]
+    assert all(isinstance(b.payloads, np.ndarray) for b in blocks)     # one size: arrays
+    payloads = [bytes(p) for b in blocks for p in b.payloads]
     with open(path, 'rb') as stream:
         originals = [m.data for _, _, m in make_reader(stream).iter_messages()]
     assert payloads == originals
+
+
+def test_payloads_of_several_sizes_are_joined_as_bytes_in_order():
+    rows = np.arange(12, dtype=np.uint8).reshape(3, 4)
+    assert np.array_equal(join_payloads([rows[:1], rows[1:]]), rows)
+    assert join_payloads([rows[:2], [b'xy'], rows[2:]]) == [
+        bytes(rows[0]), bytes(rows[1]), b'xy', bytes(rows[2])]
+    assert join_payloads([rows[:1], np.zeros((1, 2), np.uint8)]) == [bytes(rows[0]), bytes(2)]
 
 
 def test_missing_topic_and_wrong_type_say_what_the_log_has(tmp_path):

@@ -25,6 +25,7 @@ from mcap.records import Channel, Schema
 from seat_occupant_sim import contract
 from seat_occupant_sim.bag.log_files import CSV, LogPathError, resolve_log
 from seat_occupant_sim.bag.log_reader import LogBatch, LogReader, LogTopic
+from seat_occupant_sim.bag.scan import gather
 from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES, decode_seat, undecodable_reason
 
 PREFERRED_TOPICS = (contract.in_log(contract.INPUT_TOPIC),
@@ -51,13 +52,15 @@ class SeatMotionError(ValueError):
 class SeatBlock:
     """Consecutive decodable samples as logged: stamps, log times, the raw linear acceleration
     (N x 3, sensor axes, gravity included), when asked for each message's CDR bytes (to
-    copy the input into another file), and the angular vector (N x 3, sensor axes: what
+    copy the input into another file: a list of bytes, or one N x size uint8 array where all
+    have one size, the usual case, which a writer frames without a copy a message), and the
+    angular vector (N x 3, sensor axes: what
     ``SeatMotionLog.angular_kind`` says, None if the log carries none)."""
 
     t_ns: np.ndarray
     log_time_ns: np.ndarray
     xyz: np.ndarray
-    payloads: list[bytes] | None = None
+    payloads: list[bytes] | np.ndarray | None = None
     angular: np.ndarray | None = None
 
     def tail(self, count: int) -> SeatBlock:
@@ -261,9 +264,8 @@ class _Samples:
         stats.samples += len(rows)
         payloads = None
         if self.keep_payloads:
-            buf = batch.buffer
-            payloads = [buf[s:s + n] for s, n in zip(table.payload_start[rows].tolist(),
-                                                     table.payload_size[rows].tolist())]
+            payloads = _payloads(batch.buffer, table.payload_start[rows],
+                                 table.payload_size[rows])
         self.pending.append(SeatBlock(times, table.log_time[rows], xyz[rows], payloads,
                                       angular[rows]))
         self.pending_count += len(rows)
@@ -277,9 +279,7 @@ class _Samples:
     def _take(self, count: int) -> SeatBlock:
         """The first ``count`` pending samples as one block."""
         blocks = self.pending
-        payloads = None
-        if self.keep_payloads:
-            payloads = [p for b in blocks for p in b.payloads]
+        payloads = join_payloads([b.payloads for b in blocks]) if self.keep_payloads else None
         whole = SeatBlock(np.concatenate([b.t_ns for b in blocks]),
                           np.concatenate([b.log_time_ns for b in blocks]),
                           np.concatenate([b.xyz for b in blocks]), payloads,
@@ -339,6 +339,22 @@ class _Samples:
             if count:
                 out.append(f'{count} {label} (e.g. ' + '; '.join(stats.examples[kind]) + ')')
         return out
+
+
+def _payloads(buffer: bytes, start: np.ndarray, size: np.ndarray) -> list[bytes] | np.ndarray:
+    """The payloads at ``start``/``size`` of ``buffer``: one array when all have one size."""
+    if len(size) and (size == size[0]).all():
+        return gather(np.frombuffer(buffer, np.uint8), start, 'u1', int(size[0]))
+    return [buffer[s:s + n] for s, n in zip(start.tolist(), size.tolist())]
+
+
+def join_payloads(parts: list[list[bytes] | np.ndarray]) -> list[bytes] | np.ndarray:
+    """Blocks' payloads end to end, one array while they all have one size."""
+    arrays = [p for p in parts if len(p)]
+    if arrays and all(isinstance(p, np.ndarray) and p.shape[1] == arrays[0].shape[1]
+                      for p in arrays):
+        return np.concatenate(arrays)
+    return [bytes(p) for part in parts for p in part]
 
 
 def read_seat_motion(path: str | Path, topic: str | None = None, **options) -> SeatMotionLog:

@@ -39,7 +39,7 @@ from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, HEALTH_
                                              health_exposure_fields, ride_comfort_fields)
 from seat_occupant_sim.bag.qos import parse_profiles
 from seat_occupant_sim.bag.seat_cdr import ANGULAR_KIND
-from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog
+from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog, join_payloads
 from seat_occupant_sim.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_COMPRESSION, Ros2McapWriter
 from seat_occupant_sim.comfort.health import assess_meter_figures, message_fields
 from seat_occupant_sim.comfort.report import ComfortReport, LocationFigures, build_report
@@ -341,7 +341,7 @@ class _Replay:
                              'motion: a seat position needs angular velocity (Imu) or '
                              'angular acceleration (Accel)')
 
-    def _rows(self, rows: np.ndarray) -> tuple[np.ndarray, list[bytes] | None]:
+    def _rows(self, rows: np.ndarray) -> tuple[np.ndarray, list[bytes] | np.ndarray | None]:
         """Log times and payloads of the input rows the driver answered (its row numbers);
         the rows it skipped (its cleaner dropped them) are counted and forgotten."""
         first = self.rows_done
@@ -350,8 +350,9 @@ class _Replay:
         log_times = np.concatenate([b.log_time_ns for b in pending])[index]
         payloads = None
         if pending[0].payloads is not None:
-            every = [p for b in pending for p in b.payloads]
-            payloads = [every[i] for i in index.tolist()]
+            every = join_payloads([b.payloads for b in pending])
+            payloads = (every[index] if isinstance(every, np.ndarray)
+                        else [every[i] for i in index.tolist()])
         used = int(index[-1]) + 1
         self.unanswered += used - len(rows)
         self.rows_done += used
