@@ -54,7 +54,7 @@ _MESSAGE_HEAD = struct.Struct('<BQHIQQ')  # opcode, length, channel, sequence, l
 _HEAD_DTYPE = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                         ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
 _INDEX_HEAD = struct.Struct('<BQHI')      # opcode, length, channel, records length
-_QUEUED_CHUNKS = 2                         # background: finished chunks waiting at most
+_QUEUED_CHUNKS = 8                         # background: finished chunks waiting at most
 
 
 @dataclass
@@ -128,9 +128,9 @@ class _ChunkThread:
         self._thread = threading.Thread(target=self._run, name='mcap-chunks', daemon=True)
         self._thread.start()
 
-    def submit(self, chunk: _Chunk) -> None:
+    def submit(self, job: object) -> None:
         self._raise()
-        self._queue.put(chunk)
+        self._queue.put(job)
 
     def drain(self) -> None:
         """Wait until every chunk handed over is written (or failed); raise its failure."""
@@ -145,12 +145,12 @@ class _ChunkThread:
 
     def _run(self) -> None:
         while True:
-            chunk = self._queue.get()
+            job = self._queue.get()
             try:
-                if chunk is None:
+                if job is None:
                     return
                 if self._error is None:
-                    self._write(chunk)
+                    self._write(job)
             except BaseException as error:         # handed to the producer, not lost
                 self._error = error
             finally:
@@ -439,15 +439,22 @@ class Ros2McapWriter:
         chunk = self._chunk
         if not chunk.count:
             return
+        indexes = [(channel_id, _message_index(channel_id, *chunk.index(channel_id)))
+                   for channel_id in sorted(set(chunk.times) | set(chunk.row_times))]
         if self._thread is None:
-            self._write_chunk(chunk)
+            self._write_chunk((chunk, indexes))
             self._chunk = _Chunk()          # only now: after a failed write it is still there
         else:
             self._chunk = _Chunk()
-            self._thread.submit(chunk)
+            self._thread.submit((chunk, indexes))
 
-    def _write_chunk(self, chunk: _Chunk) -> None:
-        """Compress, frame and write one chunk with its message indexes; note its index."""
+    def _write_chunk(self, job: tuple[_Chunk, list[tuple[int, bytes]]]) -> None:
+        """Compress, frame and write one chunk with its message indexes; note its index.
+
+        The indexes come ready-made: on the background thread every numpy call would give
+        up the GIL and wait to get it back from a producer that keeps it (compiled kernels).
+        """
+        chunk, indexes = job
         data = b''.join(chunk.parts)
         compressed = self._compress(data)
         start = self._file.position
@@ -457,9 +464,9 @@ class Ros2McapWriter:
                                 uncompressed_crc=zlib.crc32(data), uncompressed_size=len(data)))]
         chunk_length = len(parts[0])
         index_offsets = {}
-        for channel_id in sorted(set(chunk.times) | set(chunk.row_times)):
+        for channel_id, index in indexes:
             index_offsets[channel_id] = start + sum(map(len, parts))
-            parts.append(_message_index(channel_id, *chunk.index(channel_id)))
+            parts.append(index)
         block = b''.join(parts)
         self._file.write(block)             # one write: a chunk with its indexes, or nothing
         self._chunk_indexes.append(ChunkIndex(

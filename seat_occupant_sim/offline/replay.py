@@ -344,16 +344,17 @@ class _Replay:
     def _rows(self, rows: np.ndarray) -> tuple[np.ndarray, list[bytes] | np.ndarray | None]:
         """Log times and payloads of the input rows the driver answered (its row numbers);
         the rows it skipped (its cleaner dropped them) are counted and forgotten."""
-        first = self.rows_done
         pending = self.pending
-        index = rows - first
-        log_times = np.concatenate([b.log_time_ns for b in pending])[index]
+        index = rows - self.rows_done
+        used = int(index[-1]) + 1
+        ends = np.cumsum([len(b.t_ns) for b in pending])
+        needed = pending[:int(np.searchsorted(ends, used)) + 1]     # the blocks rows reach
+        log_times = np.concatenate([b.log_time_ns for b in needed])[index]
         payloads = None
         if pending[0].payloads is not None:
-            every = join_payloads([b.payloads for b in pending])
+            every = join_payloads([b.payloads for b in needed])
             payloads = (every[index] if isinstance(every, np.ndarray)
                         else [every[i] for i in index.tolist()])
-        used = int(index[-1]) + 1
         self.unanswered += used - len(rows)
         self.rows_done += used
         while pending and used >= len(pending[0].t_ns):
@@ -405,7 +406,7 @@ class _Replay:
         sub_lo, half_step = 0, round(self.sim.dt * 0.5e9)
         inserts: list[tuple[int, int, bytes]] = []
         for kind, cadence in (('ratios', self.ratio_cadence), ('comfort', self.comfort_cadence)):
-            lo = 0
+            lo, due = 0, []
             for row in cadence.starts(r.t_ns).tolist() + [len(r.t_ns)]:
                 if row > lo:
                     if kind == 'ratios':
@@ -419,25 +420,38 @@ class _Replay:
                     lo = row
                 if row < len(r.t_ns):
                     stamp = int(r.state_t_ns[row - 1]) if row else self.last_row[0]
-                    inserts += [(row - 1, channel, payload)
-                                for channel, payload in self._messages(kind, stamp)]
+                    if kind == 'ratios':                 # encoded together, below
+                        due.append((row - 1, stamp, self._ratio_values()))
+                    else:
+                        inserts += [(row - 1, channel, payload)
+                                    for channel, payload in self._comfort_messages(stamp)]
+            if due:
+                inserts += [(row, self.outputs.ratios_id, payload) for (row, _, _), payload
+                            in zip(due, self._ratio_messages([tick[1:] for tick in due]))]
         before = [i for i in inserts if i[0] < 0]           # due before this batch's first row
         for _, channel, payload in before:
             self.outputs.writer.write(channel, payload, self.last_row[1])
         return [i for i in inserts if i[0] >= 0]
 
-    def _messages(self, kind: str, stamp_ns: int) -> list[tuple[int, bytes]]:
-        """The ratio message or the comfort messages (one per location) at ``stamp_ns``."""
+    def _ratio_values(self) -> tuple:
+        """The running ratios now, as the message carries them."""
+        ratios = self.ratios
+        return (ratios.peak(), ratios.rms(), ratios.seat_peak, ratios.seat_rms,
+                ratios.sample_count)
+
+    def _ratio_messages(self, ticks: list[tuple[int, tuple]]) -> list[bytes]:
+        """AccelerationRatios payloads of (stamp, _ratio_values()) ticks, one encode for all."""
+        peak, rms, seat_peak, seat_rms, count = (np.array(column) for column in
+                                                 zip(*(values for _, values in ticks)))
+        rows = self.outputs.ratios_layout.encode(
+            [stamp for stamp, _ in ticks], window_s=np.full(len(ticks), self.ratios.window_s),
+            peak=_published(peak), rms=_published(rms), seat_peak=_published(seat_peak),
+            seat_rms=_published(seat_rms), sample_count=count)
+        return [row.tobytes() for row in rows]
+
+    def _comfort_messages(self, stamp_ns: int) -> list[tuple[int, bytes]]:
+        """The comfort messages (one per location) and the health exposure at ``stamp_ns``."""
         out = self.outputs
-        if out is None:
-            return []
-        if kind == 'ratios':
-            ratios = self.ratios
-            row = out.ratios_layout.encode(
-                [stamp_ns], window_s=[ratios.window_s], peak=[_finite(ratios.peak())],
-                rms=[_finite(ratios.rms())], seat_peak=[_finite(ratios.seat_peak)],
-                seat_rms=[_finite(ratios.seat_rms)], sample_count=[ratios.sample_count])
-            return [(out.ratios_id, row[0].tobytes())]
         messages = []
         every = self.meters.figures()
         for location, figures in every.items():
@@ -454,9 +468,11 @@ class _Replay:
         """The last ratio and comfort messages, after the last row."""
         if self.outputs is None:
             return
-        for kind in ('ratios', 'comfort'):
-            for channel, payload in self._messages(kind, self.last_row[0]):
-                self.outputs.writer.write(channel, payload, self.last_row[1])
+        stamp, log_time = self.last_row
+        messages = [(self.outputs.ratios_id, payload) for payload in
+                    self._ratio_messages([(stamp, self._ratio_values())])]
+        for channel, payload in messages + self._comfort_messages(stamp):
+            self.outputs.writer.write(channel, payload, log_time)
 
     def summary(self, wall_s: float, startup_s: float) -> ReplaySummary:
         log = self.log
@@ -494,11 +510,10 @@ class _Replay:
             unstable_step=step_end_problems(self.sim.params, self.sim.integration))
 
 
-def _finite(value):
-    """NaN (undefined ratio) goes out as the node publishes it (contract.published)."""
-    if np.ndim(value):
-        return [contract.published(v) for v in np.asarray(value, dtype=float).tolist()]
-    return contract.published(value)
+def _published(values: np.ndarray) -> np.ndarray:
+    """NaN or inf (an undefined ratio) goes out as the node publishes it (contract.published)."""
+    values = np.asarray(values, dtype=float)
+    return np.where(np.isfinite(values), values, contract.UNDEFINED_OUT)
 
 
 def _text(value) -> str:
