@@ -609,15 +609,17 @@ class _Block:
         ahead = np.concatenate(([0], np.cumsum(sizes)))      # insert bytes before each insert
         shift = ahead[np.searchsorted(after, np.arange(rows), 'left')]   # ... before each row
         inserted = framed.row_end[after] + ahead[:-1]
-        self.unit_end = np.sort(np.concatenate((framed.row_end + shift, inserted + sizes)))
-        self.size = int(self.unit_end[-1])
         times = framed.log_times
-        positions = np.concatenate(((framed.offsets + shift[:, None]).ravel(), inserted))
-        order = np.argsort(positions, kind='stable')
-        self.positions = positions[order]
-        self.channels = np.concatenate((np.tile(framed.channel_ids, rows), np.array(
-            [channel for _, channel, _ in inserts], np.int64)))[order]
-        self.log_times = np.concatenate((np.repeat(times, columns), times[after]))[order]
+        # Insert j follows row after[j] and the inserts before it: its place among the units
+        # (rows, inserts) and among the messages is known without sorting.
+        order = np.arange(len(inserts))
+        self.unit_end = _merged(framed.row_end + shift, inserted + sizes, after + 1 + order)
+        self.size = int(self.unit_end[-1])
+        slots = (after + 1) * columns + order
+        self.positions = _merged((framed.offsets + shift[:, None]).ravel(), inserted, slots)
+        self.channels = _merged(np.tile(framed.channel_ids, rows), np.array(
+            [channel for _, channel, _ in inserts], np.int64), slots)
+        self.log_times = _merged(np.repeat(times, columns), times[after], slots)
         if not inserts:
             self.data = framed.data
             return
@@ -631,6 +633,16 @@ class _Block:
                                          time, time), payload]
         parts.append(framed.data[taken:])
         self.data = memoryview(b''.join(parts))
+
+
+def _merged(base: np.ndarray, extra: np.ndarray, slots: np.ndarray) -> np.ndarray:
+    """``base`` with the values of ``extra`` placed at ``slots`` of the result."""
+    out = np.empty(len(base) + len(extra), base.dtype)
+    taken = np.zeros(len(out), bool)
+    taken[slots] = True
+    out[slots] = extra
+    out[~taken] = base
+    return out
 
 
 def _fill_heads(table: np.ndarray, suffix: str, channel_id: int, lengths, log_times) -> None:
