@@ -1,13 +1,12 @@
 """The recorder's writer thread: exact drop accounting, and full or unwritable disks."""
 
-import resource
-import signal
 import subprocess
 import sys
 import textwrap
 
 from seat_occupant_sim.bag.queued_writer import QueuedWriter
 from seat_occupant_sim.bag.seat_log import read_seat_motion
+from helpers.processes import run_with_file_size_limit
 from test_bag_fixtures import GRAVITY, REPO, T0_NS, imu, serialize
 
 PAYLOAD = serialize(imu(T0_NS, GRAVITY))
@@ -79,13 +78,8 @@ def test_disk_full_in_mid_recording_keeps_the_chunks_written_before(tmp_path):
         print(s.error)
     ''')
     limit = 200_000
-
-    def limit_file_size():
-        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)          # EFBIG instead of a kill
     path = tmp_path / 'a.mcap'
-    done = subprocess.run([sys.executable, '-c', script, str(path)], capture_output=True,
-                          text=True, timeout=60, preexec_fn=limit_file_size)
+    done = run_with_file_size_limit(script, path, limit)
     assert done.returncode == 0, done.stderr
     counts, error = done.stdout.splitlines()
     state, received, written, dropped, pending = counts.split()

@@ -1,9 +1,6 @@
 """The writer's files are rosbag2-shaped and decode in independent readers, message by message."""
 
-import resource
-import signal
 import struct
-import subprocess
 import sys
 import textwrap
 
@@ -21,6 +18,7 @@ from seat_occupant_sim.bag.fixed_cdr import (ACCELERATION_RATIOS_FIELDS, OCCUPAN
                                              HeaderedLayout, ride_comfort_fields)
 from seat_occupant_sim.bag.qos import QosProfile, parse_profiles
 from seat_occupant_sim.bag.writer import Ros2McapWriter
+from helpers.processes import run_with_file_size_limit
 from test_bag_fixtures import REPO, T0_NS, TYPESTORE, imu, occupant_msgs, serialize
 
 STATE = 'seat_occupant_msgs/msg/OccupantState'
@@ -231,13 +229,8 @@ def test_a_disk_error_on_the_chunk_thread_raises_and_leaves_the_chunks_before_it
             print('close', error)
     ''')
     limit = 200_000
-
-    def limit_file_size():
-        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)          # EFBIG instead of a kill
     path = tmp_path / 'a.mcap'
-    done = subprocess.run([sys.executable, '-c', script, str(path)], capture_output=True,
-                          text=True, timeout=60, preexec_fn=limit_file_size)
+    done = run_with_file_size_limit(script, path, limit)
     assert done.returncode == 0, done.stderr
     write, close = done.stdout.splitlines()
     assert write.startswith('write ') and 'File too large' in write
