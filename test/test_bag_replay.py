@@ -105,6 +105,19 @@ def test_summary_ratios_and_comfort(log, reference):
     assert summary.out is None and summary.messages_written == 0
 
 
+def test_writing_out_leaves_every_figure_of_the_summary_as_it_is(log, tmp_path):
+    """OUT is cut at the message cadences and written by a thread: the figures stay exact."""
+    def figures(summary):
+        d = summary.to_dict()
+        return {k: v for k, v in d.items() if k not in ('wall_s', 'startup_s', 'out',
+                                                         'messages_written', 'times_real_time',
+                                                         'times_real_time_after_startup')}
+    alone = run_replay(log, PARAMS, INTEGRATION)
+    written = run_replay(log, PARAMS, INTEGRATION, options=ReplayOptions(out=tmp_path / 'o.mcap'))
+    assert written.messages_written > 2 * written.samples
+    assert figures(written) == figures(alone)
+
+
 def test_same_log_and_options_give_the_same_file(log, tmp_path):
     (tmp_path / 'a').mkdir()
     (tmp_path / 'b').mkdir()
