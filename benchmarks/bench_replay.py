@@ -14,7 +14,9 @@
         [--skip-replay] [--skip-drive] [--skip-record]
 
 Each replay runs in a fresh process (peak RSS from wait4); the machine may be shared, so
-figures vary from run to run.
+figures vary from run to run. The in-run ratios divide by the time the replay itself spent in
+``Simulator.advance``, so a load that changes between the model's measurement and the replay
+does not move them; the main thread's CPU leaves out the OUT writer's chunk thread.
 """
 
 from __future__ import annotations
@@ -83,7 +85,20 @@ started = time.perf_counter()
 samples = sum(len(t) for t, _ in read_seat_motion(log))
 read_s = time.perf_counter() - started
 params, integration = model_from_options({})
+from seat_occupant_sim.model import Simulator
+advance, in_model = Simulator.advance, [0.0, 0.0]
+def timed_advance(self, *args, **kwargs):   # the model's share of this very run
+    wall, cpu = time.perf_counter(), time.thread_time()
+    try:
+        return advance(self, *args, **kwargs)
+    finally:
+        in_model[0] += time.perf_counter() - wall
+        in_model[1] += time.thread_time() - cpu
+Simulator.advance = timed_advance
+main_cpu = time.thread_time()
 summary = run_replay(log, params, integration, options=ReplayOptions(out=out, overwrite=True))
+main_cpu = time.thread_time() - main_cpu
+Simulator.advance = advance
 driver_s = None
 if out is None:                    # the offline driver alone, on the samples held in memory
     import numpy as np
@@ -97,7 +112,8 @@ if out is None:                    # the offline driver alone, on the samples he
         pass
     driver_s = time.perf_counter() - started
 print(json.dumps({'read_s': read_s, 'driver_s': driver_s, 'samples': samples,
-                  **summary.to_dict()}))
+                  'model_in_run_s': in_model[0], 'model_in_run_cpu_s': in_model[1],
+                  'main_cpu_s': main_cpu, **summary.to_dict()}))
 '''
 
 
@@ -141,7 +157,10 @@ def report_replay(label: str, r: dict) -> None:
           + (f'; offline driver + model alone {r["driver_s"]:.2f} s' if r['driver_s'] else '')
           + f'; the model kernel alone would take {model_s:.2f} s '
           f'({r["log_duration_s"] / model_s:.0f}x real time): the replay costs '
-          f'{r["wall_s"] / model_s:.2f}x the model')
+          f'{r["wall_s"] / model_s:.2f}x the model'
+          f'; in-run (the model\'s time inside this replay, robust to the load changing '
+          f'between runs): wall {r["wall_s"] / r["model_in_run_s"]:.2f}x, main-thread CPU '
+          f'{r["main_cpu_s"] / r["model_in_run_cpu_s"]:.2f}x the model')
 
 
 def bench_replay(minutes: float, directory: Path) -> None:

@@ -35,6 +35,7 @@ SMALLEST = {
     'bench_replay.py': (['--minutes', '0.1', '--drive-minutes', '0.2', '--record-seconds', '2'], [
         rf'summary only, long log .* the replay costs {NUMBER}x the model',
         rf'with --out, long log .* the replay costs {NUMBER}x the model',
+        rf'with --out, long log .* in-run .* wall {NUMBER}x, main-thread CPU {NUMBER}x',
         rf'long drive log: .* the replay costs {NUMBER}x the model',
         r'recorder: .* dropped \d+']),
     'bench_report.py': (['--minutes', '0.2'], [
