@@ -157,10 +157,17 @@ def report_replay(label: str, r: dict) -> None:
           + (f'; offline driver + model alone {r["driver_s"]:.2f} s' if r['driver_s'] else '')
           + f'; the model kernel alone would take {model_s:.2f} s '
           f'({r["log_duration_s"] / model_s:.0f}x real time): the replay costs '
-          f'{r["wall_s"] / model_s:.2f}x the model'
-          f'; in-run (the model\'s time inside this replay, robust to the load changing '
-          f'between runs): wall {r["wall_s"] / r["model_in_run_s"]:.2f}x, main-thread CPU '
-          f'{r["main_cpu_s"] / r["model_in_run_cpu_s"]:.2f}x the model')
+          f'{r["wall_s"] / model_s:.2f}x the model; ' + _in_run(r))
+
+
+def _in_run(r: dict) -> str:
+    """The replay over the model's own time in it (the CPU clock may tick too coarsely for a
+    tiny log)."""
+    if not (r['model_in_run_s'] > 0 and r['model_in_run_cpu_s'] > 0):
+        return 'in-run: the model took too little time in this replay to compare with'
+    return ('in-run (the model\'s time inside this replay, robust to the load changing '
+            f'between runs): wall {r["wall_s"] / r["model_in_run_s"]:.2f}x, main-thread CPU '
+            f'{r["main_cpu_s"] / r["model_in_run_cpu_s"]:.2f}x the model')
 
 
 def bench_replay(minutes: float, directory: Path) -> None:
