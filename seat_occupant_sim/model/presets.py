@@ -29,15 +29,16 @@ PULSE_PERIOD_BEATS = {'heartbeat': 1.0, 'diaphragm': 2.0}
 """A heartbeat pulse every beat; a diaphragm pulse every 1/f5 = two beats (f5 = f4 / 2)."""
 
 
-def preset_dirs() -> list[Path]:
-    """Where presets are looked for: $SEAT_OCCUPANT_PRESET_DIR, the source tree, the install."""
+def preset_dirs(kind: str = 'presets') -> list[Path]:
+    """Where presets (``kind`` presets; seats: config/seats) are looked for:
+    $SEAT_OCCUPANT_PRESET_DIR (model presets only), the source tree, the install."""
     here = Path(__file__).resolve()
-    dirs = [here.parents[2] / 'config' / 'presets']
+    dirs = [here.parents[2] / 'config' / kind]
     # installed: <prefix>/lib/python3.X/site-packages/seat_occupant_sim/model/presets.py
     prefixes = [here.parents[5]] if len(here.parents) > 5 else []
     for prefix in prefixes + [Path(sys.prefix)]:
-        dirs.append(prefix / 'share' / 'seat_occupant_sim' / 'config' / 'presets')
-    if os.environ.get(PRESET_DIR_ENV):
+        dirs.append(prefix / 'share' / 'seat_occupant_sim' / 'config' / kind)
+    if kind == 'presets' and os.environ.get(PRESET_DIR_ENV):
         dirs.insert(0, Path(os.environ[PRESET_DIR_ENV]))
     return dirs
 
@@ -50,21 +51,34 @@ def preset_names() -> tuple[str, ...]:
 
 def preset_path(name: str) -> Path:
     """The file of a preset name (or name is itself a path to a .yaml file)."""
+    return named_file('model.preset', 'preset', name, 'presets', preset_names)
+
+
+def named_file(key: str, what: str, name: str, kind: str, names) -> Path:
+    """The file of ``name`` in preset_dirs(kind), or name itself when it is a .yaml path;
+    refused naming ``key`` and the choices (``names()``)."""
     if name.endswith(('.yaml', '.yml')):
         path = Path(name)
         if not path.is_file():
-            raise ParameterError(f'model.preset: no preset file {name}')
+            raise ParameterError(f'{key}: no {what} file {name}')
         return path
-    for directory in preset_dirs():
+    for directory in preset_dirs(kind):
         path = directory / f'{name}.yaml'
         if path.is_file():
             return path
-    raise ParameterError(f'model.preset: must be one of {", ".join(preset_names())}; '
-                         f'got {name!r}')
+    raise ParameterError(f'{key}: must be one of {", ".join(names())}; got {name!r}')
 
 
-def _require_keys(where: str, mapping: Any, keys: tuple[str, ...],
-                  optional: tuple[str, ...] = ()) -> dict:
+def read_yaml(path: Path) -> Any:
+    """The YAML document of a preset or seat file; a parse error refused with its name."""
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise ParameterError(f'{path.name}: not valid YAML ({error})') from error
+
+
+def require_keys(where: str, mapping: Any, keys: tuple[str, ...],
+                 optional: tuple[str, ...] = ()) -> dict:
     if not isinstance(mapping, dict):
         raise ParameterError(f'{where}: must be a mapping with keys {", ".join(keys)}')
     missing = [k for k in keys if k not in mapping]
@@ -80,21 +94,18 @@ def _require_keys(where: str, mapping: Any, keys: tuple[str, ...],
 def read_preset(name: str) -> dict:
     """The preset's raw YAML mapping, its structure checked (values are checked on building)."""
     path = preset_path(name)
+    raw = read_yaml(path)
     try:
-        raw = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as error:
-        raise ParameterError(f'{path.name}: not valid YAML ({error})') from error
-    try:
-        _require_keys('preset', raw, TOP_KEYS, optional=(PROVENANCE_KEY,))
+        require_keys('preset', raw, TOP_KEYS, optional=(PROVENANCE_KEY,))
         if not isinstance(raw.get(PROVENANCE_KEY, {}), dict):
             raise ParameterError(f'{PROVENANCE_KEY}: must be a mapping (the fit\'s record)')
-        _require_keys('masses_kg', raw['masses_kg'], BODY_NAMES)
-        _require_keys('elements', raw['elements'], ELEMENT_NAMES)
+        require_keys('masses_kg', raw['masses_kg'], BODY_NAMES)
+        require_keys('elements', raw['elements'], ELEMENT_NAMES)
         for element in ELEMENT_NAMES:
-            _require_keys(f'elements.{element}', raw['elements'][element], COEFFICIENT_KEYS)
-        _require_keys('friction', raw['friction'], ('force_n',))
+            require_keys(f'elements.{element}', raw['elements'][element], COEFFICIENT_KEYS)
+        require_keys('friction', raw['friction'], ('force_n',))
         for pulse in PULSE_PERIOD_BEATS:
-            _require_keys(pulse, raw[pulse], PULSE_KEYS)
+            require_keys(pulse, raw[pulse], PULSE_KEYS)
     except ParameterError as error:
         raise ParameterError(f'{path.name}: {error}') from None
     raw['_path'] = str(path)

@@ -15,9 +15,11 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 from seat_occupant_sim.model import BODY_NAMES
+from seat_occupant_sim.model.seats import seat_text
 from seat_occupant_sim.report.drive import Drive
 from seat_occupant_sim.report.figures import (COHERENCE_TRUSTED, COLOURS, SIGNALS,
-                                              comfort_rows, measured_transmissibility,
+                                              comfort_rows, measured_seat_transmissibility,
+                                              measured_transmissibility,
                                               beyond_axis_note, reference_curves,
                                               running_ratio_view, transmissibility_range)
 from seat_occupant_sim.report.health_table import health_section
@@ -45,10 +47,21 @@ def write_html(drive: Drive, path: str | Path, title: str) -> int:
              _html(peaks_figure(drive)),
              '<h2>Ride comfort (ISO 2631-1:1997)</h2><p>Comfort factors: seat_total is the '
              'point vibration total value with k = 1 on every axis (8.2); the health factors '
-             'are in the next section.</p>', _comfort_table(drive),
+             'are in the next section.</p>', _comfort_table(drive), _seat_paragraph(drive),
              health_section(drive.summary.comfort),
-             '<h2>Seat-to-head transmissibility</h2>']
+             '<h2>Seat-to-head transmissibility</h2>' if drive.params.seat is None else
+             '<h2>Seat-to-head and floor-to-seat transmissibility</h2>']
     measured = measured_transmissibility(drive)
+    seat = measured_seat_transmissibility(drive)
+    if isinstance(seat, str):
+        parts.append(f'<p class="problem">Floor-to-seat not measured from this drive: '
+                     f'{html.escape(seat)}.</p>')
+        seat = None
+    elif seat is not None:
+        parts.append(f'<p>With the seat {html.escape(drive.params.seat.name)} under the pelvis '
+                     'the seat is its surface: H1 = G<sub>floor,seat</sub> / '
+                     'G<sub>floor,floor</sub> (the seat\'s transmissibility with the occupant on '
+                     'it, the same segments) beside the model\'s seat linearised.</p>')
     if isinstance(measured, str):
         parts.append(f'<p class="problem">Not measured from this drive: '
                      f'{html.escape(measured)}.</p>')
@@ -60,7 +73,7 @@ def write_html(drive: Drive, path: str | Path, title: str) -> int:
                      'scale (zoom out to see any above it). Beside it the model linearised about '
                      'equilibrium and the ISO 5982:2001 idealised seated curve (defined over '
                      '0.5-20 Hz).</p>')
-    parts += [_html(transmissibility_figure(drive, measured)), '</body></html>']
+    parts += [_html(transmissibility_figure(drive, measured, seat)), '</body></html>']
     text = '\n'.join(parts)
     Path(path).write_text(text, encoding='utf-8')
     return len(text.encode())
@@ -83,6 +96,18 @@ def _summary(drive: Drive) -> str:
             '<table><tr><th class="t">body</th><th>peak AR</th><th>rms AR</th></tr>'
             f'{rows}</table><p>Whole drive, absolute acceleration over the seat\'s.</p>'
             + (f'<ul>{problems}</ul>' if problems else ''))
+
+
+def _seat_paragraph(drive: Drive) -> str:
+    """The seat under the pelvis (input.mounting floor) and its SEAT value; nothing without."""
+    s = drive.summary
+    if s.seat is None:
+        return ''
+    seat_value = s.comfort.seat_value() if s.comfort is not None else None
+    value = ('' if seat_value is None else
+             f' SEAT (ISO 10326-1, {seat_value[0]}): {_num(seat_value[1], 1)} % (a_w of the '
+             'seat surface over the floor\'s; below 100 % the seat isolates).')
+    return f'<p>{html.escape(seat_text(s.seat))}.{value}</p>'
 
 
 def _acceleration_figure(drive: Drive) -> go.Figure:
@@ -120,24 +145,34 @@ def peaks_figure(drive: Drive) -> go.Figure:
     return figure
 
 
-def transmissibility_figure(drive: Drive, measured: Transmissibility | None) -> go.Figure:
-    """Measured H1 over its coherence, beside the model's and ISO 5982's curves; the |H| axis
-    set by the coherent points and the curves."""
+def transmissibility_figure(drive: Drive, measured: Transmissibility | None,
+                            seat: Transmissibility | None = None) -> go.Figure:
+    """Measured H1 over its coherence, beside the model's and ISO 5982's curves (and with a
+    seat under the pelvis the floor-to-seat H1 and the model's seat); the |H| axis set by the
+    coherent points and the curves."""
     curves = reference_curves(drive)
-    y_range = transmissibility_range(curves, measured)
+    y_range = transmissibility_range(curves, measured, seat)
     figure = make_subplots(rows=2, cols=1, shared_xaxes=True, row_heights=(0.7, 0.3),
                            vertical_spacing=0.04)
-    if measured is not None:
-        trusted = measured.coherence >= COHERENCE_TRUSTED
+    for estimate, ratio, colour, symbol, coherence in (
+            (measured, 'head / seat', COLOURS[1], 'circle', 'coherence'),
+            (seat, 'seat / floor', COLOURS[2], 'square', 'coherence (seat / floor)')):
+        if estimate is None:
+            continue
+        trusted = estimate.coherence >= COHERENCE_TRUSTED
         figure.add_trace(go.Scatter(
-            x=measured.frequency_hz, y=abs(measured.h1), mode='markers',
-            marker={'color': COLOURS[1], 'size': 5,
+            x=estimate.frequency_hz, y=abs(estimate.h1), mode='markers',
+            marker={'color': colour, 'size': 5, 'symbol': symbol,
                     'opacity': [1.0 if ok else 0.25 for ok in trusted]},
-            name='measured H1 (head / seat)' + beyond_axis_note(measured, y_range[1])),
+            name=f'measured H1 ({ratio})' + beyond_axis_note(estimate, y_range[1])),
             row=1, col=1)
-        figure.add_trace(go.Scatter(x=measured.frequency_hz, y=measured.coherence,
-                                    line={'color': COLOURS[1]}, name='coherence'),
-                         row=2, col=1)
+        figure.add_trace(go.Scatter(x=estimate.frequency_hz, y=estimate.coherence,
+                                    line={'color': colour}, name=coherence), row=2, col=1)
+    if curves.model_seat is not None:
+        figure.add_trace(go.Scatter(x=curves.frequency_hz, y=curves.model_seat,
+                                    line={'color': COLOURS[2], 'width': 2},
+                                    name=f'model seat {drive.params.seat.name} / floor, '
+                                         'linearised'), row=1, col=1)
     figure.add_trace(go.Scatter(x=curves.frequency_hz, y=curves.model_head,
                                 line={'color': COLOURS[4], 'width': 2},
                                 name=f'model {drive.params.name}, linearised'), row=1, col=1)
@@ -146,7 +181,9 @@ def transmissibility_figure(drive: Drive, measured: Transmissibility | None) -> 
                                 name='ISO 5982:2001 seated'), row=1, col=1)
     figure.update_xaxes(type='log', range=[math.log10(0.5), math.log10(20.0)])
     figure.update_xaxes(title_text='frequency (Hz)', row=2, col=1)
-    figure.update_yaxes(title_text='|head / seat|', range=list(y_range), row=1, col=1)
+    figure.update_yaxes(title_text='|head / seat|' + ('' if curves.model_seat is None else
+                                                      ', |seat / floor|'),
+                        range=list(y_range), row=1, col=1)
     figure.update_yaxes(title_text='coherence', range=[0, 1.05], row=2, col=1)
     figure.update_layout(height=620, margin={'t': 20})
     return figure
