@@ -21,23 +21,15 @@ class Probe:
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.messages: dict[str, list] = defaultdict(list)
-        self.arrivals: dict[str, list] = defaultdict(list)
 
     def listen(self, msg_type, topic: str, depth: int = 1000) -> list:
         """Start collecting ``topic``; returns the (growing) list of messages."""
         def store(msg, topic=topic):
             self.messages[topic].append(msg)
-            self.arrivals[topic].append(time.monotonic())
         self.node.create_subscription(
             msg_type, topic, store,
             QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE))
         return self.messages[topic]
-
-    def spin_for(self, seconds: float) -> None:
-        """Process callbacks for ``seconds``."""
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=min(0.05, max(0.0, end - time.monotonic())))
 
     def wait_for(self, predicate, timeout: float, what: str = 'condition') -> None:
         """Spin until ``predicate()`` is true; AssertionError after ``timeout`` s."""
@@ -83,6 +75,17 @@ def diagnostic_values(array, name_part: str) -> dict[str, str]:
             return {kv.key: kv.value for kv in status.values} | {'_message': status.message,
                                                                   '_level': status.level}
     raise KeyError(name_part)
+
+
+def newest_values(arrays, name_part: str) -> dict[str, str]:
+    """diagnostic_values of the newest DiagnosticArray holding a status named like name_part
+    ({} before one came: an array on /diagnostics may hold others' statuses only)."""
+    for array in reversed(arrays):
+        try:
+            return diagnostic_values(array, name_part)
+        except KeyError:
+            continue
+    return {}
 
 
 def stamp_s(msg) -> float:
