@@ -15,13 +15,18 @@ level as soon as they are added, so even a file cut off in its first chunk names
 
 The file is unbuffered: each chunk reaches the kernel when it is finished, so a process killed
 with -9 leaves a file readable up to its last complete chunk. Chunk CRCs are kept so readers can
-tell a damaged chunk from a good one.
+tell a damaged chunk from a good one. ``background=True`` hands finished chunks to a thread of
+their own (compression, CRC and the disk release the GIL, so a producer faster than one core's
+compression keeps stepping meanwhile); the file's bytes are the same, only a kill loses the
+chunks still queued as well.
 """
 
 from __future__ import annotations
 
 import os
+import queue
 import struct
+import threading
 import zlib
 from collections import defaultdict
 from collections.abc import Sequence
@@ -49,6 +54,7 @@ _MESSAGE_HEAD = struct.Struct('<BQHIQQ')  # opcode, length, channel, sequence, l
 _HEAD_DTYPE = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
                         ('sequence', '<u4'), ('log_time', '<u8'), ('publish_time', '<u8')])
 _INDEX_HEAD = struct.Struct('<BQHI')      # opcode, length, channel, records length
+_QUEUED_CHUNKS = 8                         # background: finished chunks waiting at most
 
 
 @dataclass
@@ -109,6 +115,52 @@ class _UnbufferedFile:
             self._fd = -1
 
 
+class _ChunkThread:
+    """Runs the writer's chunk writing on one thread, in order. A failure is kept and raised
+    to the producer at every later hand-over and ``drain``, and the chunks after it are not
+    written: the file then holds exactly the chunks before it, as after a failed synchronous
+    write."""
+
+    def __init__(self, write) -> None:
+        self._write = write
+        self._queue: queue.Queue = queue.Queue(_QUEUED_CHUNKS)
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name='mcap-chunks', daemon=True)
+        self._thread.start()
+
+    def submit(self, job: object) -> None:
+        self._raise()
+        self._queue.put(job)
+
+    def drain(self) -> None:
+        """Wait until every chunk handed over is written (or failed); raise its failure."""
+        self._queue.join()
+        self._raise()
+
+    def stop(self) -> None:
+        """Drain and end the thread; a failure stays for ``drain`` to raise."""
+        if self._thread.is_alive():
+            self._queue.put(None)
+            self._thread.join()
+
+    def _run(self) -> None:
+        while True:
+            job = self._queue.get()
+            try:
+                if job is None:
+                    return
+                if self._error is None:
+                    self._write(job)
+            except BaseException as error:         # handed to the producer, not lost
+                self._error = error
+            finally:
+                self._queue.task_done()
+
+    def _raise(self) -> None:
+        if self._error is not None:
+            raise self._error
+
+
 class _Chunk:
     """The open chunk: record bytes, per-channel (log time, offset) index, time range."""
 
@@ -138,13 +190,15 @@ class Ros2McapWriter:
     Refuses to overwrite an existing file unless ``overwrite=True``. OSError from the disk
     propagates; the file then stays readable up to its last complete chunk. ``cut_off=True``
     takes up a file a killed writer left without summary (cut_off.py), so that ``close``
-    finalises what it holds.
+    finalises what it holds. ``background=True``: finished chunks are written by a thread
+    (module docstring); a disk error then raises at a later write, ``flush`` or ``close``.
     """
 
     def __init__(self, path: str | os.PathLike, *, chunk_size: int = DEFAULT_CHUNK_SIZE,
                  compression: str = DEFAULT_COMPRESSION, overwrite: bool = False,
                  definitions: DefinitionSource | None = None,
-                 custom_data: dict[str, str] | None = None, cut_off: bool = False) -> None:
+                 custom_data: dict[str, str] | None = None, cut_off: bool = False,
+                 background: bool = False) -> None:
         if compression not in COMPRESSIONS:
             raise ValueError(f'compression must be one of {COMPRESSIONS}, got {compression!r}')
         if chunk_size < 1024:
@@ -168,6 +222,7 @@ class Ros2McapWriter:
         self._end = 0
         self.message_count = 0
         self.closed = False
+        self._thread = _ChunkThread(self._write_chunk) if background else None
         if cut_off:
             found = index_cut_off(self.path)
             self._file = _UnbufferedFile(self.path, overwrite, at=found.data_end)
@@ -199,11 +254,13 @@ class Ros2McapWriter:
     @property
     def bytes_written(self) -> int:
         """Bytes handed to the kernel so far (the open chunk is not among them)."""
+        self._written()
         return self._file.position
 
     @property
     def time_range(self) -> tuple[int, int]:
         """(first, last) log time of the messages in finished chunks; (0, 0) before any."""
+        self._written()
         return (self._start, self._end) if self._chunk_indexes else (0, 0)
 
     @property
@@ -289,37 +346,43 @@ class Ros2McapWriter:
         inserts = sorted(after, key=lambda item: item[0])
         if inserts and not 0 <= inserts[0][0] <= inserts[-1][0] < rows:
             raise ValueError(f'an insert row is outside 0..{rows - 1}')
-        framed = _Framed(channel_ids, [_uniform(c) for c in columns], log_times)
+        block = _Block(_Framed(channel_ids, [_uniform(c) for c in columns], log_times),
+                       inserts)
         for channel_id in channel_ids:
             self._by_channel[channel_id].count += rows
-        self.message_count += rows * len(columns)
-        first = 0
-        for stop in [row + 1 for row, _, _ in inserts] + [rows]:
-            while first < stop:                                   # split at chunk boundaries
-                base = framed.offsets[first, 0]
-                room = self.chunk_size - self._chunk.size
-                last = min(stop, max(first + 1, int(np.searchsorted(framed.row_end - base,
-                                                                    room, 'right'))))
-                self._append_rows(channel_ids, framed.piece(first, last),
-                                  framed.offsets[first:last] - base, log_times[first:last])
-                first = last
-                if self._chunk.size >= self.chunk_size:
-                    self._finish_chunk()
-            while inserts and inserts[0][0] == stop - 1:
-                _, channel_id, payload = inserts.pop(0)
-                self.write(channel_id, payload, int(log_times[stop - 1]))
+        for _, channel_id, _ in inserts:
+            self._by_channel[channel_id].count += 1
+        self.message_count += len(block.positions)
+        self._append_block(block)
 
-    def _append_rows(self, channel_ids: Sequence[int], data: bytes, offsets: np.ndarray,
-                     log_times: np.ndarray) -> None:
+    def _append_block(self, block: _Block) -> None:
+        """Cut the block's records into the open chunk and the next ones: a chunk ends after
+        the first row or insert that brings it to ``chunk_size`` (as ``write`` cuts)."""
+        at = 0
+        while at < block.size:
+            room = self.chunk_size - self._chunk.size
+            cut = int(np.searchsorted(block.unit_end, at + room, 'left'))
+            stop = int(block.unit_end[cut]) if cut < len(block.unit_end) else block.size
+            self._append_records(block, at, stop)
+            at = stop
+            if self._chunk.size >= self.chunk_size:
+                self._finish_chunk()
+
+    def _append_records(self, block: _Block, start: int, stop: int) -> None:
         chunk = self._chunk
-        for c, channel_id in enumerate(channel_ids):
-            chunk.row_times[channel_id].append(log_times)
-            chunk.row_offsets[channel_id].append(offsets[:, c] + chunk.size)
-        chunk.parts.append(data)
-        chunk.size += len(data)
-        chunk.count += offsets.size
-        chunk.start = min(chunk.start, int(log_times.min()))
-        chunk.end = max(chunk.end, int(log_times.max()))
+        first, last = np.searchsorted(block.positions, (start, stop), 'left')
+        channels = block.channels[first:last]
+        times = block.log_times[first:last]
+        offsets = block.positions[first:last] - start + chunk.size
+        for channel_id in np.unique(channels).tolist():
+            mine = channels == channel_id
+            chunk.row_times[channel_id].append(times[mine])
+            chunk.row_offsets[channel_id].append(offsets[mine])
+        chunk.parts.append(block.data[start:stop])
+        chunk.size += stop - start
+        chunk.count += last - first
+        chunk.start = min(chunk.start, int(times.min()))
+        chunk.end = max(chunk.end, int(times.max()))
 
     def encode(self, type_name: str, message: Any) -> bytes:
         """CDR bytes of a message given as a dict or object (mcap_ros2's dynamic encoder), for
@@ -335,6 +398,7 @@ class Ros2McapWriter:
     def flush(self) -> None:
         """Finish the open chunk now, so a crash after this loses nothing written before."""
         self._finish_chunk()
+        self._written()
 
     def close(self) -> None:
         """Finalise: last chunk, metadata record, summary, footer. Idempotent."""
@@ -348,12 +412,18 @@ class Ros2McapWriter:
             self._write_summary()
             finalised = True
         finally:
+            self._stop_thread()
             self._file.close(finalised)
 
     def abandon(self) -> None:
         """Close the file without finalising it (after a write error it cannot be)."""
         self.closed = True
+        self._stop_thread()
         self._file.close(finalised=False)
+
+    def _stop_thread(self) -> None:
+        if self._thread is not None:
+            self._thread.stop()
 
     def __enter__(self) -> Ros2McapWriter:
         return self
@@ -362,12 +432,29 @@ class Ros2McapWriter:
         self.close()
 
     def _emit(self, record: Any) -> None:
+        self._written()                     # after the chunks before it
         self._file.write(_records(record))
 
     def _finish_chunk(self) -> None:
         chunk = self._chunk
         if not chunk.count:
             return
+        indexes = [(channel_id, _message_index(channel_id, *chunk.index(channel_id)))
+                   for channel_id in sorted(set(chunk.times) | set(chunk.row_times))]
+        if self._thread is None:
+            self._write_chunk((chunk, indexes))
+            self._chunk = _Chunk()          # only now: after a failed write it is still there
+        else:
+            self._chunk = _Chunk()
+            self._thread.submit((chunk, indexes))
+
+    def _write_chunk(self, job: tuple[_Chunk, list[tuple[int, bytes]]]) -> None:
+        """Compress, frame and write one chunk with its message indexes; note its index.
+
+        The indexes come ready-made: on the background thread every numpy call would give
+        up the GIL and wait to get it back from a producer that keeps it (compiled kernels).
+        """
+        chunk, indexes = job
         data = b''.join(chunk.parts)
         compressed = self._compress(data)
         start = self._file.position
@@ -377,9 +464,9 @@ class Ros2McapWriter:
                                 uncompressed_crc=zlib.crc32(data), uncompressed_size=len(data)))]
         chunk_length = len(parts[0])
         index_offsets = {}
-        for channel_id in sorted(set(chunk.times) | set(chunk.row_times)):
+        for channel_id, index in indexes:
             index_offsets[channel_id] = start + sum(map(len, parts))
-            parts.append(_message_index(channel_id, *chunk.index(channel_id)))
+            parts.append(index)
         block = b''.join(parts)
         self._file.write(block)             # one write: a chunk with its indexes, or nothing
         self._chunk_indexes.append(ChunkIndex(
@@ -390,11 +477,16 @@ class Ros2McapWriter:
             compression=self.compression if self.compression != 'none' else '',
             compressed_size=len(compressed), uncompressed_size=len(data)))
         self._start, self._end = min(self._start, chunk.start), max(self._end, chunk.end)
-        self._chunk = _Chunk()              # only now: after a failed write it is still there
+
+    def _written(self) -> None:
+        """Wait for the chunks handed to the background thread (their failure raises)."""
+        if self._thread is not None:
+            self._thread.drain()
 
     def open_chunk_counts(self) -> dict[int, int]:
         """Messages per channel id in the chunk not yet handed to the kernel (lost if the
         disk fails before it is)."""
+        self._written()
         chunk = self._chunk
         return {channel: len(chunk.times[channel]) + sum(len(t) for t in chunk.row_times[channel])
                 for channel in set(chunk.times) | set(chunk.row_times)}
@@ -403,6 +495,7 @@ class Ros2McapWriter:
         record = Metadata(name='rosbag2', metadata={
             'serialized_metadata': self._serialized_metadata(),
             'ROS_DISTRO': os.environ.get('ROS_DISTRO', 'jazzy')})
+        self._written()
         offset = self._file.position
         self._emit(record)
         self._metadata_indexes.append(MetadataIndex(
@@ -455,15 +548,17 @@ class Ros2McapWriter:
 
 
 class _Framed:
-    """Message records of a block of rows, ready to be cut into chunk-sized pieces.
+    """Message records of a block of rows, one per channel a row, as one buffer.
 
     When every column is fixed-size (the usual case: one frame_id per topic) all records are
-    one numpy table and a piece is a slice of its bytes; otherwise each row is a header and
-    payload per column, joined per piece.
+    one numpy table and the buffer is its memory; otherwise each row is a header and payload
+    per column, joined.
     """
 
     def __init__(self, channel_ids: Sequence[int], columns: list, log_times: np.ndarray):
         rows = len(log_times)
+        self.log_times = log_times
+        self.channel_ids = np.asarray(channel_ids, np.int64)
         if all(isinstance(c, np.ndarray) for c in columns):
             fields = []
             for c, column in enumerate(columns):
@@ -475,13 +570,13 @@ class _Framed:
             for c, (channel_id, column) in enumerate(zip(channel_ids, columns)):
                 _fill_heads(table, str(c), channel_id, column.shape[1], log_times)
                 table[f'payload{c}'] = column
-            self._raw, self._row = table.tobytes(), table.itemsize
+            self.data = memoryview(table.view(np.uint8))
             sizes = np.array([_HEAD_DTYPE.itemsize + c.shape[1] for c in columns], np.int64)
             starts = np.cumsum(sizes) - sizes
-            self.offsets = np.arange(rows, dtype=np.int64)[:, None] * self._row + starts
-            self.row_end = (np.arange(rows, dtype=np.int64) + 1) * self._row
+            self.offsets = np.arange(rows, dtype=np.int64)[:, None] * table.itemsize + starts
+            self.row_end = (np.arange(rows, dtype=np.int64) + 1) * table.itemsize
         else:
-            self._raw, sizes, pieces = None, [], []
+            sizes, pieces = [], []
             for channel_id, column in zip(channel_ids, columns):
                 lengths = (np.full(rows, column.shape[1], np.int64)
                            if isinstance(column, np.ndarray)
@@ -493,19 +588,61 @@ class _Framed:
                            [bytes(row) for row in column] if isinstance(column, np.ndarray)
                            else list(column)]
                 sizes.append(size + lengths)
-            self._per_row = len(pieces)
-            self._parts: list[bytes] = [b''] * (rows * self._per_row)
+            parts: list[bytes] = [b''] * (rows * len(pieces))
             for slot, piece in enumerate(pieces):
-                self._parts[slot::self._per_row] = piece
+                parts[slot::len(pieces)] = piece
+            self.data = memoryview(b''.join(parts))
             sizes = np.stack(sizes, axis=1)
             self.offsets = np.cumsum(sizes.ravel()).reshape(sizes.shape) - sizes
             self.row_end = self.offsets[:, -1] + sizes[:, -1]
 
-    def piece(self, first: int, last: int) -> bytes:
-        """The records of rows first..last-1."""
-        if self._raw is not None:
-            return self._raw[first * self._row:last * self._row]
-        return b''.join(self._parts[first * self._per_row:last * self._per_row])
+
+class _Block:
+    """A block of rows with the lower-rate messages inserted after their rows, as one buffer
+    of records in file order, with each message's position, channel and log time (sorted by
+    position) and where each row or insert ends (where a chunk may be cut)."""
+
+    def __init__(self, framed: _Framed, inserts: list[tuple[int, int, bytes]]) -> None:
+        rows, columns = framed.offsets.shape
+        after = np.array([row for row, _, _ in inserts], np.int64)
+        sizes = np.array([_MESSAGE_HEAD.size + len(p) for _, _, p in inserts], np.int64)
+        ahead = np.concatenate(([0], np.cumsum(sizes)))      # insert bytes before each insert
+        shift = ahead[np.searchsorted(after, np.arange(rows), 'left')]   # ... before each row
+        inserted = framed.row_end[after] + ahead[:-1]
+        times = framed.log_times
+        # Insert j follows row after[j] and the inserts before it: its place among the units
+        # (rows, inserts) and among the messages is known without sorting.
+        order = np.arange(len(inserts))
+        self.unit_end = _merged(framed.row_end + shift, inserted + sizes, after + 1 + order)
+        self.size = int(self.unit_end[-1])
+        slots = (after + 1) * columns + order
+        self.positions = _merged((framed.offsets + shift[:, None]).ravel(), inserted, slots)
+        self.channels = _merged(np.tile(framed.channel_ids, rows), np.array(
+            [channel for _, channel, _ in inserts], np.int64), slots)
+        self.log_times = _merged(np.repeat(times, columns), times[after], slots)
+        if not inserts:
+            self.data = framed.data
+            return
+        parts, taken = [], 0
+        for (row, channel_id, payload), end in zip(inserts, framed.row_end[after].tolist()):
+            if end > taken:
+                parts.append(framed.data[taken:end])
+                taken = end
+            time = int(times[row])
+            parts += [_MESSAGE_HEAD.pack(Opcode.MESSAGE, 22 + len(payload), channel_id, 0,
+                                         time, time), payload]
+        parts.append(framed.data[taken:])
+        self.data = memoryview(b''.join(parts))
+
+
+def _merged(base: np.ndarray, extra: np.ndarray, slots: np.ndarray) -> np.ndarray:
+    """``base`` with the values of ``extra`` placed at ``slots`` of the result."""
+    out = np.empty(len(base) + len(extra), base.dtype)
+    taken = np.zeros(len(out), bool)
+    taken[slots] = True
+    out[slots] = extra
+    out[~taken] = base
+    return out
 
 
 def _fill_heads(table: np.ndarray, suffix: str, channel_id: int, lengths, log_times) -> None:
@@ -528,8 +665,8 @@ def _uniform(column: Any) -> Any:
 
 
 def _message_index(channel_id: int, t: np.ndarray, o: np.ndarray) -> bytes:
-    """One MessageIndex record, entries sorted by log time (stable)."""
-    order = np.argsort(t, kind='stable')
+    """One MessageIndex record, entries sorted by log time, then by offset."""
+    order = np.lexsort((o, t))
     entries = np.empty((len(t), 2), '<u8')
     entries[:, 0], entries[:, 1] = t[order], o[order]
     body = entries.tobytes()
