@@ -63,20 +63,26 @@ NODE_DEFAULTS = {**{o.name: o.default for o in MODEL_OPTIONS},
 @pytest.mark.parametrize('name', FRICTION_MODELS)
 @pytest.mark.parametrize('rate_hz', [30.0, 200.0, 300.0, 1000.0, 2000.0])
 @pytest.mark.parametrize('v_eps', [None, 3.048e-5])
-def test_the_node_and_the_offline_tools_resolve_the_same_step(name, rate_hz, v_eps, tmp_path):
+@pytest.mark.parametrize('seat', [None, 'suspension_seat'])
+def test_the_node_and_the_offline_tools_resolve_the_same_step(name, rate_hz, v_eps, seat,
+                                                             tmp_path):
     """One params file, read by the node's rule (at its publish rate) and by the offline
-    tools' --config: the same model and step, for every friction law and stick band."""
+    tools' --config: the same model and step, for every friction law and stick band, on the
+    seat or on a seat under the pelvis."""
     model = {'friction_model': name, **({} if v_eps is None else {'friction_v_eps': v_eps})}
+    mounting = {} if seat is None else {'input.mounting': 'floor', 'seat.preset': seat}
     unstable = name == 'signum'     # the node runs signum only when asked to
     config = tmp_path / 'occupant.yaml'
     config.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
         'publish_rate_hz': rate_hz, 'model': model,
-        'integration': {'allow_unstable': unstable}}}}))
-    offline = load_model(argparse.Namespace(config=config, preset=None))
+        'integration': {'allow_unstable': unstable},
+        **({} if seat is None else {'input': {'mounting': 'floor'}, 'seat': {'preset': seat}})}}}))
+    offline = load_model(argparse.Namespace(config=config, preset=None, mounting=None,
+                                            seat=None))
     node = model_for({**NODE_DEFAULTS, 'publish_rate_hz': rate_hz,
-                      'integration.allow_unstable': unstable,
+                      'integration.allow_unstable': unstable, **mounting,
                       **{f'model.{key}': value for key, value in model.items()}})
-    assert node == offline
+    assert node == offline and (node[0].seat is None) == (seat is None)
 
 
 @pytest.mark.parametrize('name, dt, words', [

@@ -10,7 +10,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import Imu
 
-from helpers.graph import diagnostic_values
+from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState
 from seat_occupant_sim.model import BODY_NAMES, load_config_file, run_sweep
@@ -62,10 +62,7 @@ class HostileThenRide:
 
 def seat_input(diagnostics) -> dict:
     """The newest seat input status ({} before any)."""
-    try:
-        return diagnostic_values(diagnostics[-1], 'seat input')
-    except (IndexError, KeyError):
-        return {}
+    return newest_values(diagnostics, 'seat input')
 
 
 def test_a_hostile_start_is_left_out_and_the_ride_after_it_gives_the_sweep_ratio(tmp_path,
@@ -109,7 +106,7 @@ def test_a_hostile_start_is_left_out_and_the_ride_after_it_gives_the_sweep_ratio
         probe.wait_for(lambda: len(ratios) > count + 2, 10, 'ratios')
         remounted = ratios[-1].peak[HEAD]
         after = seat_input(diagnostics)
-        model = diagnostic_values(diagnostics[-1], 'model')
+        model = newest_values(diagnostics, 'model')
         assert node.alive(), node.output()
     assert ride.hostile > 20           # a hostile second sent, at the rate this machine gave
     # the hostile second was accepted by the gate, left out by the search, never rejected

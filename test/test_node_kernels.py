@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
-from helpers.graph import diagnostic_values
+from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState
 from seat_occupant_sim.model import aot, load_config_file, Simulator
@@ -71,7 +71,7 @@ def test_the_node_runs_the_aot_kernels_without_numba_and_matches_jit(tmp_path, p
         assert node.alive(), node.output()
     assert mapped == [], f'numba imported although the AOT module is current: {mapped[:3]}'
     assert signal_mapped == [], f'scipy.signal imported (~70 MB): {signal_mapped[:3]}'
-    model = diagnostic_values(diagnostics[-1], 'model')
+    model = newest_values(diagnostics, 'model')
     assert model['kernels'] == 'aot' and model['_level'] == DiagnosticStatus.OK
     replay_with_jit(states[:COMPARED_STATES])
 
@@ -82,7 +82,7 @@ def test_forced_jit_kernels_are_reported_and_load_numba(tmp_path, probe):
         probe.wait_for(lambda: diagnostics, 60, 'diagnostics')
         mapped = numba_mapped(node.process.pid)
         output = node.output()
-    model = diagnostic_values(diagnostics[-1], 'model')
+    model = newest_values(diagnostics, 'model')
     assert model['kernels'].startswith('jit') and model['_level'] == DiagnosticStatus.WARN
     assert any('/llvmlite/' in p for p in mapped)
     assert 'compiled kernels: jit' in output

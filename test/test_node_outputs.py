@@ -9,7 +9,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from std_srvs.srv import Trigger
 
-from helpers.graph import assert_published_at, diagnostic_values
+from helpers.graph import assert_published_at, diagnostic_values, newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
 from seat_occupant_sim.model import load_config_file, run_sweep
@@ -36,7 +36,7 @@ def test_state_at_the_configured_rate_with_finite_values(tmp_path, probe):
         window = states[first:]
         reports = len(diagnostics)
         probe.wait_for(lambda: len(diagnostics) > reports, 30, 'diagnostics after the window')
-        skipped = float(diagnostic_values(diagnostics[-1], 'stepping')['skipped_model_time_s'])
+        skipped = float(newest_values(diagnostics, 'stepping')['skipped_model_time_s'])
         assert node.alive(), node.output()
     # the rate in the node's own stamps (helpers.graph.assert_published_at), not arrivals
     assert_published_at(window, 1 / 200.0)
@@ -80,12 +80,12 @@ def test_ride_comfort_and_diagnostics_are_published(tmp_path, probe):
     seat = locations['seat']
     assert seat.weighting == 'Wk' and seat.a_w > 0 and seat.duration_s > 0
     assert all(math.isfinite(getattr(seat, f)) for f in ('a_w', 'mtvv', 'vdv', 'crest_factor'))
-    stepping = diagnostic_values(diagnostics[-1], 'stepping')
+    stepping = newest_values(diagnostics, 'stepping')
     # the achieved rate is a wall-clock figure (benchmarks/ measure it); the configured rate
     # is held in the node's own stamps by test_state_at_the_configured_rate_with_finite_values
     assert math.isfinite(float(stepping['achieved_rate_hz']))
     assert 'period_error_p99_ms' in stepping and 'overruns_total' in stepping
-    model = diagnostic_values(diagnostics[-1], 'model')
+    model = newest_values(diagnostics, 'model')
     assert model['finite'] == 'True'
 
 
@@ -172,7 +172,7 @@ def test_realtime_priority_goes_to_the_stepping_thread_alone_and_diagnostics_say
         tasks = os.listdir(f'/proc/{node.process.pid}/task')
         fifo = [t for t in tasks if os.sched_getscheduler(int(t)) == os.SCHED_FIFO]
         output = node.output()
-    stepping = diagnostic_values(diagnostics[-1], 'stepping')
+    stepping = newest_values(diagnostics, 'stepping')
     if stepping['scheduling'] == 'SCHED_FIFO 10':
         assert len(fifo) == 1 and len(tasks) > 5, 'only the stepping thread'
         assert stepping['_level'] == DiagnosticStatus.OK

@@ -7,7 +7,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.srv import GetParameters
 from std_srvs.srv import Trigger
 
-from helpers.graph import assert_published_at, diagnostic_values
+from helpers.graph import assert_published_at, newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState
 from seat_occupant_sim.model import model_from_options
@@ -51,7 +51,7 @@ def test_bad_values_are_refused_with_a_reason_and_the_node_goes_on(tmp_path, pro
         probe.wait_for(lambda: len(diagnostics) > reports and len(states) > count + 100, 20,
                        'states and diagnostics after the refusals')
         assert node.alive()
-        status = diagnostic_values(diagnostics[-1], 'parameters')
+        status = newest_values(diagnostics, 'parameters')
         assert status['_message'] and 'ratios.window_s' in status['_message']
     assert all(math.isfinite(v) for m in states for v in m.acceleration)
 
@@ -117,7 +117,7 @@ def test_an_unstable_step_is_refused_with_the_reason_unless_asked_for_and_then_r
     diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
     with NodeProcess(tmp_path, model__friction_model='tanh'):
         probe.wait_for(lambda: len(states) > 10 and diagnostics, 60, 'states, diagnostics')
-        dt = float(diagnostic_values(diagnostics[-1], 'stepping')['substep_dt_s'])
+        dt = float(newest_values(diagnostics, 'stepping')['substep_dt_s'])
         offline = model_from_options({'model.friction_model': 'tanh'})[1].dt
         assert abs(dt - offline) < 1e-9 * offline    # auto: the offline tools' step, as printed
         for change, words in (({'integration__dt': 1e-4}, 'tanh is stiff'),
@@ -132,7 +132,7 @@ def test_an_unstable_step_is_refused_with_the_reason_unless_asked_for_and_then_r
         assert probe.call(Trigger, '/occupant_node/reset', Trigger.Request()).success
         reports = len(diagnostics)
         probe.wait_for(lambda: len(diagnostics) > reports + 1, 20, 'diagnostics after reset')
-    model = diagnostic_values(diagnostics[-1], 'model')
+    model = newest_values(diagnostics, 'model')
     assert model['_level'] == diag.WARN and 'unstable step' in model['_message']
     assert 'tanh is stiff' in model['unstable_step']
-    assert float(diagnostic_values(diagnostics[-1], 'stepping')['substep_dt_s']) == 1e-4
+    assert float(newest_values(diagnostics, 'stepping')['substep_dt_s']) == 1e-4

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
-from helpers.graph import diagnostic_values, stamp_s
+from helpers.graph import newest_values, stamp_s
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState
 from seat_occupant_msgs.srv import PredictComfort
@@ -125,14 +125,14 @@ def test_stepping_goes_on_during_a_burst_of_requests(node, probe):
 def test_diagnostics_count_requests_refusals_and_the_last_compute_time(node, probe):
     diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
     probe.wait_for(lambda: diagnostics, 30, 'diagnostics')
-    before = diagnostic_values(diagnostics[-1], 'prediction')
+    before = newest_values(diagnostics, 'prediction')
     answered = probe.call(PredictComfort, SERVICE, request(sine(3.0, 1.0, 2.0)), timeout=60)
     refused = probe.call(PredictComfort, SERVICE, request(np.zeros(101), weighting='Wx'),
                          timeout=60)
     assert answered.success and not refused.success
     count = len(diagnostics)
     probe.wait_for(lambda: len(diagnostics) > count, 30, 'a report after the requests')
-    after = diagnostic_values(diagnostics[-1], 'prediction')
+    after = newest_values(diagnostics, 'prediction')
     for key, added in (('requests', 2), ('answered', 1), ('refused', 1), ('failed', 0)):
         assert int(after[key]) == int(before[key]) + added, (key, before, after)
     assert float(after['last_compute_time_s']) == pytest.approx(refused.compute_time_s,
@@ -178,7 +178,7 @@ def test_a_worker_that_dies_fails_its_request_and_the_next_starts_a_new_one(node
     assert worker_pids(node) != [worker]
     count = len(diagnostics)
     probe.wait_for(lambda: len(diagnostics) > count, 30, 'a report after the requests')
-    values = diagnostic_values(diagnostics[-1], 'prediction')
+    values = newest_values(diagnostics, 'prediction')
     assert int(values['failed']) >= 1 and values['worker_running'] == 'True'
     assert int(values['worker_starts']) >= 2
     assert node.alive()

@@ -8,7 +8,7 @@ import math
 from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
-from helpers.graph import diagnostic_values
+from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState, RideComfort
 from visualization_msgs.msg import MarkerArray
@@ -55,7 +55,7 @@ def test_a_seat_applies_at_reset_and_the_node_rates_floor_and_seat_surface(tmp_p
     assert last['seat'].seat_percent == 100.0 * last['seat'].a_w / last['floor'].a_w
     assert math.isfinite(last['seat'].seat_percent) and last['seat'].seat_percent > 0.0
     assert all(last[name].seat_percent == 0.0 for name in ('head', 'torso', 'floor'))
-    model = diagnostic_values(diagnostics[-1], 'model')
+    model = newest_values(diagnostics, 'model')
     assert model['mounting'] == 'floor' and model['seat_preset'] == 'suspension_seat'
     assert int(model['seat_end_stop_contacts']) >= 1, model
     assert float(model['seat_max_travel_m']) > float(model['seat_free_travel_m']), model

@@ -4,7 +4,7 @@ stepping rate (refused with the reason otherwise; a params file's bad value: eve
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 
-from helpers.graph import diagnostic_values
+from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState
 from seat_occupant_sim.ros.state_rate import state_cadence, state_rate_problem
@@ -89,7 +89,7 @@ def test_a_params_file_rate_that_does_not_divide_is_reported_and_every_tick_used
         probe.wait_for(lambda: len(states) > 200 and diagnostics, 60, 'states, diagnostics')
         assert node.alive(), node.output()
         assert 'state.rate_hz = 30 Hz must divide' in node.output()
-    parameters = diagnostic_values(diagnostics[-1], 'parameters')
+    parameters = newest_values(diagnostics, 'parameters')
     assert 'state.rate_hz = 30 Hz must divide' in parameters['_message']
     # every tick: a stall of the starting node loses a state per tick it covers, so at least
     # half the ticks' states, still far above the refused 30 Hz

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from helpers.graph import Probe, stamp_s
+from helpers.graph import Probe, recorder_listens, stamp_s
 from seat_occupant_sim import contract
 from test_bag_fixtures import occupant_msgs
 
@@ -135,9 +135,11 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
                          input__qos_depth=4000,
                          recording__enabled=True, recording__path=str(record),
                          **{k.replace('.', '__'): v for k, v in mounting.items()}) as node:
+            # the node steps from its first /clock only once its recorder listens: play when
+            # it does (the recorder took 3.9 s once, longer than the player's 2.5 s head)
             probe.wait_for(lambda: probe.node.count_subscribers('/seat/imu')
-                           and probe.node.count_publishers('/occupant/state'), 60,
-                           'the node up and subscribed')
+                           and recorder_listens(probe), 60,
+                           'the node up, subscribed and its recorder listening')
             done = play_live(log, DOMAIN, timeout=180, speed=PLAYER_SPEED)
             # the node has stepped up to the log's last clock (delay_s behind it)
             last_s = stamps[-1] * 1e-9 - delay_s - 0.02

@@ -11,6 +11,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from helpers.cli import play_live
+from helpers.graph import recorder_listens
 from helpers.rigid_drive import SEAT_R, write_drive
 from test_bag_fixtures import occupant_msgs, REPO
 
@@ -46,7 +47,7 @@ def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch, pro
                      input__seat_position_m=list(SEAT), recording__enabled=True,
                      recording__path=str(record)) as node:
         probe.wait_for(lambda: probe.node.count_subscribers('/seat/imu')
-                       and probe.node.count_subscribers('/occupant/state') >= 2, 60,
+                       and recorder_listens(probe), 60,
                        'the node subscribed and its recorder listening')
         refused, = probe.set_parameters('occupant_node', input__seat_position_m=[30.0, 0.0, 0.0])
         assert not refused.successful and 'at most 10' in refused.reason, refused.reason

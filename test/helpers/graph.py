@@ -10,6 +10,8 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter as RclpyParameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+from seat_occupant_sim import contract
+
 
 class Probe:
     """Collects messages per topic; everything runs in the test process's own context."""
@@ -75,6 +77,20 @@ def diagnostic_values(array, name_part: str) -> dict[str, str]:
             return {kv.key: kv.value for kv in status.values} | {'_message': status.message,
                                                                   '_level': status.level}
     raise KeyError(name_part)
+
+
+# the node's own topics its recorder records (a root-namespace node)
+RECORDED_OWN = tuple(contract.in_log(topic) for topic in contract.OUTPUT_TYPES)
+
+
+def recorder_listens(probe, topics=RECORDED_OWN, recorder: str = 'occupant_node_recorder'
+                     ) -> bool:
+    """Whether the node's recorder subscribes to each of ``topics`` (the node's rule for its
+    first step, recorder_supervisor.ready; under sim time the node can only check it once a
+    /clock came, so a player started before would find it late)."""
+    return all(any(info.node_name == recorder
+                   for info in probe.node.get_subscriptions_info_by_topic(topic))
+               for topic in topics)
 
 
 def newest_values(arrays, name_part: str) -> dict[str, str]:
