@@ -58,11 +58,15 @@ def test_two_seats_each_with_its_own_name_parameters_diagnostics_and_file(tmp_pa
     try:
         probe.wait_for(lambda: all(len(s) > 400 for s in states.values()), 90,
                        '2 s of states from both seats')
+        # each seat and its recorder under its own name, once the probe's graph has them all
+        # (discovery of a recorder can trail its seat's states)
+        wanted = {pair for fqn in SEATS for name, namespace in [fqn.rsplit('/', 1)[::-1]]
+                  for pair in ((name, namespace), (f'{name}_recorder', namespace))}
+        probe.wait_for(lambda: wanted <= set(probe.node.get_node_names_and_namespaces()), 60,
+                       'both seats and their recorders in the graph')
         graph = probe.node.get_node_names_and_namespaces()
         assert len(graph) == len(set(graph)), f'duplicate node names: {graph}'
         for fqn in SEATS:
-            namespace, name = fqn.rsplit('/', 1)
-            assert (name, namespace) in graph and (f'{name}_recorder', namespace) in graph, graph
             assert get_parameter(probe, fqn, 'excitation.frequency_hz') == SEATS[fqn][1]
             assert get_parameter(probe, f'{fqn}_recorder', 'path') == str(paths[fqn])
         expected = {name for fqn in SEATS for name in (f'{fqn}: stepping',
