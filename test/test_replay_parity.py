@@ -128,15 +128,15 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     # first sample (seat held at that sample's 2.5 mm/s^2) moved the settled thorax peak 0.9 %.
     delay_s = 0.2
     try:
-        # a queue for 20 s of input: a loaded machine held the executor up for over 0.5 s
-        # (the default depth's 100 samples) and the oldest samples were dropped unreported
+        # a deep input queue: a loaded machine can hold the executor up for longer than the
+        # default depth lasts, and the oldest samples are then dropped unreported
         with NodeProcess(tmp_path, excitation__source='topic', use_sim_time=True,
                          input__delay_s=delay_s, stepping__max_catchup_s=1.0,
                          input__qos_depth=4000,
                          recording__enabled=True, recording__path=str(record),
                          **{k.replace('.', '__'): v for k, v in mounting.items()}) as node:
             # the node steps from its first /clock only once its recorder listens: play when
-            # it does (the recorder took 3.9 s once, longer than the player's 2.5 s head)
+            # it does (a loaded machine's recorder can take longer than the player's head)
             probe.wait_for(lambda: probe.node.count_subscribers('/seat/imu')
                            and recorder_listens(probe), 60,
                            'the node up, subscribed and its recorder listening')

@@ -40,7 +40,7 @@ def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch, pro
     record = tmp_path / 'node.mcap'
     states = probe.listen(occupant_msgs().OccupantState, '/occupant/state')
     delay_s = 0.2                  # as the player parity test: sim time runs ahead of samples
-    # and a queue for 20 s of input: a stalled executor drops the oldest unreported
+    # and a deep input queue: a stalled executor drops the oldest unreported
     with NodeProcess(tmp_path, excitation__source='topic', use_sim_time=True,
                      input__delay_s=delay_s, stepping__max_catchup_s=1.0, input__axis='z',
                      input__qos_depth=4000,
