@@ -83,6 +83,31 @@ def test_live_replay_publishes_every_sample_at_the_recorded_pace_with_clock(list
     assert 'published /seat/imu 2000' in done.stdout
 
 
+def test_live_replay_waits_for_the_subscriptions_it_is_told_of(listener, tmp_path):
+    """--subscribers N: a topic heard by two (a node and its recorder) plays once both matched
+    it, so neither misses the start (the first match alone once cut a node's start off); a
+    count never reached is said, and the log still plays."""
+    log = imu_log(tmp_path / 'bag', count=200)
+    other = Listener()                   # a second participant, as a node's recorder is
+    try:
+        first = listener.listen(Imu, '/seat/imu')
+        second = other.listen(Imu, '/seat/imu')
+        done = _replay(str(log), '--live', '--max', '--subscribers', '2')
+        assert done.returncode == 0, done.stderr + done.stdout
+        assert 'too few subscribers' not in done.stderr, done.stderr
+        wait_until(lambda: len(first) == len(second) == 200, 30, 'every sample at both')
+        assert [stamp_ns(m) for _, m in first] == [stamp_ns(m) for _, m in second]
+        assert stamp_ns(first[0][1]) == T0_NS                  # from the first sample
+    finally:
+        other.close()
+    done = _replay(str(log), '--live', '--max', '--subscribers', '3')     # one listens now
+    assert done.returncode == 0, done.stderr + done.stdout
+    assert 'too few subscribers to /seat/imu (1 of 3) after 10 s; playing anyway' in done.stderr
+    assert 'published /seat/imu 200' in done.stdout
+    refused = _replay(str(log), '--live', '--subscribers', '0')
+    assert refused.returncode == 2 and 'at least 1' in refused.stderr, refused.stderr
+
+
 def test_live_replay_of_a_log_without_seat_motion_says_so(tmp_path):
     log = imu_log(tmp_path / 'bag', count=10, topic='/other/imu')
     done = _replay(str(log), '--live', '--topic', '/seat/imu')

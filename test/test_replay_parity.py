@@ -140,7 +140,8 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
             probe.wait_for(lambda: probe.node.count_subscribers('/seat/imu')
                            and recorder_listens(probe), 60,
                            'the node up, subscribed and its recorder listening')
-            done = play_live(log, DOMAIN, timeout=180, speed=PLAYER_SPEED)
+            # the node and its recorder both hear /seat/imu: play once both matched
+            done = play_live(log, DOMAIN, timeout=180, speed=PLAYER_SPEED, subscribers=2)
             # the node has stepped up to the log's last clock (delay_s behind it)
             last_s = stamps[-1] * 1e-9 - delay_s - 0.02
             probe.wait_for(lambda: states and stamp_s(states[-1]) >= last_s, 60,
@@ -163,6 +164,9 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
     assert float(stepping[-1]['skipped_model_time_s']) == 0.0, stepping[-1]
     # Diagnostics follow sim time, so the last one comes while the log still plays.
     last = inputs[-1]
+    # the node heard the drive from its first sample: a start it missed shifts the vertical
+    # search and the start of the seat motion, which no gap count shows
+    assert int(last['first_sample_stamp_ns']) == stamps[0], last
     assert int(last['accepted']) > 0.8 * LIVE_SAMPLES, last
     assert (last['late_samples'], last['lost_in_transport'], last['rejected_total'],
             last['gaps'], last['missing_samples']) == ('0', '0', '0', '0', '0'), last

@@ -36,7 +36,8 @@ def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch, pro
     from seat_occupant_sim.seat_motion.seat_position import SeatPosition
     monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
     log = write_drive(tmp_path / 'bag', 'imu', rate_hz=RATE_HZ, duration_s=SECONDS)
-    last_sample_ns = max(int(b.t_ns[-1]) for b in read_seat_motion(log).blocks())
+    blocks = list(read_seat_motion(log).blocks())
+    first_sample_ns, last_sample_ns = int(blocks[0].t_ns[0]), int(blocks[-1].t_ns[-1])
     record = tmp_path / 'node.mcap'
     states = probe.listen(occupant_msgs().OccupantState, '/occupant/state')
     delay_s = 0.2                  # as the player parity test: sim time runs ahead of samples
@@ -53,7 +54,8 @@ def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch, pro
         assert not refused.successful and 'at most 10' in refused.reason, refused.reason
         refused, = probe.set_parameters('occupant_node', input__seat_position_m=[1.0, 2.0])
         assert not refused.successful and 'must be 3 numbers' in refused.reason
-        done = play_live(log, DOMAIN, timeout=180, speed=PLAYER_SPEED)
+        # the node and its recorder both hear /seat/imu: play once both matched
+        done = play_live(log, DOMAIN, timeout=180, speed=PLAYER_SPEED, subscribers=2)
         # the node has stepped up to the log's last clock (delay_s behind it)
         last_ns = last_sample_ns - round((delay_s + 0.02) * 1e9)
         probe.wait_for(lambda: states and _stamp_ns(states[-1]) >= last_ns, 60,
@@ -70,6 +72,7 @@ def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch, pro
                 if topic == '/diagnostics' for s in m.status if s.name.endswith('stepping')]
     assert 'seat at (+1.500, +0.400, +0.300) m' in inputs[-1]['seat_position'], inputs[-1]
     assert float(stepping[-1]['skipped_model_time_s']) == 0.0, stepping[-1]
+    assert int(inputs[-1]['first_sample_stamp_ns']) == first_sample_ns, inputs[-1]  # no lost start
     assert (inputs[-1]['late_samples'], inputs[-1]['lost_in_transport'], inputs[-1]['gaps'],
             inputs[-1]['missing_samples']) == ('0', '0', '0', '0'), inputs[-1]
     out = tmp_path / 'offline.mcap'

@@ -51,6 +51,10 @@ def register(subparsers) -> None:
     parser.add_argument('--delay', type=float, default=1.0, metavar='S',
                         help='--live: once subscribers are seen, wait S s more before the '
                              'first message, so their side of the match completes (default 1)')
+    parser.add_argument('--subscribers', type=int, default=1, metavar='N',
+                        help='--live: wait until each log topic has N matched subscriptions '
+                             '(as ros2 topic pub --wait-matching-subscriptions), e.g. 2 for a '
+                             'node and its recorder (default 1)')
     parser.add_argument('--publish', choices=('seat', 'all'), default='seat',
                         help='--live: only the seat-motion topic (default) or every topic')
     add_seat_options(parser)
@@ -67,6 +71,8 @@ def run(args: argparse.Namespace) -> int:
     from seat_occupant_sim.bag.seat_log import SeatMotionError  # with the mcap reader: late
     try:
         if args.live:
+            if args.subscribers < 1:
+                raise _Usage(f'--subscribers must be at least 1, got {args.subscribers}')
             return _live(args)
         if args.speed is not None:
             raise _Usage('--speed applies to --live; offline replay always runs at full speed')
@@ -130,7 +136,8 @@ def _live(args: argparse.Namespace) -> int:
 
     speed = None if args.max else (args.speed or 1.0)
     stats, problems = play(str(args.log), select=select, speed=speed, clock_rate_hz=args.clock,
-                           settle_s=args.delay, report=lambda line: print(line, file=sys.stderr))
+                           settle_s=args.delay, subscribers=args.subscribers,
+                           report=lambda line: print(line, file=sys.stderr))
     result = {'log': str(args.log), 'published': stats.published,
               'clock_ticks': stats.clock_ticks, 'speed': speed,
               'log_duration_s': ((stats.last_log_time - stats.first_log_time) * 1e-9

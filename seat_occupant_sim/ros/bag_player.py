@@ -32,12 +32,13 @@ WAIT_FOR_SUBSCRIBERS_S = 10.0
 
 def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
          clock_rate_hz: float | None, wait_for_subscribers_s: float = WAIT_FOR_SUBSCRIBERS_S,
-         settle_s: float = SETTLE_S, args: list[str] | None = None,
+         settle_s: float = SETTLE_S, subscribers: int = 1, args: list[str] | None = None,
          report: Callable[[str], None] = print) -> tuple[PlaybackStats, list[str]]:
     """Publish the selected topics of the log; returns what was published and the problems.
 
-    Before the first message: up to ``wait_for_subscribers_s`` for each publisher to see a
-    subscriber, then ``settle_s`` more (see _wait_for_subscribers)."""
+    Before the first message: up to ``wait_for_subscribers_s`` for each log topic's
+    publisher to match ``subscribers`` subscriptions (/clock one), then ``settle_s`` more
+    (see _wait_for_subscribers)."""
     rclpy.init(args=args)
     try:
         node = Node(NODE_NAME)
@@ -45,8 +46,8 @@ def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
         playback = LogPlayback(path, select, speed, clock_rate_hz)
         publishers: dict[int, object] = {}
         playback.on_start = lambda: _wait_for_subscribers(
-            [p for p in [clock_pub, *publishers.values()] if p], wait_for_subscribers_s,
-            settle_s, report)
+            [(clock_pub, 1)] * bool(clock_pub) + [(p, subscribers) for p in publishers.values()
+                                                  if p], wait_for_subscribers_s, settle_s, report)
         clock, unpublished, interrupted = Clock(), 0, False
         try:
             for kind, item, value in playback.events():
@@ -102,19 +103,24 @@ def _qos(topic: PlaybackTopic) -> QoSProfile:
                       else DurabilityPolicy.VOLATILE)
 
 
-def _wait_for_subscribers(publishers: list, timeout_s: float, settle_s: float,
-                          report: Callable[[str], None]) -> None:
-    """Wait (at most ``timeout_s``) for every publisher to see a subscriber, then ``settle_s``
-    more: a writer sees the match before the reader does, and a volatile reader drops what
-    arrives from a writer it does not know yet (seen here on a loaded machine: the first
-    0.3-1.3 s of a 1 kHz topic lost with 0.5 s of settling). Playing on without one is
-    reported: whoever subscribes later misses the start."""
+def _wait_for_subscribers(publishers: list[tuple[object, int]], timeout_s: float,
+                          settle_s: float, report: Callable[[str], None]) -> None:
+    """Wait (at most ``timeout_s``) for every (publisher, count) to match count subscriptions,
+    then ``settle_s`` more: a writer sees the match before the reader does, and a volatile
+    reader drops what arrives from a writer it does not know yet (seen here on a loaded
+    machine: the first 0.3-1.3 s of a 1 kHz topic lost with 0.5 s of settling). A count
+    above one is for a topic heard by several (a node and its recorder): the first match
+    alone let the player start while the node's own was still missing, and the node then
+    missed the first samples (seen in CI). Playing on short of a count is reported: whoever
+    subscribes later misses the start."""
     deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not all(p.get_subscription_count()
-                                                   for p in publishers):
+    while time.monotonic() < deadline and not all(p.get_subscription_count() >= count
+                                                   for p, count in publishers):
         time.sleep(0.05)
-    unheard = [p.topic_name for p in publishers if not p.get_subscription_count()]
+    unheard = [f'{p.topic_name} ({p.get_subscription_count()} of {count})'
+               for p, count in publishers if p.get_subscription_count() < count]
     if unheard:
-        report(f'no subscriber to {", ".join(unheard)} after {timeout_s:g} s; playing anyway')
+        report(f'too few subscribers to {", ".join(unheard)} after {timeout_s:g} s; '
+               'playing anyway')
     else:
         time.sleep(settle_s)

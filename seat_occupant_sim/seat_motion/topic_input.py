@@ -86,6 +86,7 @@ class TopicInput:
         self.late = 0
         self.gaps = StampGaps()                 # in the accepted stamps, left out or not
         self.newest_ns: int | None = None      # the newest sample accepted, left out or not
+        self.first_ns: int | None = None       # the first (since a reset): where input began
         self._stepped_to_s = -math.inf
         self._pending: list[tuple[int, float, float, float]] = []   # accepted, not yet streamed
         self._pending_turn: list[tuple[int, float, float, float]] = []  # angular, likewise
@@ -105,6 +106,7 @@ class TopicInput:
         self.gate.reset()
         self.gaps.restart()
         self.newest_ns = None
+        self.first_ns = None
         self._stepped_to_s = -math.inf
 
     @property
@@ -131,6 +133,8 @@ class TopicInput:
         reason = self.gate.check(stamp_ns, peak, frame_id, now_ns)
         if reason is not None:
             return reason
+        if self.first_ns is None:
+            self.first_ns = int(stamp_ns)
         self._moving_t.append(int(stamp_ns))
         self._moving.append((x, y, z, *angular))
         if not self.position.active and not self._to_seat(int(stamp_ns), float(x), float(y),
@@ -240,6 +244,7 @@ class TopicInput:
                      for key, value in self.frame.report().items()},
                   'stale_policy': self.stream.stale_policy,
                   'newest_sample_age_s': f'{self.age_s(now_ns):.4f}',
+                  'first_sample_stamp_ns': '' if self.first_ns is None else str(self.first_ns),
                   'late_samples': str(self.late),
                   'gaps': str(self.gaps.count), 'missing_samples': str(self.gaps.missing),
                   'largest_gap_s': f'{self.gaps.largest_s:.4f}',
