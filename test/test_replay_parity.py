@@ -24,6 +24,17 @@ LIVE_SAMPLES = LIVE_SECONDS * LIVE_RATE_HZ
 PLAYER_SPEED = 0.5
 
 
+def last_whole_round(comfort: list) -> dict:
+    """{location: RideComfort} of the newest round the recording holds whole: a node stopped
+    while it published a round leaves only part of it recorded (seen: the seat's figures of
+    the last round without the head's and the torso's)."""
+    rounds: dict = {}
+    for m in comfort:
+        rounds.setdefault((m.header.stamp.sec, m.header.stamp.nanosec), {})[m.location] = m
+    locations = set().union(*rounds.values())
+    return next(r for _, r in sorted(rounds.items(), reverse=True) if set(r) == locations)
+
+
 def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatch):
     occupant_msgs()
     from helpers.node_process import NodeProcess
@@ -57,7 +68,7 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
     # then has a gap the replay steps through; that much duration differs, nothing else
     skipped = max([float(kv.value) for kv in stepping if kv.key == 'skipped_model_time_s'],
                   default=0.0)
-    last = {m.location: m for m in comfort}
+    last = last_whole_round(comfort)
     assert set(last) == {'seat', 'head', 'torso'}            # internal source: vertical only
     stamp = last['seat'].header.stamp
     until_ns = stamp.sec * 10**9 + stamp.nanosec
@@ -75,8 +86,7 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
         assert offline.a_w == pytest.approx(live.a_w, rel=0.01), location
         assert offline.vdv == pytest.approx(live.vdv, rel=0.01), location
     from seat_occupant_sim.comfort.health import assess_meter_figures
-    live = exposure[-1]
-    assert live.header.stamp == stamp                        # with the last comfort round
+    live, = [m for m in exposure if m.header.stamp == stamp]  # with that comfort round
     offline = assess_meter_figures(figures)
     assert (live.axes, live.dominant_axis) == ('z', offline.dominant.axis)
     assert offline.exposure_s == pytest.approx(live.exposure_s, abs=0.01 + skipped)
@@ -205,7 +215,8 @@ def test_live_player_into_the_node_under_sim_time_gives_the_offline_figures(tmp_
         atol += np.abs(np.diff(offline_seat, 2)).max() / 8 + 0.03
     expected = np.interp(live_t[on_log], [stamp_ns(m) for m in offline_states], offline_seat)
     np.testing.assert_allclose(live_seat[on_log], expected, atol=atol)
-    live_comfort = {m.location: m for topic, m in decoded if topic == '/occupant/ride_comfort'}
+    live_comfort = last_whole_round([m for topic, m in decoded
+                                     if topic == '/occupant/ride_comfort'])
     live_ratios = [m for topic, m in decoded if topic == '/occupant/acceleration_ratios']
     offline_ratios = [m for topic, m in offline if topic == '/occupant/acceleration_ratios']
     # Comfort over the same stretch of drive. The live meters rate from model time 0, which
