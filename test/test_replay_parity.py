@@ -68,7 +68,10 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
     # then has a gap the replay steps through; that much duration differs, nothing else
     skipped = max([float(kv.value) for kv in stepping if kv.key == 'skipped_model_time_s'],
                   default=0.0)
-    last = last_whole_round(comfort)
+    # the newest round held whole with its exposure (published after the round's comfort)
+    exposed = {(m.header.stamp.sec, m.header.stamp.nanosec) for m in exposure}
+    last = last_whole_round([m for m in comfort
+                             if (m.header.stamp.sec, m.header.stamp.nanosec) in exposed])
     assert set(last) == {'seat', 'head', 'torso'}            # internal source: vertical only
     stamp = last['seat'].header.stamp
     until_ns = stamp.sec * 10**9 + stamp.nanosec
@@ -86,7 +89,7 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
         assert offline.a_w == pytest.approx(live.a_w, rel=0.01), location
         assert offline.vdv == pytest.approx(live.vdv, rel=0.01), location
     from seat_occupant_sim.comfort.health import assess_meter_figures
-    live, = [m for m in exposure if m.header.stamp == stamp]  # with that comfort round
+    live, = [m for m in exposure if m.header.stamp == stamp]
     offline = assess_meter_figures(figures)
     assert (live.axes, live.dominant_axis) == ('z', offline.dominant.axis)
     assert offline.exposure_s == pytest.approx(live.exposure_s, abs=0.01 + skipped)
