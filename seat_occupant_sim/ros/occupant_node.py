@@ -14,7 +14,7 @@ from functools import wraps
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
@@ -43,6 +43,7 @@ from seat_occupant_sim.ros.recorder_supervisor import RecorderProcess
 from seat_occupant_sim.ros.seat_input import TopicSeatSubscriber
 from seat_occupant_sim.ros.seat_sources import build_source
 from seat_occupant_sim.ros.state_rate import EVERY_TICK, state_rate_problem
+from seat_occupant_sim.ros.stop_signals import StopRequest
 from seat_occupant_sim.ros.tick_planner import NS, TickPlanner
 from seat_occupant_sim.seat_motion import SeatIntegrator
 
@@ -290,7 +291,7 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
 
 def main(args: list[str] | None = None) -> int:
     """Run the node until SIGINT/SIGTERM; exit status 0 on a clean stop."""
-    rclpy.init(args=args if args is not None else sys.argv)
+    stop = StopRequest(args if args is not None else sys.argv)
     sys.setswitchinterval(SWITCH_INTERVAL_S)
     node = None
     try:
@@ -298,9 +299,7 @@ def main(args: list[str] | None = None) -> int:
         collect_between_ticks(node)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        stop.spin(executor, node.context)
     finally:
         if node is not None:
             node.shutdown()

@@ -37,7 +37,6 @@ from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
 from seat_occupant_sim import contract
 from seat_occupant_sim.bag.bag_directory import Splitting, is_bag_directory
@@ -45,6 +44,7 @@ from seat_occupant_sim.bag.queued_writer import (DEFAULT_CAPACITY, DEFAULT_FLUSH
                                                  QueuedWriter, WriterStatus)
 from seat_occupant_sim.bag.writer import COMPRESSIONS
 from seat_occupant_sim.ros.recorder_qos import offered_qos, subscription_qos
+from seat_occupant_sim.ros.stop_signals import StopRequest
 
 NODE_NAME = 'occupant_recorder'
 DEFAULT_CHUNK_SIZE = 64 * 1024      # a short stretch of recording: little lost on a crash
@@ -269,19 +269,13 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(sys.stderr.fileno(), sys.stdout.fileno())
         if not sys.stdin.readline():
             return 0                            # not needed after all (or the parent died)
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    stop: list[int] = []
-    for number in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(number, lambda signum, frame: stop.append(signum))
+    stop = StopRequest(argv)
     recorder = None
     try:
         recorder = Recorder()
         executor = EventsExecutor()
         executor.add_node(recorder)
-        while not stop and rclpy.ok(context=recorder.context):
-            # spin() of this rclpy's EventsExecutor busy-loops and ignores signals; spin_once
-            # with a timeout idles and lets the loop see the stop request.
-            executor.spin_once(timeout_sec=0.1)
+        stop.spin(executor, recorder.context)   # EventsExecutor.spin() ignores signals here
         _take_what_arrived(executor, recorder)
     except ValueError as err:
         print(f'occupant_recorder: {err}', file=sys.stderr)
