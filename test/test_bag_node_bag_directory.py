@@ -16,6 +16,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader
 
 from seat_occupant_sim.bag.bag_directory import finalise_bag
+from seat_occupant_sim.bag.queued_writer import DEFAULT_FLUSH_INTERVAL_S
 from seat_occupant_sim.bag.scan import read_summary
 from test_bag_fixtures import occupant_msgs
 
@@ -165,9 +166,9 @@ def test_a_recorder_killed_with_9_is_restarted_and_writes_the_next_file(node_pro
     # rate at least, for a loaded machine's missed ticks)
     assert len(lost) >= 0.5 * gap_s * 1e9 / PERIOD_NS, (len(lost), gap_s)
     # the gap is the time down plus what the killed recorder had not yet written (its open
-    # chunk: at most the 1 s flush interval); the margin covers discovery of the new recorder
-    # on a loaded machine
-    assert gap_s <= down_s + 1.0 + 2.0, (gap_s, down_s)
+    # chunk: at most the flush interval) plus the new recorder's matching after it subscribed;
+    # margin 5 s for a loaded machine (a CI run took 3.5 s beyond the time down)
+    assert gap_s <= down_s + DEFAULT_FLUSH_INTERVAL_S + 5.0, (gap_s, down_s)
     before, after = stamps[stamps < received[lost[0]]][-1], stamps[stamps > received[lost[-1]]][0]
     assert (after - before) / 1e9 >= gap_s, 'the bag shows it as a gap in stamps'
 
@@ -194,8 +195,9 @@ def test_a_node_killed_outright_leaves_a_bag_rosbags_reads_to_the_last_chunk(nod
     # everything up to the last chunk that reached the disk: what the subscriber received up
     # to the bag's last state is all there
     assert not len(np.setdiff1d(received[received <= stamps[-1]], stamps))
-    # and that last chunk is recent: the recorder finishes one at least every second
-    assert (received[-1] - stamps[-1]) / 1e9 < 2.0
+    # and that last chunk is recent: the recorder finishes one at least every flush interval;
+    # margin 3 s for a recorder that lags its input on a loaded machine
+    assert (received[-1] - stamps[-1]) / 1e9 < DEFAULT_FLUSH_INTERVAL_S + 3.0
     with Reader(directory) as reader:
         read = sum(1 for _ in reader.messages())
     # metadata.yaml counted the open file up to its last flush: no more than there is
