@@ -140,12 +140,12 @@ def main() -> None:
     fast2_s, _ = best_of(3, lambda: run_sweep(params, integration, args.freqs, workers=2))
 
     _radau(params, 30.0, 0.01, args.rtol)  # compile (or load) the Radau right-hand side first
-    kernels_name = sweep_kernels().__name__
+    kernels = sweep_kernels()
     radau = np.zeros_like(fast.peak)
     forced_s = radau_s = fast_s = 0.0
     for i, f in enumerate(args.freqs):
         fast_f = best_of(3, lambda: measure_frequency(f, params, integration, 1.0, STEADY_TOL,
-                                                      MAX_SETTLE_S, kernels_name))[0]
+                                                      MAX_SETTLE_S, kernels))[0]
         radau[i], forced, whole = radau_peak_ratios(params, integration, f, args.rtol)
         forced_s, radau_s, fast_s = forced_s + forced, radau_s + whole, fast_s + fast_f
         print(f'  {f:5.1f} Hz: radau {whole:6.2f} s, fast path {fast_f * 1e3:5.1f} ms', flush=True)

@@ -2,6 +2,8 @@
 
 import importlib.util
 import inspect
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +21,6 @@ OTHER_OPTIONS = {'model.heartbeat.enabled': False, 'model.diaphragm.enabled': Fa
 def test_make_setup_built_the_current_aot_module_with_every_export():
     assert aot.is_current(), 'run make setup (tools/build_aot_kernels.py)'
     assert aot.status() == 'aot'
-    assert aot.holds_gil(aot.sweep_kernels())
     module = aot.sweep_kernels()
     for name in aot.EXPORTS:
         assert aot.kernel(name) is getattr(module, name), name
@@ -65,6 +66,45 @@ def test_the_node_stepping_kernel_agrees_with_the_jit_one(options):
         a, b = compiled.advance(seat), jit.advance(seat)
         assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
         assert np.allclose(compiled.displacement, jit.displacement, rtol=1e-12, atol=1e-18)
+
+
+def ran_inside(call, repeats: int = 5) -> int:
+    """How many of ``repeats`` calls another thread ran Python in the middle half of: none
+    while the call keeps the GIL (that thread cannot take it before the call returns)."""
+    seen, stop = [], threading.Event()
+
+    def count():
+        while not stop.wait(0.001):
+            seen.append(time.perf_counter())
+    counter = threading.Thread(target=count)
+    counter.start()
+    inside = 0
+    try:
+        for _ in range(repeats):
+            start = time.perf_counter()
+            call()
+            end = time.perf_counter()
+            quarter = (end - start) / 4
+            inside += any(start + quarter < t < end - quarter for t in seen)
+    finally:
+        stop.set()
+        counter.join()
+    return inside
+
+
+def test_the_aot_kernels_let_the_gil_go_while_they_compute():
+    """As the JIT kernels do (nogil): then the replay's comfort thread runs beside the model.
+    Each call lasts ~0.1 s; a thread that keeps the GIL lets the counter in none of them."""
+    sosfilt = aot.kernel('sosfilt')
+    sos = np.array([[0.5, 0.3, 0.1, 1.0, -0.2, 0.05]] * 4)
+    x = np.random.default_rng(0).standard_normal((1_000_000, 3))
+    out, zi = np.empty_like(x), np.zeros((4, 2, 3))
+    assert ran_inside(lambda: sosfilt(sos, x, zi, out)) >= 1
+    params, integration = model_from_options({})
+    sim = Simulator(params, integration, backend='numba')
+    assert sim._kernel is aot.kernel('advance')
+    seat = np.zeros(2 * 200_000 + 1)
+    assert ran_inside(lambda: sim.advance(seat)) >= 1
 
 
 KERNELS = ('push_tick', 'push_ticks', 'first_in_window')

@@ -121,7 +121,7 @@ def test_sweep_is_the_simulator_driven_from_rest_by_the_same_sinusoid():
 
 def test_ratios_from_velocities_match_the_step_end_samples_of_a_smooth_law():
     params, integration = model_from_options({})  # forces on: the window is not periodic
-    kernels = sweep_kernels().__name__
+    kernels = sweep_kernels()
     for f in (5.0, 13.0, 20.0):
         response = steady_response(params, integration, f)
         peak, fundamental, _, rms = measure_frequency(f, params, integration, 1.0, 1e-7, 60.0,

@@ -4,6 +4,12 @@ Each kernel of aot.EXPORTS is exported through a caller below rather than as its
 compiles an exported body with its own default flags (Python's error model: a zero check on
 every division, 12 % slower), while a function it calls keeps its decorator's. The callers are
 written out (a table of plain functions), one per export; a test checks they match EXPORTS.
+
+The exports release the GIL while they run, as the JIT kernels do (``nogil=True``): pycc has
+no option for it, so its compiler is given flags with aot.BUILD_FLAGS (numba's own
+``release_gil``) set. Then
+another thread runs Python, or a kernel of its own, while one steps the model (the replay
+rates comfort beside the model; a sweep's frequencies run on threads).
 """
 
 import sys
@@ -58,9 +64,21 @@ CALLERS = {function.__name__: function for function in (
     interp_grid)}
 
 
+def _with_build_flags(flags_class):
+    """numba's compiler flags with aot.BUILD_FLAGS set (release_gil: the wrappers pycc emits
+    then let the GIL go around the compiled call, like the wrappers of nogil JIT kernels)."""
+    class BuildFlags(flags_class):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            for flag in aot.BUILD_FLAGS:
+                setattr(self, flag, True)
+    return BuildFlags
+
+
 def build() -> Path:
     """Compile the AOT module next to aot.py; returns its path."""
-    from numba.pycc import CC
+    from numba.pycc import CC, compiler
+    compiler.Flags = _with_build_flags(compiler.Flags)
     cc = CC(aot.MODULE)
     cc.output_dir = str(aot.HERE)
     cc.target_cpu = 'host'  # built where it runs (make setup), like the JIT kernels

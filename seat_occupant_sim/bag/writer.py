@@ -452,7 +452,7 @@ class Ros2McapWriter:
         """Compress, frame and write one chunk with its message indexes; note its index.
 
         The indexes come ready-made: on the background thread every numpy call would give
-        up the GIL and wait to get it back from a producer that keeps it (compiled kernels).
+        up the GIL and wait to get it back from a producer running Python.
         """
         chunk, indexes = job
         data = b''.join(chunk.parts)

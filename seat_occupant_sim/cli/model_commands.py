@@ -228,9 +228,8 @@ def run_sweep_command(args) -> int:
         return _fail('sweep', error)
     if args.iso5982 and not args.plot:
         return _fail('sweep', ValueError('--iso5982 is drawn on the --plot figure: give --plot'))
-    # matplotlib's slow import overlaps the sweep, whose workers are other processes
-    # (or threads that drop the GIL); started once they run, so that none is forked from a
-    # process that is importing on another thread.
+    # matplotlib's slow import overlaps the sweep, whose worker threads let the GIL go in
+    # the compiled kernels; started once they run.
     loader = threading.Thread(target=_import_matplotlib, daemon=True)
 
     def progress(done: int, total: int) -> None:

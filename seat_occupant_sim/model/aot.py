@@ -13,8 +13,9 @@ transitively). ``kernel(name)`` returns the AOT
 function while the hash matches and the JIT kernel otherwise (after an edit, until the next
 ``make setup``), so results never depend on which one ran; ``status()`` says which, and why.
 A new compiled kernel needs one line in EXPORTS: the node test that checks numba is never
-imported fails until it has one. The AOT functions keep the GIL: run_sweep gives them
-processes, not threads. SEAT_OCCUPANT_SIM_KERNELS=jit forces the JIT kernels.
+imported fails until it has one. The AOT functions release the GIL as the JIT ones do
+(BUILD_FLAGS), so threads run them side by side. SEAT_OCCUPANT_SIM_KERNELS=jit forces the
+JIT kernels.
 """
 
 import functools
@@ -31,6 +32,9 @@ HERE = Path(__file__).resolve().parent
 HASH_FILE = HERE / f'{MODULE}.sha256'
 FORCE_JIT_ENV = 'SEAT_OCCUPANT_SIM_KERNELS'
 _W, _V, _M = 'f8[:, ::1]', 'f8[::1]', 'f8[:, :]'
+#: numba compiler flags the build sets on every export (pycc has no option of its own for
+#: them); part of the hash, so a module built without them is rebuilt.
+BUILD_FLAGS = ('release_gil',)
 #: name -> (module defining the JIT kernel of that name, pycc signature). Module names, not
 #: imports: importing a kernel module imports numba, which the lean node never does.
 EXPORTS = {
@@ -61,7 +65,7 @@ def sources() -> list[Path]:
 
 def source_hash() -> str:
     """Hash of the sources (names and contents) the built module is compiled from."""
-    digest = hashlib.sha256()
+    digest = hashlib.sha256(repr(BUILD_FLAGS).encode())
     for path in sources():
         digest.update(path.relative_to(PACKAGE_ROOT).as_posix().encode() + b'\0')
         digest.update(path.read_bytes())
@@ -114,8 +118,3 @@ def sweep_kernels() -> ModuleType:
         return module
     from seat_occupant_sim.model import kernels
     return kernels
-
-
-def holds_gil(kernels: ModuleType) -> bool:
-    """pycc's wrappers keep the GIL while they run; the JIT kernels are nogil."""
-    return kernels.__name__ == f'{__package__}.{MODULE}'

@@ -28,19 +28,17 @@ watches the head relative to the seat surface plus the floor's displacement: the
 transient drives the head, so it shows there.
 """
 
-import importlib
 import math
-import multiprocessing
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 from types import ModuleType
 
 import numpy as np
 
 from seat_occupant_sim.contract import GRAVITY_M_S2 as G_STANDARD
-from seat_occupant_sim.model.aot import holds_gil, sweep_kernels
+from seat_occupant_sim.model.aot import sweep_kernels
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS, heart_rate_hz
 from seat_occupant_sim.model.friction import warn_about_friction
 from seat_occupant_sim.model.integrators import METHOD_CODES, SEAT_STATES, WORK_SHAPE
@@ -216,8 +214,8 @@ def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Seq
 
     progress(done, total) is called after each frequency. ``ratio`` picks what ``.ratios``
     returns; all definitions are computed. workers > 1 runs frequencies on that many threads
-    if the kernels release the GIL (JIT), else on forked processes (AOT); the results do not
-    depend on it. ``kernels``: as for steady_response.
+    (the kernels, AOT and JIT, release the GIL); the results do not depend on it.
+    ``kernels``: as for steady_response.
     """
     if ratio not in RATIO_DEFINITIONS:
         raise ValueError(f'ratio must be one of {", ".join(RATIO_DEFINITIONS)}, got {ratio!r}')
@@ -228,8 +226,8 @@ def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Seq
     floor = [np.zeros((freqs.size, 7)) for _ in range(4)] if params.seat is not None else None
     settle_time, converged = np.zeros(freqs.size), np.zeros(freqs.size, dtype=bool)
     kernels = kernels or sweep_kernels()
-    args = (params, integration, g, tol, max_settle_s, kernels.__name__)
-    with _pool(workers, holds_gil(kernels)) as pool:
+    args = (params, integration, g, tol, max_settle_s, kernels)
+    with ThreadPoolExecutor(max(1, workers)) as pool:
         # longest first (lowest frequencies settle longest), so workers finish together
         jobs = {pool.submit(measure_frequency, float(freqs[i]), *args): i
                 for i in np.argsort(freqs)}
@@ -250,21 +248,12 @@ def run_sweep(params: ModelParams, integration: IntegrationParams, freqs_hz: Seq
                        *(floor or ()))
 
 
-def _pool(workers: int, gil: bool):
-    """Threads for kernels that release the GIL; otherwise forked processes (which inherit
-    everything imported so far, so they start in milliseconds)."""
-    if workers > 1 and gil and 'fork' in multiprocessing.get_all_start_methods():
-        return ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context('fork'))
-    return ThreadPoolExecutor(max(1, workers))
-
-
 def measure_frequency(f_hz: float, params: ModelParams, integration: IntegrationParams,
-                      g: float, tol: float, max_settle_s: float, kernels_name: str) -> tuple:
+                      g: float, tol: float, max_settle_s: float, kernels: ModuleType) -> tuple:
     """One frequency of run_sweep: (peak, fundamental, phase_deg, rms, settle_time_s,
     converged, over the floor: None, or with a seat (peak, fundamental, phase_deg, rms) of
-    the seat surface and the bodies). Module-level so that process workers can run it."""
-    response = steady_response(params, integration, f_hz, g, tol, max_settle_s,
-                               importlib.import_module(kernels_name))
+    the seat surface and the bodies)."""
+    response = steady_response(params, integration, f_hz, g, tol, max_settle_s, kernels)
     cycles = response.window_cycles
     body_acc = velocity_acceleration(response.body_vel, cycles, 1.0 / f_hz)
     floor_acc = velocity_acceleration(response.seat_vel, cycles, 1.0 / f_hz)

@@ -41,6 +41,7 @@ from seat_occupant_sim.bag.qos import parse_profiles
 from seat_occupant_sim.bag.seat_cdr import ANGULAR_KIND
 from seat_occupant_sim.bag.seat_log import SeatBlock, SeatMotionLog, join_payloads
 from seat_occupant_sim.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_COMPRESSION, Ros2McapWriter
+from seat_occupant_sim.comfort.background_comfort import BackgroundComfort
 from seat_occupant_sim.comfort.health import assess_meter_figures, message_fields
 from seat_occupant_sim.comfort.report import ComfortReport, LocationFigures, build_report
 from seat_occupant_sim.comfort.seat_value import published_seat_values
@@ -298,6 +299,7 @@ class _Replay:
         self.comfort_cadence = Cadence(contract.period_ns(options.comfort_rate_hz))
         self.meters = SubstepComfort(options.weighting, sim.dt, horizontal=log.horizontal,
                                      floor=sim.has_seat)
+        self.metering: BackgroundComfort | None = None  # the meters' thread, from the first rows
         self.driver_problems: list[str] = []
         self.unanswered = 0
         self.rows_done = 0                            # input rows answered or skipped
@@ -314,9 +316,22 @@ class _Replay:
                 self._answer(response)
         except _Stop:
             pass
+        finally:
+            if self.metering is not None:
+                self.metering.close()
         self.driver_problems = list(run.problems) + self.driver_problems
         if self.last_row is not None:
             self._flush_periodic()
+
+    def _meter(self, rows: np.ndarray) -> None:
+        """Rows to the meters, rated on their thread while the model steps on."""
+        if self.metering is None:
+            self.metering = BackgroundComfort(self.meters)
+        self.metering.update(rows)
+
+    def _metered(self) -> SubstepComfort:
+        """The meters with every row so far in them."""
+        return self.metering.wait() if self.metering is not None else self.meters
 
     def _feed(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
         """Blocks for the driver; their log times and payloads wait in ``pending``."""
@@ -404,7 +419,7 @@ class _Replay:
         """Update ratios and comfort meters; messages due, as (after row, channel, payload)."""
         comfort = r.substeps.rows[:, :self.meters.channels]  # no horizontals: not rated
         if self.outputs is None:        # a summary: no messages, so no periods to cut at
-            self.meters.update(comfort)
+            self._meter(comfort)
             return []
         # substep k ends at grid point k0 + k + 1; sample row i sits on grid point of state_t_ns
         sub_end_ns = int(r.state_t_ns[-1]) - (len(comfort) - 1 - np.arange(len(comfort))) \
@@ -421,7 +436,7 @@ class _Replay:
                     else:
                         sub_hi = (len(comfort) if row == len(r.t_ns) else int(np.searchsorted(
                             sub_end_ns, int(r.state_t_ns[row - 1]) + half_step, side='right')))
-                        self.meters.update(comfort[sub_lo:sub_hi])
+                        self._meter(comfort[sub_lo:sub_hi])
                         sub_lo = sub_hi
                     lo = row
                 if row < len(r.t_ns):
@@ -459,7 +474,7 @@ class _Replay:
         """The comfort messages (one per location) and the health exposure at ``stamp_ns``."""
         out = self.outputs
         messages = []
-        every = self.meters.figures()
+        every = self._metered().figures()
         seat_values = published_seat_values(every)
         for location, figures in every.items():
             layout = out.comfort_layout(location, figures.weighting, figures.comfort_text)
@@ -492,11 +507,11 @@ class _Replay:
             peak = rms = np.full(len(BODY_NAMES), np.nan)
             seat_peak = seat_rms = math.nan
         elif self.samples:
+            meters = self._metered()
             comfort = build_report(
-                {name: LocationFigures(self.meters.fs, {figures.weighting: figures})
-                 for name, figures in self.meters.figures().items()},
-                source=f'{log.path.name} {log.topic}', notes=comfort_notes(self.meters,
-                                                                            bandwidth),
+                {name: LocationFigures(meters.fs, {figures.weighting: figures})
+                 for name, figures in meters.figures().items()},
+                source=f'{log.path.name} {log.topic}', notes=comfort_notes(meters, bandwidth),
                 exposure_s=self.options.exposure_s)
         problems = log.problems + self.driver_problems
         dropped = self.unanswered - self.frame.left_out     # the others: seat_input says
