@@ -24,9 +24,7 @@ chunks still queued as well.
 from __future__ import annotations
 
 import os
-import queue
 import struct
-import threading
 import zlib
 from collections import defaultdict
 from collections.abc import Sequence
@@ -44,6 +42,7 @@ from seat_occupant_sim.bag.bag_metadata import FileEntry, TopicEntry, bag_metada
 from seat_occupant_sim.bag.definitions import DefinitionSource, MessageDefinition, full_type_name
 from seat_occupant_sim.bag.cut_off import CutOffFile, index_cut_off
 from seat_occupant_sim.bag.qos import QosProfile, dump_profiles, parse_profiles
+from seat_occupant_sim.in_order_thread import InOrderThread
 
 MAGIC = b'\x89MCAP0\r\n'
 COMPRESSIONS = ('none', 'lz4', 'zstd')
@@ -115,52 +114,6 @@ class _UnbufferedFile:
             self._fd = -1
 
 
-class _ChunkThread:
-    """Runs the writer's chunk writing on one thread, in order. A failure is kept and raised
-    to the producer at every later hand-over and ``drain``, and the chunks after it are not
-    written: the file then holds exactly the chunks before it, as after a failed synchronous
-    write."""
-
-    def __init__(self, write) -> None:
-        self._write = write
-        self._queue: queue.Queue = queue.Queue(_QUEUED_CHUNKS)
-        self._error: BaseException | None = None
-        self._thread = threading.Thread(target=self._run, name='mcap-chunks', daemon=True)
-        self._thread.start()
-
-    def submit(self, job: object) -> None:
-        self._raise()
-        self._queue.put(job)
-
-    def drain(self) -> None:
-        """Wait until every chunk handed over is written (or failed); raise its failure."""
-        self._queue.join()
-        self._raise()
-
-    def stop(self) -> None:
-        """Drain and end the thread; a failure stays for ``drain`` to raise."""
-        if self._thread.is_alive():
-            self._queue.put(None)
-            self._thread.join()
-
-    def _run(self) -> None:
-        while True:
-            job = self._queue.get()
-            try:
-                if job is None:
-                    return
-                if self._error is None:
-                    self._write(job)
-            except BaseException as error:         # handed to the producer, not lost
-                self._error = error
-            finally:
-                self._queue.task_done()
-
-    def _raise(self) -> None:
-        if self._error is not None:
-            raise self._error
-
-
 class _Chunk:
     """The open chunk: record bytes, per-channel (log time, offset) index, time range."""
 
@@ -222,7 +175,8 @@ class Ros2McapWriter:
         self._end = 0
         self.message_count = 0
         self.closed = False
-        self._thread = _ChunkThread(self._write_chunk) if background else None
+        self._thread = (InOrderThread(self._write_chunk, _QUEUED_CHUNKS, 'mcap-chunks')
+                        if background else None)
         if cut_off:
             found = index_cut_off(self.path)
             self._file = _UnbufferedFile(self.path, overwrite, at=found.data_end)

@@ -10,12 +10,10 @@ copied on the way in (the driver reuses its row buffer), and whatever reads the 
 
 from __future__ import annotations
 
-import queue
-import threading
-
 import numpy as np
 
 from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
+from seat_occupant_sim.in_order_thread import InOrderThread
 
 QUEUED_BLOCKS = 4                   # rows in flight at most: memory stays flat
 
@@ -25,39 +23,16 @@ class BackgroundComfort:
 
     def __init__(self, meters: SubstepComfort) -> None:
         self.meters = meters
-        self._queue: queue.Queue = queue.Queue(QUEUED_BLOCKS)
-        self._error: BaseException | None = None
-        self._thread = threading.Thread(target=self._run, name='comfort', daemon=True)
-        self._thread.start()
+        self._thread = InOrderThread(meters.update, QUEUED_BLOCKS, 'comfort')
 
     def update(self, rows: np.ndarray) -> None:
-        self._raise()
-        self._queue.put(np.array(rows))
+        self._thread.submit(np.array(rows))
 
     def wait(self) -> SubstepComfort:
-        """The meters, with every row queued so far in them."""
-        self._queue.join()
-        self._raise()
+        """The meters, with every row queued so far in them (a failure there is raised)."""
+        self._thread.drain()
         return self.meters
 
     def close(self) -> None:
-        """Stop the thread (rows still queued are metered first)."""
-        self._queue.put(None)
-        self._thread.join()
-
-    def _run(self) -> None:
-        while True:
-            rows = self._queue.get()
-            try:
-                if rows is None:
-                    return
-                if self._error is None:
-                    self.meters.update(rows)
-            except BaseException as error:          # handed to the caller at its next call
-                self._error = error
-            finally:
-                self._queue.task_done()
-
-    def _raise(self) -> None:
-        if self._error is not None:
-            raise self._error
+        """Meter what is queued and end the thread."""
+        self._thread.stop()
