@@ -3,18 +3,29 @@
 rclpy's own handler shuts the context down from its signal thread while the executor may be
 taking a message or building its wait set; the spin then raised RCLError or RuntimeError, not
 ExternalShutdownException, and a node stopped by a signal exited with 1 (seen in CI, twice in
-one run). Here the handler only records the signal: the loop ends after its current
-spin_once, and the process stops its parts in order with the graph still up.
+one run). Here the handler only records the signal and completes a future: the spin ends, and
+the process stops its parts in order with the graph still up.
+
+Python runs signal handlers on the main thread only, and not while it is blocked in the
+middleware's wait, so rclpy's executors spin on a thread of their own until that future is
+done, while the main thread waits for them (a wait that signals interrupt). Polling with
+``spin_once(timeout_sec)`` instead cost a new timer in every wait: behind a 200 Hz /clock on
+a loaded machine the node's sim-time ticks fell from every 10 ms to every 15 ms. The
+EventsExecutor (the recorder) is not woken by a future, and its spin_once with a timeout is
+cheap: it is polled on the main thread.
 """
 
 from __future__ import annotations
 
 import signal
+import threading
 
 import rclpy
+from rclpy.executors import Executor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
-SPIN_TIMEOUT_S = 0.1                # how late the loop may see a stop request
+POLL_S = 0.1                        # the EventsExecutor: how late a stop request may be seen
 
 
 class StopRequest:
@@ -23,13 +34,34 @@ class StopRequest:
     def __init__(self, args: list[str] | None) -> None:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         self.signals: list[int] = []
+        self._requested = Future()
         for number in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(number, lambda signum, frame: self.signals.append(signum))
+            signal.signal(number, self._request)
 
     def __bool__(self) -> bool:
         return bool(self.signals)
 
+    def _request(self, signum: int, frame) -> None:
+        self.signals.append(signum)
+        if not self._requested.done():
+            self._requested.set_result(signum)
+
     def spin(self, executor, context) -> None:
-        """Spin until a stop is requested or the context is shut down."""
-        while not self and rclpy.ok(context=context):
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+        """Spin until a stop is requested or the context is shut down; from the main thread.
+        An exception of a callback is raised here, as from ``executor.spin()``."""
+        if not isinstance(executor, Executor):     # the EventsExecutor
+            while not self and rclpy.ok(context=context):
+                executor.spin_once(timeout_sec=POLL_S)
+            return
+        failure: list[BaseException] = []
+
+        def run() -> None:
+            try:
+                executor.spin_until_future_complete(self._requested)
+            except BaseException as error:         # raised on the main thread below
+                failure.append(error)
+        spinner = threading.Thread(target=run, name='executor', daemon=True)
+        spinner.start()
+        spinner.join()
+        if failure:
+            raise failure[0]
