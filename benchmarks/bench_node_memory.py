@@ -67,8 +67,9 @@ def mapped_rss_kb(pid: int) -> dict[str, int]:
 
 def worker_pid(pid: int) -> int | None:
     """The node's prediction worker: its child that is not multiprocessing's resource
-    tracker."""
-    for child in Path(f'/proc/{pid}/task/{pid}/children').read_text().split():
+    tracker (listed under the thread that started it: every thread is read)."""
+    for child in (c for task in Path(f'/proc/{pid}/task').iterdir()
+                  for c in (task / 'children').read_text().split()):
         if 'resource_tracker' not in Path(f'/proc/{child}/cmdline').read_text():
             return int(child)
     return None

@@ -143,9 +143,10 @@ def test_diagnostics_count_requests_refusals_and_the_last_compute_time(node, pro
 
 def worker_pids(node) -> list[int]:
     """The node's prediction worker: its child process that runs predict_comfort (the
-    spawn context's resource tracker is a child too)."""
-    children = Path(f'/proc/{node.process.pid}/task/{node.process.pid}/children')
-    pids = [int(p) for p in children.read_text().split()]
+    spawn context's resource tracker is a child too). A child is listed under the thread
+    that started it (the executor's, not the main thread), so every thread is read."""
+    tasks = Path(f'/proc/{node.process.pid}/task')
+    pids = [int(p) for task in tasks.iterdir() for p in (task / 'children').read_text().split()]
     return [p for p in pids if 'resource_tracker' not in Path(f'/proc/{p}/cmdline').read_text()]
 
 
