@@ -8,6 +8,7 @@ import math
 from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
+from helpers.comfort_rounds import last_whole_round
 from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState, RideComfort
@@ -49,9 +50,9 @@ def test_a_seat_applies_at_reset_and_the_node_rates_floor_and_seat_surface(tmp_p
                for v in (m.seat_acceleration, *m.displacement, *m.velocity))
     after = comfort[count:]
     assert {m.location for m in after} == {'seat', 'head', 'torso', 'floor'}
-    last = {m.location: m for m in after}
-    # one round: the SEAT value is the seat surface's a_w over the floor's, on 'seat' alone
-    assert last['seat'].header.stamp == last['floor'].header.stamp
+    # one round (the newest received whole: the node may stop between its messages): the SEAT
+    # value is the seat surface's a_w over the floor's, on 'seat' alone
+    last = last_whole_round(after)
     assert last['seat'].seat_percent == 100.0 * last['seat'].a_w / last['floor'].a_w
     assert math.isfinite(last['seat'].seat_percent) and last['seat'].seat_percent > 0.0
     assert all(last[name].seat_percent == 0.0 for name in ('head', 'torso', 'floor'))

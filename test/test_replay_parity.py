@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
+from helpers.comfort_rounds import last_whole_round
 from helpers.graph import Probe, recorder_listens, stamp_s
 from seat_occupant_sim import contract
 from test_bag_fixtures import occupant_msgs
@@ -22,17 +23,6 @@ LIVE_SAMPLES = LIVE_SECONDS * LIVE_RATE_HZ
 # input.delay_s, stepping.max_catchup_s, both in log time under use_sim_time) is then twice as
 # long in wall time. What the test compares is in log time and does not change with the pace.
 PLAYER_SPEED = 0.5
-
-
-def last_whole_round(comfort: list) -> dict:
-    """{location: RideComfort} of the newest round the recording holds whole: a node stopped
-    while it published a round leaves only part of it recorded (seen: the seat's figures of
-    the last round without the head's and the torso's)."""
-    rounds: dict = {}
-    for m in comfort:
-        rounds.setdefault((m.header.stamp.sec, m.header.stamp.nanosec), {})[m.location] = m
-    locations = set().union(*rounds.values())
-    return next(r for _, r in sorted(rounds.items(), reverse=True) if set(r) == locations)
 
 
 def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatch):

@@ -11,6 +11,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from helpers.cli import play_live
+from helpers.comfort_rounds import last_whole_round
 from helpers.graph import recorder_listens
 from helpers.rigid_drive import SEAT_R, write_drive
 from test_bag_fixtures import occupant_msgs, REPO
@@ -94,7 +95,7 @@ def test_live_seat_position_equals_the_offline_replay(tmp_path, monkeypatch, pro
                                expected, atol=5e-3)
     # Comfort over the same stretch, energy-compared (the live meters start delay_s before
     # the first sample, at rest), as the player parity test does.
-    live = {m.location: m for topic, m in decoded if topic == '/occupant/ride_comfort'}
+    live = last_whole_round([m for topic, m in decoded if topic == '/occupant/ride_comfort'])
     origin_ns = _stamp_ns(live_states[0]) - round(live_states[0].sim_time * 1e9)
     until_ns = origin_ns + round(live['seat'].duration_s * 1e9)
     chunks = [(b.t_ns[b.t_ns <= until_ns],
