@@ -94,7 +94,7 @@ def ran_inside(call, repeats: int = 5) -> int:
 
 def test_the_aot_kernels_let_the_gil_go_while_they_compute():
     """As the JIT kernels do (nogil): then the replay's comfort thread runs beside the model.
-    Each call lasts ~0.1 s; a thread that keeps the GIL lets the counter in none of them."""
+    A call that keeps the GIL lets the counter in none of them."""
     sosfilt = aot.kernel('sosfilt')
     sos = np.array([[0.5, 0.3, 0.1, 1.0, -0.2, 0.05]] * 4)
     x = np.random.default_rng(0).standard_normal((1_000_000, 3))

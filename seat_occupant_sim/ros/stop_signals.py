@@ -10,7 +10,7 @@ Python runs signal handlers on the main thread only, and not while it is blocked
 middleware's wait, so rclpy's executors spin on a thread of their own until that future is
 done, while the main thread waits for them (a wait that signals interrupt). Polling with
 ``spin_once(timeout_sec)`` instead cost a new timer in every wait: behind a 200 Hz /clock on
-a loaded machine the node's sim-time ticks fell from every 10 ms to every 15 ms. The
+a loaded machine the node's sim-time ticks fell behind it (docs/performance.md). The
 EventsExecutor (the recorder) is not woken by a future, and its spin_once with a timeout is
 cheap: it is polled on the main thread.
 """
