@@ -3,8 +3,10 @@ comfort figures and the health exposure the node published (within 1 %), up to t
 instant."""
 
 import os
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -25,6 +27,21 @@ LIVE_SAMPLES = LIVE_SECONDS * LIVE_RATE_HZ
 PLAYER_SPEED = 0.5
 
 
+# What a loaded machine does to a process now and then, here on purpose: the node's next
+# tick steps the whole stall at once, and its recording must still hold the input all along.
+STALLS = 3
+STALL_S = 0.3
+
+
+def hold_up(pid: int, seconds: float) -> None:
+    """Stop the process for ``seconds``."""
+    os.kill(pid, signal.SIGSTOP)
+    try:
+        time.sleep(seconds)
+    finally:
+        os.kill(pid, signal.SIGCONT)
+
+
 def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatch):
     occupant_msgs()
     from helpers.node_process import NodeProcess
@@ -37,10 +54,16 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
     comfort = probe.listen(occupant_msgs().RideComfort, '/occupant/ride_comfort')
     path = tmp_path / 'drive.mcap'
     try:
-        # stalls of a loaded machine are caught up, not dropped: a dropped backlog is a gap in
-        # the recording that the replay steps through at rest, and its a_w then differs
+        # stalls are caught up, not dropped (a dropped backlog is model time the node never
+        # stepped, a gap in the recording that the replay steps through)
         with NodeProcess(tmp_path, recording__enabled=True, recording__path=str(path),
-                         excitation__frequency_hz=4.0, stepping__max_catchup_s=1.0) as node:
+                         excitation__frequency_hz=4.0,
+                         stepping__max_catchup_s=1.0) as node:
+            probe.wait_for(lambda: any(m.location == 'seat' for m in comfort), 120,
+                           'live seat comfort')
+            for _ in range(STALLS):
+                hold_up(node.process.pid, STALL_S)
+                time.sleep(STALL_S)
             probe.wait_for(lambda: any(m.location == 'seat' and m.duration_s > 4.0
                                        for m in comfort), 120, '4 s of live seat comfort')
             assert node.stop() == 0, node.output()
@@ -54,10 +77,9 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
         stepping = [kv for c, _, raw in reader.messages() if c.topic == '/diagnostics'
                     for s in reader.deserialize(raw, c.msgtype).status
                     if s.name.endswith('stepping') for kv in s.values]
-    # a loaded machine may drop a backlog (stamps jump ahead of model time): the recording
-    # then has a gap the replay steps through; that much duration differs, nothing else
     skipped = max([float(kv.value) for kv in stepping if kv.key == 'skipped_model_time_s'],
                   default=0.0)
+    assert skipped == 0.0, f'the node dropped {skipped} s of backlog: a stall of over 1 s'
     # the newest round held whole with its exposure (published after the round's comfort)
     exposed = {(m.header.stamp.sec, m.header.stamp.nanosec) for m in exposure}
     last = last_whole_round([m for m in comfort
@@ -67,6 +89,8 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
     until_ns = stamp.sec * 10**9 + stamp.nanosec
     log = read_seat_motion(path, topic='/occupant/seat_input')
     chunks = [(b.t_ns[b.t_ns <= until_ns], b.xyz[b.t_ns <= until_ns]) for b in log.blocks()]
+    intervals = np.diff(np.concatenate([t for t, _ in chunks]))
+    assert intervals.max() < 1.5 * np.median(intervals), 'a hole in the recorded input'
     # the node's own seat input reads +g on z at rest (REP 145): its vertical is z from the
     # first sample, as the internal source stepped the model (auto would leave 2 s out)
     figures, _, problems = rate_samples(chunks, *load_config_file('config/occupant.yaml'),
@@ -75,14 +99,14 @@ def test_replay_of_a_node_recording_gives_the_nodes_comfort(tmp_path, monkeypatc
     assert last['seat'].duration_s > 3.0
     for location in ('seat', 'head', 'torso'):
         live, offline = last[location], figures[location]
-        assert offline.duration_s == pytest.approx(live.duration_s, abs=0.01 + skipped)
+        assert offline.duration_s == pytest.approx(live.duration_s, abs=0.01)
         assert offline.a_w == pytest.approx(live.a_w, rel=0.01), location
         assert offline.vdv == pytest.approx(live.vdv, rel=0.01), location
     from seat_occupant_sim.comfort.health import assess_meter_figures
     live, = [m for m in exposure if m.header.stamp == stamp]
     offline = assess_meter_figures(figures)
     assert (live.axes, live.dominant_axis) == ('z', offline.dominant.axis)
-    assert offline.exposure_s == pytest.approx(live.exposure_s, abs=0.01 + skipped)
+    assert offline.exposure_s == pytest.approx(live.exposure_s, abs=0.01)
     assert offline.a8_m_s2 == pytest.approx(live.a8, rel=0.01)
     assert offline.vdv_exposure == pytest.approx(live.vdv, rel=0.01)
 

@@ -75,8 +75,9 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
     _opt('excitation.random.seed', 0, 'Seed of the random ride (same seed, same ride).',
          minimum=0, maximum=2**31 - 1),
     _opt('excitation.publish_seat_input', True, 'Publish the internal seat motion on '
-         'occupant/seat_input as sensor_msgs/Imu (z reads +g at rest, REP 145), so '
-         'recordings hold the input and replay like any logged drive.', applies='startup'),
+         'occupant/seat_input as sensor_msgs/Imu (z reads +g at rest, REP 145), a sample '
+         'every publish period of model time (a tick that caught up after a stall included), '
+         'so recordings hold the input and replay like any logged drive.', applies='startup'),
     # Seat motion from a topic.
     _opt('input.topic', c.INPUT_TOPIC, 'Seat motion topic when excitation.source is topic.',
          applies='startup'),

@@ -229,9 +229,19 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
                 stamp_ns, self.sim.time, seat_now, self.sim.displacement, self.sim.velocity,
                 accel[-1]))
         if self.seat_heard:
-            fill_seat_imu(self.seat_msg, stamp_ns, seat[-1])
-            self.seat_pub.publish(self.seat_msg)
+            self._publish_seat_input(seat, steps)
         self.tick_stats.tick(start, time.perf_counter(), self._period())
+
+    def _publish_seat_input(self, seat: np.ndarray, steps: int) -> None:
+        """The input at the tick's end and one publish period apart before it, back to the
+        previous tick: a tick that caught up after a stall would otherwise leave a hole in
+        recordings that a replay interpolates across, rating motion the node never had."""
+        stride = max(1, round(self._period() / self.dt))
+        count = max(1, round(steps / stride))
+        for end in range(steps - stride * (count - 1), steps + 1, stride):
+            stamp_ns = self.planner.stamp_ns(self.sim.time - (steps - end) * self.dt)
+            fill_seat_imu(self.seat_msg, stamp_ns, seat[2 * end])
+            self.seat_pub.publish(self.seat_msg)
 
     def _diverged(self) -> None:
         self.divergences += 1
