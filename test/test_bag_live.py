@@ -1,6 +1,8 @@
 """Live replay into a real graph (with /clock), and the occupant node on the logged drive."""
 
+import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -81,6 +83,36 @@ def test_live_replay_publishes_every_sample_at_the_recorded_pace_with_clock(list
     assert set(np.diff(ticks)) == {20_000_000}                  # 50 Hz, none lost after it
     assert T0_NS <= ticks[0] and ticks[-1] <= T0_NS + 2 * 10**9
     assert 'published /seat/imu 2000' in done.stdout
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_ends_the_live_replay_cleanly_waiting_or_playing(listener, tmp_path, signum):
+    """Ctrl-C, or a launcher's SIGTERM, while the player waits for subscribers and while it
+    plays: its summary, the problem said, the shell's status for the signal. Under rclpy's
+    own handler it raised from a publish or a subscriber count with a traceback, status 1."""
+    log = imu_log(tmp_path / 'bag', count=20_000)               # 20 s: still playing
+    samples = listener.listen(Imu, '/seat/imu')
+    code = 'import sys; from seat_occupant_sim.cli import main; sys.exit(main())'
+    # (subscribers it waits for, when it is sent the signal): two never come, so it waits
+    for subscribers, when in (('2', lambda: listener.node.count_publishers('/seat/imu') > 0),
+                              ('1', lambda: len(samples) > 100)):
+        samples.clear()
+        player = subprocess.Popen([sys.executable, '-c', code, 'replay', str(log), '--live',
+                                   '--json', '--delay', '0', '--subscribers', subscribers],
+                                  cwd=REPO, env=ros_env(DOMAIN), stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, text=True)
+        try:
+            wait_until(when, 60, f'the player with --subscribers {subscribers}')
+            player.send_signal(signum)
+            out, err = player.communicate(timeout=60)
+        finally:
+            player.kill()
+        assert player.returncode == 128 + signum, err
+        summary = json.loads(out)
+        assert f'interrupted by {signal.Signals(signum).name}' in summary['problems']
+        assert summary['published'].get('/seat/imu', 0) < 20_000
+        if subscribers == '1':
+            assert summary['published']['/seat/imu'] > 100
 
 
 def test_live_replay_waits_for_the_subscriptions_it_is_told_of(listener, tmp_path):

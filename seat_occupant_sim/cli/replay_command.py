@@ -135,7 +135,7 @@ def _live(args: argparse.Namespace) -> int:
         return name == chosen if chosen else type_name in SEAT_TYPES
 
     speed = None if args.max else (args.speed or 1.0)
-    stats, problems = play(str(args.log), select=select, speed=speed, clock_rate_hz=args.clock,
+    stats, problems, stopped_by = play(str(args.log), select=select, speed=speed, clock_rate_hz=args.clock,
                            settle_s=args.delay, subscribers=args.subscribers,
                            report=lambda line: print(line, file=sys.stderr))
     result = {'log': str(args.log), 'published': stats.published,
@@ -152,6 +152,8 @@ def _live(args: argparse.Namespace) -> int:
               + f'; worst lateness {stats.behind_s * 1e3:.1f} ms')
         for problem in problems:
             print(f'problem: {problem}')
+    if stopped_by is not None:
+        return 128 + stopped_by                     # the shell's status of a stopping signal
     return 0 if stats.published else 2
 
 

@@ -9,6 +9,7 @@ with ``use_sim_time`` lives on the logged drive. Pacing is LogPlayback's.
 from __future__ import annotations
 
 import importlib
+import signal
 import time
 from collections.abc import Callable
 
@@ -19,6 +20,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rosgraph_msgs.msg import Clock
 
 from seat_occupant_sim.bag.playback import LogPlayback, PlaybackStats, PlaybackTopic
+from seat_occupant_sim.ros.stop_signals import StopRequest
 
 NODE_NAME = 'occupant_bag_player'
 SETTLE_S = 1.0
@@ -33,47 +35,54 @@ WAIT_FOR_SUBSCRIBERS_S = 10.0
 def play(path: str, *, select: Callable[[str, str], bool], speed: float | None,
          clock_rate_hz: float | None, wait_for_subscribers_s: float = WAIT_FOR_SUBSCRIBERS_S,
          settle_s: float = SETTLE_S, subscribers: int = 1, args: list[str] | None = None,
-         report: Callable[[str], None] = print) -> tuple[PlaybackStats, list[str]]:
-    """Publish the selected topics of the log; returns what was published and the problems.
+         report: Callable[[str], None] = print
+         ) -> tuple[PlaybackStats, list[str], int | None]:
+    """Publish the selected topics of the log; returns what was published, the problems and
+    the signal that stopped it early (None: played to the end).
 
     Before the first message: up to ``wait_for_subscribers_s`` for each log topic's
     publisher to match ``subscribers`` subscriptions (/clock one), then ``settle_s`` more
-    (see _wait_for_subscribers)."""
-    rclpy.init(args=args)
+    (see _wait_for_subscribers). SIGINT and SIGTERM end the play between two messages
+    (StopRequest): rclpy's own handler shut the context down under a publish, and the player
+    died with a traceback."""
+    stop = StopRequest(args)
     try:
         node = Node(NODE_NAME)
         clock_pub = node.create_publisher(Clock, '/clock', 10) if clock_rate_hz else None
-        playback = LogPlayback(path, select, speed, clock_rate_hz)
+        playback = LogPlayback(path, select, speed, clock_rate_hz, sleep=stop.sleep)
         publishers: dict[int, object] = {}
         playback.on_start = lambda: _wait_for_subscribers(
             [(clock_pub, 1)] * bool(clock_pub) + [(p, subscribers) for p in publishers.values()
-                                                  if p], wait_for_subscribers_s, settle_s, report)
-        clock, unpublished, interrupted = Clock(), 0, False
-        try:
-            for kind, item, value in playback.events():
-                if kind == 'topic':                 # value: the channel id
-                    publishers[value] = _publisher(node, item, report)
-                elif kind == 'clock':               # value: the log time
-                    clock.clock.sec, clock.clock.nanosec = divmod(value, 1_000_000_000)
-                    clock_pub.publish(clock)
+                                                  if p], wait_for_subscribers_s, settle_s, report,
+            stop)
+        clock, unpublished = Clock(), 0
+        for kind, item, value in playback.events():
+            if stop:
+                break
+            if kind == 'topic':                     # value: the channel id
+                publishers[value] = _publisher(node, item, report)
+            elif kind == 'clock':                   # value: the log time
+                clock.clock.sec, clock.clock.nanosec = divmod(value, 1_000_000_000)
+                clock_pub.publish(clock)
+            else:
+                channel, data = item
+                publisher = publishers.get(channel)
+                if publisher is not None:
+                    publisher.publish(data)
                 else:
-                    channel, data = item
-                    publisher = publishers.get(channel)
-                    if publisher is not None:
-                        publisher.publish(data)
-                    else:
-                        unpublished += 1
-        except KeyboardInterrupt:
-            interrupted = True
+                    unpublished += 1
         for publisher in [clock_pub, *publishers.values()]:
             if publisher is not None:       # reliable: let the last messages be acknowledged
                 publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
         node.destroy_node()
-        problems = list(playback.problems) + (['interrupted'] if interrupted else [])
+        stopped_by = stop.signals[0] if stop else None
+        problems = list(playback.problems)
+        if stopped_by is not None:
+            problems.append(f'interrupted by {signal.Signals(stopped_by).name}')
         if unpublished:
             problems.append(f'{unpublished} messages of types not installed here were not '
                             'published')
-        return playback.stats, problems
+        return playback.stats, problems, stopped_by
     finally:
         rclpy.try_shutdown()
 
@@ -104,7 +113,8 @@ def _qos(topic: PlaybackTopic) -> QoSProfile:
 
 
 def _wait_for_subscribers(publishers: list[tuple[object, int]], timeout_s: float,
-                          settle_s: float, report: Callable[[str], None]) -> None:
+                          settle_s: float, report: Callable[[str], None],
+                          stop: StopRequest) -> None:
     """Wait (at most ``timeout_s``) for every (publisher, count) to match count subscriptions,
     then ``settle_s`` more: a writer sees the match before the reader does, and a volatile
     reader drops what arrives from a writer it does not know yet (seen here on a loaded
@@ -114,13 +124,15 @@ def _wait_for_subscribers(publishers: list[tuple[object, int]], timeout_s: float
     missed the first samples (seen in CI). Playing on short of a count is reported: whoever
     subscribes later misses the start."""
     deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and not all(p.get_subscription_count() >= count
-                                                   for p, count in publishers):
-        time.sleep(0.05)
+    while not stop and time.monotonic() < deadline and not all(
+            p.get_subscription_count() >= count for p, count in publishers):
+        stop.sleep(0.05)
+    if stop:
+        return
     unheard = [f'{p.topic_name} ({p.get_subscription_count()} of {count})'
                for p, count in publishers if p.get_subscription_count() < count]
     if unheard:
         report(f'too few subscribers to {", ".join(unheard)} after {timeout_s:g} s; '
                'playing anyway')
     else:
-        time.sleep(settle_s)
+        stop.sleep(settle_s)

@@ -19,13 +19,14 @@ from __future__ import annotations
 
 import signal
 import threading
+import time
 
 import rclpy
 from rclpy.executors import Executor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
-POLL_S = 0.1                        # the EventsExecutor: how late a stop request may be seen
+POLL_S = 0.1                # the EventsExecutor and sleep(): how late a stop request may be seen
 
 
 class StopRequest:
@@ -45,6 +46,13 @@ class StopRequest:
         self.signals.append(signum)
         if not self._requested.done():
             self._requested.set_result(signum)
+
+    def sleep(self, seconds: float) -> None:
+        """Sleep, but no longer than POLL_S after a stop was requested: for a main loop
+        that paces itself (the player) instead of spinning."""
+        end = time.monotonic() + seconds
+        while not self and (left := end - time.monotonic()) > 0:
+            time.sleep(min(left, POLL_S))
 
     def spin(self, executor, context) -> None:
         """Spin until a stop is requested or the context is shut down; from the main thread.
