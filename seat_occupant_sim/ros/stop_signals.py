@@ -12,7 +12,8 @@ done, while the main thread waits for them (a wait that signals interrupt). Poll
 ``spin_once(timeout_sec)`` instead cost a new timer in every wait: behind a 200 Hz /clock on
 a loaded machine the node's sim-time ticks fell behind it (docs/performance.md). The
 EventsExecutor (the recorder) is not woken by a future, and its spin_once with a timeout is
-cheap: it is polled on the main thread.
+cheap: it is polled on the main thread. The player spins nothing: it publishes from its main
+loop, which sleeps through ``sleep`` and ends when a stop was requested.
 """
 
 from __future__ import annotations
