@@ -4,7 +4,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
@@ -13,6 +12,7 @@ from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
+from helpers.cli import child_argv
 from helpers.graph import SpunNode
 from test_bag_fixtures import REPO, T0_NS, imu_log, occupant_msgs, ros_env, seat_signal
 
@@ -53,8 +53,7 @@ def wait_until(predicate, timeout_s: float, what: str) -> None:
 
 
 def _replay(*args: str, timeout_s: float = 60.0) -> subprocess.CompletedProcess:
-    code = 'import sys; from seat_occupant_sim.cli import main; sys.exit(main())'
-    return subprocess.run([sys.executable, '-c', code, 'replay', *args], cwd=REPO,
+    return subprocess.run(child_argv('replay', *args), cwd=REPO,
                           env=ros_env(DOMAIN), capture_output=True, text=True,
                           timeout=timeout_s)
 
@@ -92,13 +91,12 @@ def test_a_signal_ends_the_live_replay_cleanly_waiting_or_playing(listener, tmp_
     own handler it raised from a publish or a subscriber count with a traceback, status 1."""
     log = imu_log(tmp_path / 'bag', count=20_000)               # 20 s: still playing
     samples = listener.listen(Imu, '/seat/imu')
-    code = 'import sys; from seat_occupant_sim.cli import main; sys.exit(main())'
     # (subscribers it waits for, when it is sent the signal): two never come, so it waits
     for subscribers, when in (('2', lambda: listener.node.count_publishers('/seat/imu') > 0),
                               ('1', lambda: len(samples) > 100)):
         samples.clear()
-        player = subprocess.Popen([sys.executable, '-c', code, 'replay', str(log), '--live',
-                                   '--json', '--delay', '0', '--subscribers', subscribers],
+        player = subprocess.Popen(child_argv('replay', str(log), '--live', '--json', '--delay',
+                                             '0', '--subscribers', subscribers),
                                   cwd=REPO, env=ros_env(DOMAIN), stdout=subprocess.PIPE,
                                   stderr=subprocess.PIPE, text=True)
         try:

@@ -5,11 +5,11 @@ Imu (ω, α its derivative) and from an AccelStamped (α), against a vehicle in 
 import json
 import math
 import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from helpers.cli import child_argv
 from helpers.rigid_drive import (DURATION_S, GRAVITY, SEAT_R, motion, seat_force, T0_NS,
                                  weighted_rms, write_drive)
 from seat_occupant_sim.model import load_config_file
@@ -129,18 +129,17 @@ def test_a_seat_position_that_is_none_is_refused_with_the_reason(value, words):
 
 
 def test_cli_states_the_seat_position_and_refuses_a_bad_one(drives):
-    code = 'import sys; from seat_occupant_sim.cli import main; sys.exit(main())'
-    done = subprocess.run([sys.executable, '-c', code, 'replay', str(drives['accel']), '--axis',
-                           'z', '--seat-position', '1.5,0.4,0.3', '--json'], cwd=REPO,
+    done = subprocess.run(child_argv('replay', str(drives['accel']), '--axis', 'z',
+                                     '--seat-position', '1.5,0.4,0.3', '--json'), cwd=REPO,
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout)
     assert summary['seat_input']['seat_position_m'] == [1.5, 0.4, 0.3]
     assert 'centripetal term' in summary['seat_input']['seat_position']   # Accel: no ω
     assert summary['comfort']['locations']['seat_ry']['We']['a_w'] > 0
-    bad = subprocess.run([sys.executable, '-c', code, 'replay', str(drives['accel']),
-                          '--seat-position', '15,0,0'], cwd=REPO, capture_output=True,
-                         text=True, timeout=300)
+    bad = subprocess.run(child_argv('replay', str(drives['accel']), '--seat-position',
+                                    '15,0,0'), cwd=REPO, capture_output=True, text=True,
+                         timeout=300)
     assert bad.returncode == 2 and 'more than 10 m' in bad.stderr, bad.stderr
 
 

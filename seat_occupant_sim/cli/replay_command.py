@@ -135,9 +135,10 @@ def _live(args: argparse.Namespace) -> int:
         return name == chosen if chosen else type_name in SEAT_TYPES
 
     speed = None if args.max else (args.speed or 1.0)
-    stats, problems, stopped_by = play(str(args.log), select=select, speed=speed, clock_rate_hz=args.clock,
-                           settle_s=args.delay, subscribers=args.subscribers,
-                           report=lambda line: print(line, file=sys.stderr))
+    stats, problems, stopped_by = play(str(args.log), select=select, speed=speed,
+                                       clock_rate_hz=args.clock, settle_s=args.delay,
+                                       subscribers=args.subscribers,
+                                       report=lambda line: print(line, file=sys.stderr))
     result = {'log': str(args.log), 'published': stats.published,
               'clock_ticks': stats.clock_ticks, 'speed': speed,
               'log_duration_s': ((stats.last_log_time - stats.first_log_time) * 1e-9

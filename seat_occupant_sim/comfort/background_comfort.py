@@ -1,11 +1,11 @@
 """Substep comfort rated on a thread of its own, beside the model, for the offline engine.
 
-The anti-alias filter and the meters are a large share of a replay, run after each block of
-model steps on the one thread (docs/performance.md has the profile). The compiled kernels let the GIL go, so a
-second thread can filter one block while the model steps the next. The meters see the same
-rows in the same order as in line, so every figure is the one they would give there: rows are
-copied on the way in (the driver reuses its row buffer), and whatever reads the meters
-(``wait``) first lets the queued rows through.
+The anti-alias filter and the meters are a large share of a replay (docs/performance.md has
+the profile), run after each block of model steps on the one thread. The compiled kernels let
+the GIL go, so a second thread can filter one block while the model steps the next. The
+meters see the same rows in the same order as in line, so every figure is the one they would
+give there: rows are copied on the way in (the driver reuses its row buffer), and whatever
+reads the meters (``wait``) first lets the queued rows through.
 """
 
 from __future__ import annotations

@@ -17,16 +17,21 @@ def _run(name: str, module, argv: list[str], capsys) -> tuple[int, str, str]:
     return code, out, err
 
 
+def child_argv(*args: str) -> list[str]:
+    """argv of ``seat-occupant ARGS`` in a child process (this interpreter, the CLI's main)."""
+    code = 'import sys; from seat_occupant_sim.cli import main; sys.exit(main())'
+    return [sys.executable, '-c', code, *args]
+
+
 def play_live(log, domain: int, timeout: float, speed: float = 1.0,
               subscribers: int = 1) -> subprocess.CompletedProcess:
     """``seat-occupant replay LOG --live --clock 200 --speed SPEED --delay 2.5 --subscribers N``
     in a child process on ROS domain ``domain``: the player of the live parity tests (N = 2
     for a node that records its input: the node and its recorder)."""
     from test_bag_fixtures import REPO, ros_env
-    code = 'import sys; from seat_occupant_sim.cli import main; sys.exit(main())'
-    return subprocess.run([sys.executable, '-c', code, 'replay', str(log), '--live', '--clock',
-                           '200', '--speed', str(speed), '--delay', '2.5', '--subscribers',
-                           str(subscribers)], cwd=REPO, env=ros_env(domain),
+    return subprocess.run(child_argv('replay', str(log), '--live', '--clock', '200', '--speed',
+                                     str(speed), '--delay', '2.5', '--subscribers',
+                                     str(subscribers)), cwd=REPO, env=ros_env(domain),
                           capture_output=True, text=True, timeout=timeout)
 
 
