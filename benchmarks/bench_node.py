@@ -11,10 +11,14 @@ shape run alongside, i.e. the machine's own stalls (a shared machine stops a pro
 and then).
 
 With --state-rate HZ the node publishes occupant/state at HZ of model time (state.rate_hz)
-instead of every tick, and the subscriber's period error is against 1/HZ.
+instead of every tick, and the subscriber's period error is against 1/HZ. With --wake-rate
+HZ the stepping thread wakes at HZ (stepping.wake_rate_hz) and runs the ticks due since
+back to back: the node's own period error, tick time and overruns are then those of its
+wake-ups, and the reference loop runs at the wake rate with the busy time of that many
+ticks (REFERENCE_BUSY_US each), the node's wake-up shape.
 
     tools/ros_env.sh python benchmarks/bench_node.py [--seconds 30] [--rates 200,500,1000]
-        [--state-rate 0]
+        [--state-rate 0] [--wake-rate 0]
 """
 
 import argparse
@@ -54,8 +58,10 @@ def numeric_values(status) -> dict:
     return values
 
 
-def run(rate: float, seconds: float, listener, state_rate: float = 0.0) -> dict:
+def run(rate: float, seconds: float, listener, state_rate: float = 0.0,
+        wake_rate: float = 0.0) -> dict:
     """One node at ``rate`` for ``seconds`` after warm-up; the figures."""
+    ticks_per_wake = round(rate / wake_rate) if wake_rate else 1
     arrivals, diagnostics = [], []
     state_sub = listener.create_subscription(
         OccupantState, 'occupant/state', lambda m: arrivals.append(time.monotonic()),
@@ -65,7 +71,9 @@ def run(rate: float, seconds: float, listener, state_rate: float = 0.0) -> dict:
     node = subprocess.Popen([str(NODE), '--ros-args', '--params-file',
                              str(ROOT / 'config' / 'occupant.yaml'), '-p',
                              f'publish_rate_hz:={rate}', '-p', 'log.ratios_period_s:=0.0',
-                             '-p', f'state.rate_hz:={state_rate}'],
+                             '-p', f'state.rate_hz:={state_rate}',
+                             '-p', f'stepping.wake_rate_hz:={wake_rate}',
+                             '-p', f'state_qos_depth:={max(10, ticks_per_wake)}'],
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     start = time.monotonic()
     while time.monotonic() - start < 60 and len(arrivals) < 10:
@@ -77,8 +85,9 @@ def run(rate: float, seconds: float, listener, state_rate: float = 0.0) -> dict:
     diagnostics.clear()
     cpu0, t0 = cpu_seconds(node.pid), time.monotonic()
     reference = subprocess.Popen(
-        [sys.executable, str(Path(__file__).with_name('stall_reference.py')), str(rate),
-         str(REFERENCE_BUSY_US), str(seconds)], stdout=subprocess.PIPE, text=True)
+        [sys.executable, str(Path(__file__).with_name('stall_reference.py')),
+         str(wake_rate or rate), str(REFERENCE_BUSY_US * ticks_per_wake), str(seconds)],
+        stdout=subprocess.PIPE, text=True)
     while time.monotonic() - t0 < seconds:
         rclpy.spin_once(listener, timeout_sec=0.01)
     cpu1, t1 = cpu_seconds(node.pid), time.monotonic()
@@ -113,18 +122,21 @@ def main() -> None:
     parser.add_argument('--rates', default='200,500,1000')
     parser.add_argument('--state-rate', type=float, default=0.0,
                         help='state.rate_hz of the node, Hz (0: every tick)')
+    parser.add_argument('--wake-rate', type=float, default=0.0,
+                        help='stepping.wake_rate_hz of the node, Hz (0: every tick)')
     args = parser.parse_args()
     rclpy.init()
     listener = rclpy.create_node('bench_node_listener')
     print(f'{args.seconds:g} s per rate after {WARM_UP_S:g} s warm-up; '
           'period error |dt - T| in ms (node: worst 1 s window p99/max from /diagnostics; '
           'sub: arrival intervals here); occupant/state '
-          + (f'at {args.state_rate:g} Hz' if args.state_rate else 'every tick'))
+          + (f'at {args.state_rate:g} Hz' if args.state_rate else 'every tick')
+          + (f'; the node wakes at {args.wake_rate:g} Hz' if args.wake_rate else ''))
     print(f'{"rate":>6} {"recv Hz":>8} {"node Hz":>8} {"node p50":>8} {"node p99":>8} '
           f'{"node max":>8} {"sub p50":>8} {"sub p99":>8} {"sub max":>8} {"CPU %":>6} '
           f'{"tick us":>7} {"overruns":>8} {"ref overruns":>12} {"skipped s":>9}')
     for rate in (float(r) for r in args.rates.split(',')):
-        r = run(rate, args.seconds, listener, args.state_rate)
+        r = run(rate, args.seconds, listener, args.state_rate, args.wake_rate)
         print(f'{r["rate"]:6.0f} {r["received_hz"]:8.1f} {r["node_rate_hz"]:8.1f} '
               f'{r["node_p50"]:8.3f} {r["node_p99"]:8.3f} {r["node_max"]:8.3f} '
               f'{r["sub_p50"]:8.3f} {r["sub_p99"]:8.3f} {r["sub_max"]:8.3f} {r["cpu"]:6.1f} '

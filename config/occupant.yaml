@@ -9,6 +9,8 @@ occupant_node:
     stepping:
       realtime_priority: 0          # SCHED_FIFO priority of the stepping thread; 10 on a
                                     # vehicle computer (needs CAP_SYS_NICE or ulimit -r)
+      wake_rate_hz: 0.0             # 0 wakes for every tick; a divisor of publish_rate_hz
+                                    # runs the ticks due since back to back (less CPU)
 
     model:                          # read by the model core too (load_config_file)
       preset: muksian_nash_1974     # | iso5982_fit | muksian_nash_1974_high_c | muksian_nash_1974_linear

@@ -7,7 +7,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
 from seat_occupant_msgs.msg import OccupantState
-from seat_occupant_sim.ros.state_rate import state_cadence, state_rate_problem
+from seat_occupant_sim.ros.tick_rates import state_cadence, state_rate_problem
 from seat_occupant_sim.ros.tick_planner import NS, TickPlanner
 
 STEPPING_HZ = 200.0

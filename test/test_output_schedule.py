@@ -9,7 +9,8 @@ from seat_occupant_sim.ros.output_schedule import NS, OutputSchedule
 
 def run(schedule, start_ns, stop_ns, step_ns):
     for now in range(start_ns, stop_ns, step_ns):
-        schedule.run_due(now)
+        for due in schedule.due(now):
+            due.callback()
 
 
 def test_each_output_runs_at_its_own_rate_on_the_callers_clock():
@@ -30,7 +31,8 @@ def test_a_stall_does_not_burst_missed_calls():
     now = [0]
     for t in [0, NS // 10, 2 * NS // 10, 3 * NS, 3 * NS + 1, 3 * NS + 2, 3 * NS + NS // 10]:
         now[0] = t
-        schedule.run_due(t)
+        for due in schedule.due(t):
+            due.callback()
     assert times == [NS // 10, 2 * NS // 10, 3 * NS, 3 * NS + NS // 10]
 
 

@@ -26,6 +26,19 @@ def test_a_stall_longer_than_the_cap_is_dropped_and_counted():
     assert planner.stamp_ns(steps * 1e-4) == pytest.approx(NS, abs=1000)
 
 
+def test_the_ticks_a_wake_up_left_to_its_last_are_no_backlog():
+    """A wake-up's last tick steps its own period and the merged ones' on top of the cap:
+    only what lies beyond them all is dropped."""
+    planner = TickPlanner(dt=1e-4, max_catchup_s=0.05)
+    planner.restart(origin_ns=0)
+    assert planner.steps_to(2 * NS, 0.0) == 20_000                # uncapped, no side effect
+    assert planner.plan(NS // 10, 0.0, merged_s=0.095) == 1000   # 9 ticks of 10 ms merged
+    assert planner.skipped_s == 0.0 and planner.capped_ticks == 0
+    assert planner.plan(NS, 0.1, merged_s=0.095) == 1450          # 0.9 s behind: capped
+    assert planner.skipped_s == pytest.approx(0.9 - 0.145)
+    assert planner.capped_ticks == 1
+
+
 def test_a_clock_behind_model_time_plans_nothing():
     planner = TickPlanner(dt=1e-4, max_catchup_s=0.05)
     planner.restart(origin_ns=10 * NS)

@@ -8,6 +8,8 @@ GC_PERIOD_S.
 
 import gc
 
+from seat_occupant_sim.ros.output_schedule import never
+
 GC_PERIOD_S = 1.0
 
 
@@ -24,4 +26,4 @@ def schedule_collections(outputs) -> None:
     """With automatic collection off, a collection of the young generations every
     GC_PERIOD_S between ticks, as one of the node's outputs."""
     if not gc.isenabled():
-        outputs.set('gc', round(GC_PERIOD_S * 1e9), lambda: gc.collect(1))
+        outputs.set('gc', round(GC_PERIOD_S * 1e9), lambda: gc.collect(1), reads_model=never)

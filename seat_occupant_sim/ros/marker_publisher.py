@@ -27,10 +27,14 @@ class MarkerOutput:
         life = lifetime_s(settings['markers.rate_hz'])
         self.lifetime = Duration(sec=int(life), nanosec=round((life % 1.0) * 1e9))
 
+    def heard(self) -> bool:
+        """Whether anyone listens to the markers."""
+        return self.publisher.get_subscription_count() > 0
+
     def publish(self, stamp_ns: int, relative_displacement, seat_displacement: float,
                 peak_ratio, seat_travel) -> None:
         """Build and publish the markers of one state, if anyone listens."""
-        if self.publisher.get_subscription_count() == 0:
+        if not self.heard():
             return
         array = MarkerArray()
         for spec in self.geometry.build(relative_displacement, seat_displacement, peak_ratio,

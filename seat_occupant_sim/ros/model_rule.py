@@ -5,7 +5,7 @@ none (checks that need several settings at once).
 from seat_occupant_sim.comfort import minimum_sample_rate
 from seat_occupant_sim.model import MODEL_OPTIONS, ParameterError, model_from_options
 from seat_occupant_sim.model.step import SIGNUM_STEP_ENDS, step_end_problems
-from seat_occupant_sim.ros.state_rate import state_rate_problem
+from seat_occupant_sim.ros.tick_rates import state_rate_problem, wake_rate_problem
 
 MODEL_OPTIONS_NAMES = frozenset(o.name for o in MODEL_OPTIONS)
 
@@ -38,9 +38,11 @@ def cross_check(values: dict) -> str | None:
         model_for(values)
     except ParameterError as error:
         return str(error)
-    state_rate = state_rate_problem(values['state.rate_hz'], values['publish_rate_hz'])
-    if state_rate is not None:
-        return state_rate
+    rates = (state_rate_problem(values['state.rate_hz'], values['publish_rate_hz'])
+             or wake_rate_problem(values['stepping.wake_rate_hz'], values['publish_rate_hz'],
+                                  values['state_qos_depth']))
+    if rates is not None:
+        return rates
     if values['excitation.random.band_low_hz'] >= values['excitation.random.band_high_hz']:
         return 'excitation.random.band_low_hz must be below excitation.random.band_high_hz'
     if values['excitation.sweep.start_hz'] > values['excitation.sweep.stop_hz']:

@@ -29,11 +29,12 @@ class NodeDiagnostics:
         self.diag_pub.publish(array)
 
     def _stepping_status(self, elapsed: float):
-        values = self.tick_stats.report(self._period(), elapsed)
+        values = self.tick_stats.report(self._wake_period(), elapsed)
         values += diag.key_values([('model_time_s', self.sim.time),
                                    ('skipped_model_time_s', self.planner.skipped_s),
                                    ('capped_ticks', self.planner.capped_ticks),
                                    ('substep_dt_s', self.dt),
+                                   ('ticks_per_wake', self._ticks_per_wake()),
                                    ('scheduling', self.pacer.scheduling.describe())])
         late = self.planner.capped_ticks > 0
         scheduling = self.pacer.scheduling

@@ -41,6 +41,14 @@ NODE_OPTIONS: tuple[NodeOption, ...] = (
          'Most model time one tick may advance; a longer backlog is dropped and counted, so a '
          'stalled machine never spirals into unbounded catch-up, s.',
          minimum=0.001, maximum=1.0),
+    _opt('stepping.wake_rate_hz', 0.0, 'Rate at which the stepping thread wakes, Hz: 0 for '
+         'every tick; else a rate that divides publish_rate_hz, each wake-up running the '
+         'publish_rate_hz / stepping.wake_rate_hz ticks due since the last one back to back. '
+         'The ticks, states and outputs are the same; they leave in a burst, up to a wake '
+         'period late. A wake-up costs more than a tick on a machine where a sleep leaves the '
+         'tick\'s code and data cold (docs/performance.md), so a node whose outputs need no '
+         'lower latency takes less CPU. The burst must fit state_qos_depth.',
+         minimum=0.0, maximum=2000.0),
     _opt('stepping.realtime_priority', 0, 'SCHED_FIFO priority of the stepping thread (1-98), '
          'so that no thread of normal priority (a comfort prediction, a busy process) delays a '
          'tick; 0 leaves it to the normal scheduler. Needs CAP_SYS_NICE or an rtprio limit '

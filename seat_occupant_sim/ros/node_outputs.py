@@ -11,8 +11,9 @@ from seat_occupant_sim.comfort.substep_comfort import COMFORT_BODIES
 from seat_occupant_sim.model import BODY_NAMES
 from seat_occupant_sim.ros.gc_tuning import schedule_collections
 from seat_occupant_sim.ros.messages import fill_comfort, fill_health, fill_ratios
+from seat_occupant_sim.ros.output_schedule import never
 from seat_occupant_sim.ros.pacing import start_pacer
-from seat_occupant_sim.ros.state_rate import state_cadence
+from seat_occupant_sim.ros.tick_rates import state_cadence
 
 LISTENERS_PERIOD_S = 0.1  # a new subscriber gets state within this (see _count_listeners)
 COMFORT_FILTER_PERIOD_S = 0.05  # how often the buffered ticks go through the comfort filters
@@ -75,26 +76,29 @@ class NodeOutputs:
         self.state_cadence = state_cadence(s['state.rate_hz'])
         if self.pacer is None:
             with self.lock:  # the first tick (which reads self.pacer) waits for the name
-                self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock,
+                self.pacer = start_pacer(self, self._wake_period(), self._on_tick, self.lock,
                                          s['stepping.realtime_priority'])
             self._log_scheduling()
         else:
-            self.pacer.set_period(self._period())
+            self.pacer.set_period(self._wake_period())
         period_ns = contract.period_ns      # a rate's message period on the node's clock
         self.outputs.set('ratios', period_ns(s['ratios.rate_hz']), self._publish_ratios)
         self.outputs.set('comfort', period_ns(s['comfort.rate_hz']), self._publish_comfort)
-        self.outputs.set('comfort_filter', _ns(COMFORT_FILTER_PERIOD_S), self._filter_comfort)
-        self.outputs.set('listeners', _ns(LISTENERS_PERIOD_S), self._count_listeners)
+        self.outputs.set('comfort_filter', _ns(COMFORT_FILTER_PERIOD_S), self._filter_comfort,
+                         reads_model=never)
+        self.outputs.set('listeners', _ns(LISTENERS_PERIOD_S), self._count_listeners,
+                         reads_model=never)
         self.outputs.set('diagnostics', period_ns(s['diagnostics.rate_hz']),
                          self._publish_diagnostics)
         self.outputs.set('log', _ns(s['log.ratios_period_s']), self._log_ratios)
-        self.outputs.set('markers', period_ns(s['markers.rate_hz']), self._publish_markers)
+        self.outputs.set('markers', period_ns(s['markers.rate_hz']), self._publish_markers,
+                         reads_model=self.markers.heard)
         schedule_collections(self.outputs)
 
     def _restart_pacer(self) -> None:
         """use_sim_time changed: the tick moves between its thread and a ROS timer."""
         self.pacer.stop(wait=False)  # under the lock, which the thread may be waiting for
-        self.pacer = start_pacer(self, self._period(), self._on_tick, self.lock,
+        self.pacer = start_pacer(self, self._wake_period(), self._on_tick, self.lock,
                                  self.settings['stepping.realtime_priority'])
         self._log_scheduling()
 

@@ -2,7 +2,6 @@
 diagnostics) and applied at once or at the next ~/reset, as its option says.
 """
 
-import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 
 from seat_occupant_sim.ros.model_rule import cross_check
@@ -85,9 +84,11 @@ class NodeParameters:
             self.ratios.set_window(self.settings['ratios.window_s'])
         if 'stepping.max_catchup_s' in changed:
             self.planner.max_catchup_s = self.settings['stepping.max_catchup_s']
-            self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
-        if changed & {'publish_rate_hz', 'state.rate_hz', 'ratios.rate_hz', 'comfort.rate_hz',
+            self._size_step_times()
+        if changed & {'publish_rate_hz', 'state.rate_hz', 'stepping.wake_rate_hz',
+                      'ratios.rate_hz', 'comfort.rate_hz',
                       'diagnostics.rate_hz', 'log.ratios_period_s', 'markers.rate_hz'}:
+            self._size_step_times()
             self._start_timers()
         if any(name.startswith('markers.') for name in changed):
             self.markers.configure(self.sim.params, self.settings)

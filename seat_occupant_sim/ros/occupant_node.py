@@ -42,7 +42,8 @@ from seat_occupant_sim.ros.prediction_service import PredictionService
 from seat_occupant_sim.ros.recorder_supervisor import RecorderProcess
 from seat_occupant_sim.ros.seat_input import TopicSeatSubscriber
 from seat_occupant_sim.ros.seat_sources import build_source
-from seat_occupant_sim.ros.state_rate import EVERY_TICK, state_rate_problem
+from seat_occupant_sim.ros.tick_rates import (EVERY_TICK, state_rate_problem, ticks_per,
+                                              wake_rate_problem)
 from seat_occupant_sim.ros.stop_signals import StopRequest
 from seat_occupant_sim.ros.tick_planner import NS, TickPlanner
 from seat_occupant_sim.seat_motion import SeatIntegrator
@@ -74,12 +75,7 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         for problem in self.parameter_problems:
             self.get_logger().error(f'parameter refused: {problem}')
         self.settings = current_values(self, self.options.values())
-        problem = state_rate_problem(self.settings['state.rate_hz'],
-                                     self.settings['publish_rate_hz'])
-        if problem is not None:  # a params file's: cross_check refuses it at run time
-            self.get_logger().error(f'parameter refused: {problem}; publishing the state every tick')
-            self.parameter_problems.append(f'{problem}; publishing the state every tick')
-            self.settings['state.rate_hz'] = EVERY_TICK
+        self._refuse_rates_that_do_not_fit()
         self.pending_reset: set[str] = set()
         self.divergences = 0
         self.tick_errors = 0
@@ -126,6 +122,21 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         self.pacer = None
         self._start_timers()
 
+    def _refuse_rates_that_do_not_fit(self) -> None:
+        """A params file's rate that is not whole ticks falls back to every tick (cross_check
+        refuses such a value at run time)."""
+        s = self.settings
+        for name, problem, instead in (
+                ('state.rate_hz', state_rate_problem(s['state.rate_hz'], s['publish_rate_hz']),
+                 'publishing the state every tick'),
+                ('stepping.wake_rate_hz',
+                 wake_rate_problem(s['stepping.wake_rate_hz'], s['publish_rate_hz'],
+                                   s['state_qos_depth']), 'waking for every tick')):
+            if problem is not None:
+                self.get_logger().error(f'parameter refused: {problem}; {instead}')
+                self.parameter_problems.append(f'{problem}; {instead}')
+                s[name] = EVERY_TICK
+
     # --- model and seat motion -------------------------------------------------------
 
     def _build_simulation(self) -> None:
@@ -142,7 +153,7 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         for reason in self.unstable:
             self.get_logger().warning(f'integration.allow_unstable: {reason}')
         self.planner = TickPlanner(self.dt, self.settings['stepping.max_catchup_s'])
-        self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
+        self._size_step_times()
         self.ratios = RunningRatios(self.settings['ratios.window_s'])
         self.topic_mode = self.settings['excitation.source'] == 'topic'
         # rated from the substeps (any input or publish rate); horizontals and the seat's
@@ -160,55 +171,114 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         self.started = False
 
     def _max_substeps(self) -> int:
-        return max(1, int(self.settings['stepping.max_catchup_s'] / self.dt + 1e-6))
+        """The most substeps one step call takes: the catch-up cap, plus the ticks of a
+        wake-up left to its last."""
+        merged_s = (self._ticks_per_wake() - 1) * self._period()
+        return max(1, int((self.settings['stepping.max_catchup_s'] + merged_s) / self.dt
+                          + 1e-6))
+
+    def _size_step_times(self) -> None:
+        self.half_steps = 0.5 * self.dt * np.arange(2 * self._max_substeps() + 1)
 
     # --- the tick --------------------------------------------------------------------
 
     def _on_tick(self) -> None:
-        """The pacer's callback (under the lock): a model step, then the outputs now due."""
+        """The pacer's callback (under the lock): the ticks of this wake-up (one unless
+        stepping.wake_rate_hz), each a model step to its clock time, then the outputs due.
+
+        A tick of a wake-up at which nothing reads the model (no state or output due, the
+        seat frequency the same) is left to the next tick, which steps through it in the same
+        call: the same substeps and messages, fewer calls.
+        """
         now_ns = self.pacer.now_ns()
-        self._tick(now_ns)
+        start = time.perf_counter()
+        period_ns = round(self._period() * NS)
+        stepped, merged = False, 0
+        for back in range(self._ticks_per_wake() - 1, -1, -1):
+            tick_ns = now_ns - back * period_ns
+            due = self.outputs.due(tick_ns)
+            state_due = self._state_due(tick_ns)
+            if back and not state_due and not any(d.reads_model for d in due) \
+                    and self._same_seat_frequency(tick_ns):
+                merged += 1
+            else:
+                stepped |= self._tick(tick_ns, state_due, merged * self._period())
+                merged = 0
+            for output in due:
+                self._run_output(output.callback)
+        if stepped:
+            self.tick_stats.tick(start, time.perf_counter(), self._wake_period())
+
+    def _run_output(self, callback) -> None:
         try:
-            self.outputs.run_due(now_ns)
+            callback()
         except Exception:  # noqa: BLE001 - a live node reports and goes on
             if self.context.ok():
                 self.get_logger().error(f'publishing an output failed:\n'
                                         f'{traceback.format_exc()}', throttle_duration_sec=5.0)
 
-    def _tick(self, now_ns: int) -> None:
-        """One period's model step; an unexpected error is reported and the model
-        restarted, never allowed to end the node."""
+    def _model_clock_ns(self, now_ns: int) -> int:
+        """The clock the model follows: topic input runs input.delay_s behind it."""
+        if self.topic_mode:
+            return now_ns - round(self.settings['input.delay_s'] * NS)
+        return now_ns
+
+    def _model_time_at(self, now_ns: int) -> float:
+        """Model time once a tick at ``now_ns`` has stepped (the cap aside)."""
+        return self.sim.time + self.dt * self.planner.steps_to(self._model_clock_ns(now_ns),
+                                                               self.sim.time)
+
+    def _state_due(self, now_ns: int) -> bool:
+        """Whether the tick at ``now_ns`` publishes a state (its stamp starts a state period)."""
+        if not self.started or not self.state_heard:
+            return False
+        if self.state_cadence is None:
+            return True
+        return self.state_cadence.due(self.planner.stamp_ns(self._model_time_at(now_ns)))
+
+    def _same_seat_frequency(self, now_ns: int) -> bool:
+        """Whether the tick after the one at ``now_ns`` starts with the seat frequency the
+        model steps with now (the heart-rate law follows it, set once per step call)."""
+        if self.source is None or not self.started:
+            return True
+        return self.source.frequency_hz(self._model_time_at(now_ns)) == \
+            self.source.frequency_hz(self.sim.time)
+
+    def _tick(self, now_ns: int, state_due: bool, merged_s: float) -> bool:
+        """One period's model step (and ``merged_s`` of ticks left to it), whether the model
+        stepped; an unexpected error is reported and the model restarted, never allowed to
+        end the node."""
         try:
-            self._step_to_clock(now_ns)
+            return self._step_to_clock(now_ns, state_due, merged_s)
         except Exception:  # noqa: BLE001 - a live node reports and goes on
             if not self.context.ok():
-                return  # shutting down: the publishers are going
+                return False  # shutting down: the publishers are going
             self.tick_errors += 1
             self.get_logger().error(f'tick failed (#{self.tick_errors}), model restarted:\n'
                                     f'{traceback.format_exc()}', throttle_duration_sec=5.0)
             self._reset_state()
+            return False
 
-    def _step_to_clock(self, now_ns: int) -> None:
-        """Advance the model to clock time ``now_ns``, publish the state."""
-        start = time.perf_counter()
-        if self.topic_mode:
-            now_ns -= round(self.settings['input.delay_s'] * NS)
+    def _step_to_clock(self, now_ns: int, state_due: bool, merged_s: float) -> bool:
+        """Advance the model to clock time ``now_ns``, publish the state if due; whether it
+        stepped."""
+        now_ns = self._model_clock_ns(now_ns)
         if not self.started:
             if now_ns <= 0 or (self.recorder is not None and not self.recorder.ready()):
-                return  # use_sim_time and no /clock yet, or the recorder is not listening yet
+                return False  # use_sim_time and no /clock yet, or no recorder listening yet
             self.planner.restart(now_ns)
             self.started = True
             self._count_listeners()
-            return
+            return False
         if now_ns < self.planner.origin_ns + round(self.sim.time * NS) - NS:
             self.get_logger().warning('clock jumped back by more than 1 s: model time '
                                       're-anchored to the clock (state kept)')
             self.planner.origin_ns = now_ns - round(self.sim.time * NS)
             if self.topic_mode:
                 self.topic_input.reset(self.epoch_ns)
-        steps = self.planner.plan(now_ns, self.sim.time)
+        steps = self.planner.plan(now_ns, self.sim.time, merged_s)
         if steps == 0:
-            return
+            return False
         times = self.sim.time + self.half_steps[:2 * steps + 1]
         seat = self._seat_points(times)
         if self.source is not None:
@@ -216,7 +286,7 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         accel = self.sim.advance(seat)
         if not self.sim.is_finite():
             self._diverged()
-            return
+            return False
         seat_ends, floor_ends = seat[2::2], None
         if self.sim.has_seat:      # the input is the floor: the seat surface is the pelvis
             seat_ends, floor_ends = self.sim.last_seat_accelerations[:, 0], seat_ends
@@ -224,13 +294,13 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         self._add_comfort_rows(seat_ends, accel, floor_ends)
         seat_now = self.seat_now = self._seat_kinematics(seat)
         stamp_ns = self.planner.stamp_ns(self.sim.time)
-        if self.state_heard and (self.state_cadence is None or self.state_cadence.due(stamp_ns)):
+        if state_due:
             self.state_pub.publish(self.state_bytes.fill(
                 stamp_ns, self.sim.time, seat_now, self.sim.displacement, self.sim.velocity,
                 accel[-1]))
         if self.seat_heard:
             self._publish_seat_input(seat, steps)
-        self.tick_stats.tick(start, time.perf_counter(), self._period())
+        return True
 
     def _publish_seat_input(self, seat: np.ndarray, steps: int) -> None:
         """The input at the tick's end and one publish period apart before it, back to the
@@ -252,6 +322,12 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
 
     def _period(self) -> float:
         return 1.0 / self.settings['publish_rate_hz']
+
+    def _ticks_per_wake(self) -> int:
+        return ticks_per(self.settings['stepping.wake_rate_hz'], self.settings['publish_rate_hz'])
+
+    def _wake_period(self) -> float:
+        return self._ticks_per_wake() * self._period()
 
     # --- reset and shutdown -------------------------------------------------------------
 

@@ -8,30 +8,50 @@ tested alone.
 """
 
 from collections.abc import Callable
+from typing import NamedTuple
 
 from seat_occupant_sim.cadence import Cadence
 
 NS = 1_000_000_000
 
 
+def always() -> bool:
+    return True
+
+
+def never() -> bool:
+    return False
+
+
+class Due(NamedTuple):
+    """An output due: its callback, and whether it reports the model at the tick it is due at
+    (then that tick must have stepped; housekeeping such as a filter flush need not wait)."""
+
+    callback: Callable[[], None]
+    reads_model: bool
+
+
 class OutputSchedule:
-    """Named callbacks, each on its own Cadence; ``run_due`` calls those whose time has come."""
+    """Named callbacks, each on its own Cadence; ``due`` says which have come due."""
 
     def __init__(self) -> None:
-        self._entries: dict[str, tuple[Cadence, Callable[[], None]]] = {}
+        self._entries: dict[str, tuple[Cadence, Callable[[], None], Callable[[], bool]]] = {}
 
-    def set(self, name: str, period_ns: int, callback: Callable[[], None]) -> None:
-        """Add or re-time an output; a period <= 0 removes it. First due one period on."""
+    def set(self, name: str, period_ns: int, callback: Callable[[], None],
+            reads_model: Callable[[], bool] = always) -> None:
+        """Add or re-time an output; a period <= 0 removes it. First due one period on.
+        ``reads_model`` says, when it is due, whether the callback reports the model (e.g.
+        not while nobody listens to what it would publish)."""
         if period_ns <= 0:
             self._entries.pop(name, None)
             return
-        self._entries[name] = (Cadence(period_ns), callback)
+        self._entries[name] = (Cadence(period_ns), callback, reads_model)
 
     def names(self) -> list[str]:
         return sorted(self._entries)
 
-    def run_due(self, now_ns: int) -> None:
-        """Call each output that is due (at most once: missed periods are not made up)."""
-        for cadence, callback in self._entries.values():
-            if cadence.due(now_ns):
-                callback()
+    def due(self, now_ns: int) -> list[Due]:
+        """The outputs due at this reading, for the caller to run once the tick they report
+        on has stepped (each at most once: missed periods are not made up)."""
+        return [Due(callback, reads_model()) for cadence, callback, reads_model
+                in self._entries.values() if cadence.due(now_ns)]

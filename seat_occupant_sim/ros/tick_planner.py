@@ -32,16 +32,21 @@ class TickPlanner:
         """Clock time (ns) of a model time (s)."""
         return self.origin_ns + round(model_time * NS)
 
-    def plan(self, now_ns: int, model_time: float) -> int:
-        """Substeps that bring ``model_time`` up to ``now_ns``; at most the cap.
+    def steps_to(self, now_ns: int, model_time: float) -> int:
+        """Substeps from ``model_time`` to ``now_ns``, uncapped; 0 if the clock is behind."""
+        behind = (now_ns - self.origin_ns) / NS - model_time
+        return max(0, math.floor(behind / self.dt + 1e-6))
+
+    def plan(self, now_ns: int, model_time: float, merged_s: float = 0.0) -> int:
+        """Substeps that bring ``model_time`` up to ``now_ns``; at most the cap, which a tick
+        that also steps ``merged_s`` of ticks left to it (a wake-up's) has on top.
 
         A clock that went backwards (e.g. a replayed log restarted) gives 0.
         """
-        behind = (now_ns - self.origin_ns) / NS - model_time
-        steps = math.floor(behind / self.dt + 1e-6)
+        steps = self.steps_to(now_ns, model_time)
         if steps <= 0:
             return 0
-        cap = max(1, math.floor(self.max_catchup_s / self.dt + 1e-6))
+        cap = max(1, math.floor((self.max_catchup_s + merged_s) / self.dt + 1e-6))
         if steps > cap:
             dropped = steps - cap
             self.origin_ns += round(dropped * self.dt * NS)

@@ -1,0 +1,34 @@
+"""The default node's states (config/occupant.yaml: a 5 Hz, 1 g sinusoid) stepped again by
+the model core, from the first one heard to each next, to hold the node's values to it."""
+
+import numpy as np
+import pytest
+
+from seat_occupant_sim.model import load_config_file, Simulator
+from seat_occupant_sim.model.forcing import heart_rate_hz, PHASE_WRAP_BEATS
+from seat_occupant_sim.model.simulator import SimState
+from seat_occupant_sim.seat_motion import Sinusoid
+
+
+def assert_states_follow_the_model(states: list, backend: str) -> None:
+    """From the first state heard (ticks before it may go unheard while discovery runs),
+    the model again with ``backend``'s kernel, one advance from a state to the next (their
+    distance from sim_time): the states' accelerations and displacements equal its."""
+    params, integration = load_config_file('config/occupant.yaml')
+    dt, first = integration.dt, states[0]
+    source = Sinusoid(5.0, 1.0)                  # config/occupant.yaml's excitation
+    relative_velocity = np.array(first.velocity) - first.seat_velocity
+    relative_acceleration = np.array(first.acceleration) - first.seat_acceleration
+    phase = heart_rate_hz(5.0) * first.sim_time % PHASE_WRAP_BEATS
+    sim = Simulator(params, integration, backend=backend)
+    sim.restore(SimState(first.sim_time, (*first.relative_displacement, *relative_velocity),
+                         tuple(relative_acceleration), phase, 5.0))
+    for msg in states[1:]:
+        n = round((msg.sim_time - sim.time) / dt)
+        times = sim.time + 0.5 * dt * np.arange(2 * n + 1)
+        accel = sim.advance(source.kinematics(times)[2])
+        assert msg.sim_time == pytest.approx(sim.time, abs=1e-9)
+        for live, offline in ((msg.acceleration, accel[-1]),
+                              (msg.relative_displacement, sim.displacement)):
+            scale = np.abs(offline).max()
+            assert np.allclose(live, offline, rtol=1e-12, atol=1e-12 * scale), msg.sim_time

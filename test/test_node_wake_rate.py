@@ -1,0 +1,110 @@
+"""stepping.wake_rate_hz: the stepping thread wakes less often and runs the ticks due since
+back to back, so the states and outputs are those of a node that woke for every tick, only
+leaving in bursts; a wake-up's ticks where nothing reads the model are stepped in one call."""
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from sensor_msgs.msg import Imu
+
+from helpers.graph import newest_values
+from helpers.node_process import NodeProcess
+from helpers.state_replay import assert_states_follow_the_model
+from seat_occupant_msgs.msg import OccupantState, RideComfort
+from seat_occupant_sim.comfort import SubstepComfort
+from seat_occupant_sim.ros.tick_rates import ticks_per, wake_rate_problem
+from seat_occupant_sim.seat_motion import Sinusoid
+
+STEPPING_HZ = 200.0
+WAKE_HZ = 25.0                      # 8 ticks a wake-up
+DEPTH = 10                          # the default state_qos_depth
+
+
+def test_a_wake_rate_runs_whole_ticks_that_fit_the_state_history():
+    assert ticks_per(0.0, STEPPING_HZ) == 1 and ticks_per(25.0, STEPPING_HZ) == 8
+    for rate in (0.0, 200.0, 100.0, 25.0, 20.0):
+        assert wake_rate_problem(rate, STEPPING_HZ, DEPTH) is None, rate
+    for rate in (30.0, 300.0, 199.0):
+        problem = wake_rate_problem(rate, STEPPING_HZ, DEPTH)
+        assert 'must divide publish_rate_hz = 200 Hz' in problem, (rate, problem)
+    problem = wake_rate_problem(10.0, STEPPING_HZ, DEPTH)     # 20 ticks, 10 states held
+    assert 'runs 20 ticks a wake-up' in problem and 'raise state_qos_depth to 20' in problem
+    assert wake_rate_problem(10.0, STEPPING_HZ, 20) is None
+
+
+def stepping_values(diagnostics) -> dict:
+    return newest_values(diagnostics, 'stepping')
+
+
+def assert_one_a_period(stamps_s: np.ndarray, period_s: float, what: str) -> None:
+    """One a period of model time: none twice, spaced by the period (a tick ends where the
+    clock is, so a late wake-up's last tick is longer and the next one's first shorter, as a
+    late tick is), none left out beyond a tenth (a stall longer than half a wake period
+    skips wake-ups, as it skips ticks)."""
+    intervals = np.diff(stamps_s)
+    assert np.all(intervals > 0), (what, intervals.min())
+    assert abs(np.median(intervals) - period_s) <= 0.5 * period_s, (what, np.median(intervals))
+    assert len(intervals) >= 0.9 * (stamps_s[-1] - stamps_s[0]) / period_s, (what, len(intervals))
+
+
+def test_woken_less_often_the_node_publishes_every_tick_state_of_the_model(tmp_path, probe):
+    """States every tick: each of a wake-up's 8 ticks publishes its own."""
+    states = probe.listen(OccupantState, 'occupant/state')
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    with NodeProcess(tmp_path, publish_rate_hz=STEPPING_HZ,
+                     stepping__wake_rate_hz=WAKE_HZ) as node:
+        probe.wait_for(lambda: len(states) > 400 and stepping_values(diagnostics), 60,
+                       '400 states and diagnostics')
+        assert node.alive(), node.output()
+    stepping = stepping_values(diagnostics)
+    assert stepping['ticks_per_wake'] == '8' and float(stepping['nominal_rate_hz']) == WAKE_HZ
+    assert_one_a_period(np.array([m.sim_time for m in states[10:]]), 1.0 / STEPPING_HZ,
+                        'states')
+    assert_states_follow_the_model(states[10:60], backend='numba')
+
+
+def test_ticks_nothing_reads_are_stepped_together_and_give_the_same_figures(tmp_path, probe):
+    """States at 50 Hz from 8-tick wake-ups: most ticks read nothing and are stepped in the
+    call of a later one. The states are still the model's, the seat input (published for
+    every period a call stepped) has no hole, and the seat comfort is the batch figure."""
+    states = probe.listen(OccupantState, 'occupant/state')
+    seat_input = probe.listen(Imu, 'occupant/seat_input')
+    comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
+    with NodeProcess(tmp_path, publish_rate_hz=STEPPING_HZ, stepping__wake_rate_hz=WAKE_HZ,
+                     state__rate_hz=50.0) as node:
+        probe.wait_for(lambda: len(states) > 60 and any(
+            m.location == 'seat' and m.duration_s > 3.0 for m in comfort), 60,
+            '60 states and 3 s of seat comfort')
+        assert node.alive(), node.output()
+    assert_one_a_period(np.array([m.sim_time for m in states[5:]]), 1.0 / 50.0, 'states')
+    assert_states_follow_the_model(states[5:60], backend='numba')
+    stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+                       for m in seat_input[10:]])
+    assert_one_a_period(stamps, 1.0 / STEPPING_HZ, 'seat input')
+    intervals = np.diff(stamps)
+    assert intervals.max() <= 1.5 * np.median(intervals), 'a hole in the seat input'
+    live = next(m for m in comfort if m.location == 'seat' and m.duration_s > 3.0)
+    dt = 1e-4
+    seat = Sinusoid(5.0, 1.0).acceleration(dt * np.arange(1, round(live.duration_s / dt) + 1))
+    rater = SubstepComfort('Wk', dt, horizontal=False)
+    rater.update(np.column_stack((seat, seat, seat)))       # (bodies: only the seat is checked)
+    batch = rater.figures()['seat']
+    for name in ('a_w', 'vdv', 'mtvv', 'crest_factor'):
+        assert getattr(live, name) == pytest.approx(getattr(batch, name), rel=1e-6), name
+
+
+def test_a_wake_rate_that_does_not_fit_is_refused_with_the_reason(tmp_path, probe):
+    diagnostics = probe.listen(DiagnosticArray, '/diagnostics')
+    with NodeProcess(tmp_path, publish_rate_hz=STEPPING_HZ,
+                     stepping__wake_rate_hz=WAKE_HZ) as node:
+        probe.wait_for(lambda: stepping_values(diagnostics), 60, 'diagnostics')
+        for change, reason in (({'stepping__wake_rate_hz': 30.0}, 'must divide'),
+                               ({'stepping__wake_rate_hz': 10.0}, 'raise state_qos_depth'),
+                               ({'publish_rate_hz': 190.0}, 'must divide')):
+            result = probe.set_parameters('occupant_node', **change)[0]
+            assert not result.successful and reason in result.reason, (change, result.reason)
+        result = probe.set_parameters('occupant_node', stepping__wake_rate_hz=50.0)[0]
+        assert result.successful, result.reason
+        probe.wait_for(lambda: stepping_values(diagnostics).get('ticks_per_wake') == '4', 30,
+                       'four ticks a wake-up')
+        assert node.alive(), node.output()
