@@ -52,6 +52,10 @@ SMALLEST = {
     'stall_reference.py': (['200', '100', '0.5'], [r'^\d+ \d+$']),
     'bench_recorder_restart.py': (['--runs', '1'], [
         rf'median: next split file {NUMBER} s after the kill, node not recording {NUMBER} s']),
+    'bench_wake_cost.py': (['--ticks', '16'], [
+        rf'sleep 20.0 ms:\s+{NUMBER} us',
+        rf'busy wait 5.0 ms:\s+{NUMBER} us',
+        rf'wake-up of 8 ticks after a sleep of its period:\s+{NUMBER} us']),
     'bench_topic_input.py': (['--samples', '50', '--runs', '1'], [
         rf'seat at the sensor: {NUMBER} us a sample',
         rf'seat at \(1.5, 0.4, 0.3\) m: {NUMBER} us a sample']),
