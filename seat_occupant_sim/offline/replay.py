@@ -52,10 +52,12 @@ from seat_occupant_sim.model.seats import seat_text
 from seat_occupant_sim.model.step import step_end_problems
 from seat_occupant_sim.offline.driver import simulate_samples
 from seat_occupant_sim.offline.replay_markers import MarkerStream
+from seat_occupant_sim.read_ahead import read_ahead
 from seat_occupant_sim.seat_motion import SeatFrame
 from seat_occupant_sim.seat_motion.seat_position import SeatPosition, seat_position_problem
 from seat_occupant_sim.visual.marker_geometry import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
+READ_AHEAD_BLOCKS = 4     # blocks read ahead of the model (of the log's block_size samples)
 
 
 @dataclass(frozen=True)
@@ -336,7 +338,8 @@ class _Replay:
     def _feed(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
         """Blocks for the driver; their log times and payloads wait in ``pending``."""
         keep = self.options.out is not None
-        for block in self.log.blocks(keep_payloads=keep):
+        for block in read_ahead(self.log.blocks(keep_payloads=keep), READ_AHEAD_BLOCKS,
+                                'log reader'):
             if keep and self.outputs is None:
                 self.outputs = _Outputs(self.options, self.log, self.sim.params)
             if not self.pending and not self.rows_done:
