@@ -10,8 +10,8 @@ ticks while requests run.
    DDS from this process: the first request's round trip (the node starts its prediction
    worker then, which loads numba and the kernel, unless prediction.warm_up), then
    round-trip latency p50/p99/max of --calls one-candidate requests and of --batch-calls
-   32-candidate requests, with the node's own compute_time_s.
-3. The node's stepping during a burst (32-candidate requests back to back for --seconds) against
+   requests of --batch-candidates (32), with the node's own compute_time_s.
+3. The node's stepping during a burst (batch requests back to back for --seconds) against
    a quiet window of the same length before it and one beside a busy loop at nice 19 (any
    background work, at the worker's priority): overruns, p99/max period error and tick
    times as the node counts them (/diagnostics, one report a second), and states received
@@ -21,7 +21,7 @@ ticks while requests run.
    node, the DDS round trips of section 2.
 
     tools/ros_env.sh python benchmarks/bench_predict.py [--calls 50] [--batch-calls 10]
-        [--rate 500] [--seconds 10] [--realtime-priority 10]
+        [--batch-candidates 32] [--rate 500] [--seconds 10] [--realtime-priority 10]
 """
 
 import argparse
@@ -179,6 +179,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--calls', type=int, default=50)
     parser.add_argument('--batch-calls', type=int, default=10)
+    parser.add_argument('--batch-candidates', type=int, default=32,
+                        help='candidates in each batch request')
     parser.add_argument('--rate', type=float, default=500.0, help='node publish_rate_hz')
     parser.add_argument('--seconds', type=float, default=10.0, help='quiet and burst windows')
     parser.add_argument('--realtime-priority', type=int, default=10,
@@ -193,7 +195,7 @@ def main() -> None:
     rclpy.init()
     client = Client()
     # built once: what is timed is the node's answer, not this process building requests
-    one, batch = request_of(candidates(1)), request_of(candidates(32))
+    one, batch = request_of(candidates(1)), request_of(candidates(args.batch_candidates))
     try:
         for priority in (0, args.realtime_priority):
             with running_node(client, args.rate, priority) as scheduling:
@@ -201,7 +203,8 @@ def main() -> None:
                 latencies(client, one, batch, args)
                 print(f'  windows of {args.seconds:g} s (node\'s own counts; states = received '
                       'here per s):')
-                stepping_windows(client, batch, args.seconds, args.rate, priority)
+                stepping_windows(client, batch, args.batch_candidates, args.seconds,
+                                 args.rate, priority)
     finally:
         client.node.destroy_node()
         rclpy.try_shutdown()
@@ -236,14 +239,15 @@ def latencies(client: Client, one, batch, args) -> None:
     print(f'  over DDS, first request (the node starts its prediction worker, which loads '
           f'numba and the kernel; prediction.warm_up false): {first:.2f} s')
     for label, request, calls in (('1 candidate ', one, args.calls),
-                                  ('32 candidates', batch, args.batch_calls)):
+                                  (f'{args.batch_candidates} candidates', batch,
+                                   args.batch_calls)):
         results = [client.call(request) for _ in range(calls)]
         print(f'  over DDS, {label} x 10 s at 100 Hz, {calls} calls: round trip '
               f'{percentiles([r[0] for r in results])}; in the node '
               f'{percentiles([r[1].compute_time_s for r in results])}')
 
 
-def stepping_windows(client: Client, batch, seconds: float, rate_hz: float,
+def stepping_windows(client: Client, batch, size: int, seconds: float, rate_hz: float,
                      priority: int) -> None:
     quiet = window(client, seconds)
     background = background_window(client, seconds)
@@ -254,7 +258,7 @@ def stepping_windows(client: Client, batch, seconds: float, rate_hz: float,
     busy = window(client, seconds, lambda: client.call(batch))
     ticks, overruns = reference.communicate(timeout=seconds + 30)[0].split()
     for label, w in (('quiet', quiet), ('nice-19 loop', background), ('burst', busy)):
-        print(f'    {label:12s}: {w["requests"]:3d} requests of 32, achieved '
+        print(f'    {label:12s}: {w["requests"]:3d} requests of {size}, achieved '
               f'{w["rate"]:6.1f} Hz, overruns {w["overruns"]:4.0f}, period error p99 (worst '
               f'1 s) {w["p99"]:6.2f} ms, max {w["max"]:6.2f} ms; tick time mean '
               f'{w["tick_mean"]:5.2f} ms, p99 (worst 1 s) {w["tick_p99"]:5.2f} ms; states '
