@@ -39,12 +39,13 @@ def stepping_values(diagnostics) -> dict:
 def assert_one_a_period(stamps_s: np.ndarray, period_s: float, what: str) -> None:
     """One a period of model time: none twice, spaced by the period (a tick ends where the
     clock is, so a late wake-up's last tick is longer and the next one's first shorter, as a
-    late tick is), none left out beyond a tenth (a stall longer than half a wake period
-    skips wake-ups, as it skips ticks)."""
+    late tick is), and at least half of them there: a stall longer than half a wake period
+    skips wake-ups, as it skips ticks, while one message a wake-up instead of one a tick
+    would leave an eighth."""
     intervals = np.diff(stamps_s)
     assert np.all(intervals > 0), (what, intervals.min())
     assert abs(np.median(intervals) - period_s) <= 0.5 * period_s, (what, np.median(intervals))
-    assert len(intervals) >= 0.9 * (stamps_s[-1] - stamps_s[0]) / period_s, (what, len(intervals))
+    assert len(intervals) >= 0.5 * (stamps_s[-1] - stamps_s[0]) / period_s, (what, len(intervals))
 
 
 def test_woken_less_often_the_node_publishes_every_tick_state_of_the_model(tmp_path, probe):
@@ -66,12 +67,13 @@ def test_woken_less_often_the_node_publishes_every_tick_state_of_the_model(tmp_p
 def test_ticks_nothing_reads_are_stepped_together_and_give_the_same_figures(tmp_path, probe):
     """States at 50 Hz from 8-tick wake-ups: most ticks read nothing and are stepped in the
     call of a later one. The states are still the model's, the seat input (published for
-    every period a call stepped) has no hole, and the seat comfort is the batch figure."""
+    every period a call stepped) has no hole, and the seat comfort is the batch figure (a
+    stall of up to 1 s is caught up, not dropped, so that neither can have a hole)."""
     states = probe.listen(OccupantState, 'occupant/state')
     seat_input = probe.listen(Imu, 'occupant/seat_input')
     comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
     with NodeProcess(tmp_path, publish_rate_hz=STEPPING_HZ, stepping__wake_rate_hz=WAKE_HZ,
-                     state__rate_hz=50.0) as node:
+                     state__rate_hz=50.0, stepping__max_catchup_s=1.0) as node:
         probe.wait_for(lambda: len(states) > 60 and any(
             m.location == 'seat' and m.duration_s > 3.0 for m in comfort), 60,
             '60 states and 3 s of seat comfort')
