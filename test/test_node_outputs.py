@@ -11,6 +11,7 @@ from std_srvs.srv import Trigger
 
 from helpers.graph import assert_published_at, diagnostic_values, newest_values
 from helpers.node_process import NodeProcess
+from helpers.state_replay import batch_seat_comfort
 from seat_occupant_msgs.msg import AccelerationRatios, OccupantState, RideComfort
 from seat_occupant_sim.model import load_config_file, run_sweep
 from seat_occupant_sim.ros.node_options import NODE_OPTIONS
@@ -129,19 +130,12 @@ def test_every_node_parameter_is_declared_with_a_description(tmp_path, probe):
 
 
 def test_live_seat_comfort_equals_batch_evaluation_of_the_same_signal(tmp_path, probe):
-    from seat_occupant_sim.comfort import SubstepComfort
-    from seat_occupant_sim.seat_motion import Sinusoid
     comfort = probe.listen(RideComfort, 'occupant/ride_comfort')
     with NodeProcess(tmp_path):
         probe.wait_for(lambda: any(m.location == 'seat' and m.duration_s > 3.0 for m in comfort),
                        60, '3 s of seat comfort figures')
     live = next(m for m in comfort if m.location == 'seat' and m.duration_s > 3.0)
-    dt = 1e-4
-    samples = round(live.duration_s / dt)
-    seat = Sinusoid(5.0, 1.0).acceleration(dt * np.arange(1, samples + 1))
-    rater = SubstepComfort('Wk', dt, horizontal=False)     # the rule: substeps to 1 kHz
-    rater.update(np.column_stack((seat, seat, seat)))       # (bodies: only the seat is checked)
-    batch = rater.figures()['seat']
+    batch = batch_seat_comfort(live.duration_s)
     for name in ('a_w', 'vdv', 'mtvv', 'crest_factor'):
         assert getattr(live, name) == pytest.approx(getattr(batch, name), rel=1e-6), name
     assert live.comfort == ' / '.join(batch.comfort)

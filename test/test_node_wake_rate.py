@@ -9,11 +9,9 @@ from sensor_msgs.msg import Imu
 
 from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
-from helpers.state_replay import assert_states_follow_the_model
+from helpers.state_replay import assert_states_follow_the_model, batch_seat_comfort
 from seat_occupant_msgs.msg import OccupantState, RideComfort
-from seat_occupant_sim.comfort import SubstepComfort
 from seat_occupant_sim.ros.tick_rates import ticks_per, wake_rate_problem
-from seat_occupant_sim.seat_motion import Sinusoid
 
 STEPPING_HZ = 200.0
 WAKE_HZ = 25.0                      # 8 ticks a wake-up
@@ -86,11 +84,7 @@ def test_ticks_nothing_reads_are_stepped_together_and_give_the_same_figures(tmp_
     intervals = np.diff(stamps)
     assert intervals.max() <= 1.5 * np.median(intervals), 'a hole in the seat input'
     live = next(m for m in comfort if m.location == 'seat' and m.duration_s > 3.0)
-    dt = 1e-4
-    seat = Sinusoid(5.0, 1.0).acceleration(dt * np.arange(1, round(live.duration_s / dt) + 1))
-    rater = SubstepComfort('Wk', dt, horizontal=False)
-    rater.update(np.column_stack((seat, seat, seat)))       # (bodies: only the seat is checked)
-    batch = rater.figures()['seat']
+    batch = batch_seat_comfort(live.duration_s)
     for name in ('a_w', 'vdv', 'mtvv', 'crest_factor'):
         assert getattr(live, name) == pytest.approx(getattr(batch, name), rel=1e-6), name
 

@@ -197,17 +197,24 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         for back in range(self._ticks_per_wake() - 1, -1, -1):
             tick_ns = now_ns - back * period_ns
             due = self.outputs.due(tick_ns)
-            state_due = self._state_due(tick_ns)
-            if back and not state_due and not any(d.reads_model for d in due) \
-                    and self._same_seat_frequency(tick_ns):
-                merged += 1
-            else:
-                stepped |= self._tick(tick_ns, state_due, merged * self._period())
-                merged = 0
-            for output in due:
-                self._run_output(output.callback)
+            state_due = None                # the last tick: decided on the stamp it steps to
+            if back:
+                at = self._model_time_at(tick_ns)
+                state_due = self._state_due_at(self.planner.stamp_ns(at))
+                if not state_due and not any(d.reads_model for d in due) \
+                        and self._same_seat_frequency(at):
+                    merged += 1
+                    self._run_outputs(due)
+                    continue
+            stepped |= self._tick(tick_ns, state_due, merged * self._period())
+            merged = 0
+            self._run_outputs(due)
         if stepped:
             self.tick_stats.tick(start, time.perf_counter(), self._wake_period())
+
+    def _run_outputs(self, due) -> None:
+        for output in due:
+            self._run_output(output.callback)
 
     def _run_output(self, callback) -> None:
         try:
@@ -228,26 +235,24 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         return self.sim.time + self.dt * self.planner.steps_to(self._model_clock_ns(now_ns),
                                                                self.sim.time)
 
-    def _state_due(self, now_ns: int) -> bool:
-        """Whether the tick at ``now_ns`` publishes a state (its stamp starts a state period)."""
+    def _state_due_at(self, stamp_ns: int) -> bool:
+        """Whether a tick ending at ``stamp_ns`` publishes a state (it starts a state period)."""
         if not self.started or not self.state_heard:
             return False
-        if self.state_cadence is None:
-            return True
-        return self.state_cadence.due(self.planner.stamp_ns(self._model_time_at(now_ns)))
+        return self.state_cadence is None or self.state_cadence.due(stamp_ns)
 
-    def _same_seat_frequency(self, now_ns: int) -> bool:
-        """Whether the tick after the one at ``now_ns`` starts with the seat frequency the
-        model steps with now (the heart-rate law follows it, set once per step call)."""
+    def _same_seat_frequency(self, model_time: float) -> bool:
+        """Whether the tick after one ending at ``model_time`` starts with the seat frequency
+        the model steps with now (the heart-rate law follows it, set once per step call)."""
         if self.source is None or not self.started:
             return True
-        return self.source.frequency_hz(self._model_time_at(now_ns)) == \
-            self.source.frequency_hz(self.sim.time)
+        return self.source.frequency_hz(model_time) == self.source.frequency_hz(self.sim.time)
 
-    def _tick(self, now_ns: int, state_due: bool, merged_s: float) -> bool:
+    def _tick(self, now_ns: int, state_due: bool | None, merged_s: float) -> bool:
         """One period's model step (and ``merged_s`` of ticks left to it), whether the model
-        stepped; an unexpected error is reported and the model restarted, never allowed to
-        end the node."""
+        stepped; ``state_due`` as foreseen for the tick, None to decide on the stamp it steps
+        to. An unexpected error is reported and the model restarted, never allowed to end the
+        node."""
         try:
             return self._step_to_clock(now_ns, state_due, merged_s)
         except Exception:  # noqa: BLE001 - a live node reports and goes on
@@ -259,7 +264,7 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
             self._reset_state()
             return False
 
-    def _step_to_clock(self, now_ns: int, state_due: bool, merged_s: float) -> bool:
+    def _step_to_clock(self, now_ns: int, state_due: bool | None, merged_s: float) -> bool:
         """Advance the model to clock time ``now_ns``, publish the state if due; whether it
         stepped."""
         now_ns = self._model_clock_ns(now_ns)
@@ -294,6 +299,8 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         self._add_comfort_rows(seat_ends, accel, floor_ends)
         seat_now = self.seat_now = self._seat_kinematics(seat)
         stamp_ns = self.planner.stamp_ns(self.sim.time)
+        if state_due is None:
+            state_due = self._state_due_at(stamp_ns)
         if state_due:
             self.state_pub.publish(self.state_bytes.fill(
                 stamp_ns, self.sim.time, seat_now, self.sim.displacement, self.sim.velocity,

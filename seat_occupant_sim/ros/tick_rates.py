@@ -1,8 +1,8 @@
 """Rates counted in whole ticks: occupant/state's (state.rate_hz) and the stepping thread's
 wake-ups (stepping.wake_rate_hz). No ROS import: the rules are tested alone.
 
-Publishing the state is most of what a tick costs at high stepping rates (one DDS delivery a
-tick), while a plot or a controller seldom needs the state at the stepping rate. The state
+Publishing the state is one DDS delivery a tick (docs/performance.md has what it costs at
+each stepping rate), while a plot or a controller seldom needs the state at the stepping rate. The state
 is decimated on its stamps (model time), by the output cadence every other output follows
 (seat_occupant_sim.cadence), so the states are evenly spaced in model time whatever the
 wall clock did. The rate must divide the stepping rate: otherwise the states would fall on

@@ -1,9 +1,11 @@
-"""The default node's states (config/occupant.yaml: a 5 Hz, 1 g sinusoid) stepped again by
-the model core, from the first one heard to each next, to hold the node's values to it."""
+"""The default node's outputs (config/occupant.yaml: a 5 Hz, 1 g sinusoid) computed again by
+the model core, to hold the node's values to it: its states stepped again from the first one
+heard to each next, its seat comfort rated in one batch."""
 
 import numpy as np
 import pytest
 
+from seat_occupant_sim.comfort import SubstepComfort
 from seat_occupant_sim.model import load_config_file, Simulator
 from seat_occupant_sim.model.forcing import heart_rate_hz, PHASE_WRAP_BEATS
 from seat_occupant_sim.model.simulator import SimState
@@ -32,3 +34,13 @@ def assert_states_follow_the_model(states: list, backend: str) -> None:
                               (msg.relative_displacement, sim.displacement)):
             scale = np.abs(offline).max()
             assert np.allclose(live, offline, rtol=1e-12, atol=1e-12 * scale), msg.sim_time
+
+
+def batch_seat_comfort(duration_s: float):
+    """The seat's comfort figures of the default sinusoid over ``duration_s``, its substeps
+    rated in one batch by the node's rule (substeps to 1 kHz)."""
+    dt = 1e-4
+    seat = Sinusoid(5.0, 1.0).acceleration(dt * np.arange(1, round(duration_s / dt) + 1))
+    rater = SubstepComfort('Wk', dt, horizontal=False)
+    rater.update(np.column_stack((seat, seat, seat)))       # (bodies: only the seat is checked)
+    return rater.figures()['seat']
