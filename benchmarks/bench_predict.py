@@ -183,6 +183,8 @@ def main() -> None:
                         help='candidates in each batch request')
     parser.add_argument('--rate', type=float, default=500.0, help='node publish_rate_hz')
     parser.add_argument('--seconds', type=float, default=10.0, help='quiet and burst windows')
+    parser.add_argument('--nice', type=int, default=None,
+                        help="the node's prediction.nice (default: the shipped YAML's)")
     parser.add_argument('--realtime-priority', type=int, default=10,
                         help='stepping.realtime_priority of the second node run')
     args = parser.parse_args()
@@ -198,7 +200,7 @@ def main() -> None:
     one, batch = request_of(candidates(1)), request_of(candidates(args.batch_candidates))
     try:
         for priority in (0, args.realtime_priority):
-            with running_node(client, args.rate, priority) as scheduling:
+            with running_node(client, args.rate, priority, args.nice) as scheduling:
                 print(f'node at {args.rate:g} Hz, stepping thread {scheduling}:')
                 latencies(client, one, batch, args)
                 print(f'  windows of {args.seconds:g} s (node\'s own counts; states = received '
@@ -211,13 +213,16 @@ def main() -> None:
 
 
 @contextlib.contextmanager
-def running_node(client: Client, rate_hz: float, realtime_priority: int):
-    """The installed node with the shipped YAML, running for 3 s; gives its scheduling as it
-    reports it."""
+def running_node(client: Client, rate_hz: float, realtime_priority: int, nice: int | None):
+    """The installed node with the shipped YAML (and prediction.nice, if given), running for
+    3 s; gives its scheduling as it reports it."""
+    overrides = [f'publish_rate_hz:={rate_hz}', 'log.ratios_period_s:=0.0',
+                 f'stepping.realtime_priority:={realtime_priority}']
+    if nice is not None:
+        overrides.append(f'prediction.nice:={nice}')
     node = subprocess.Popen([str(NODE), '--ros-args', '--params-file',
-                             str(ROOT / 'config' / 'occupant.yaml'), '-p',
-                             f'publish_rate_hz:={rate_hz}', '-p', 'log.ratios_period_s:=0.0',
-                             '-p', f'stepping.realtime_priority:={realtime_priority}'],
+                             str(ROOT / 'config' / 'occupant.yaml')]
+                            + [arg for value in overrides for arg in ('-p', value)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     try:
         client.reports.clear()

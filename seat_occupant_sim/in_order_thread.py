@@ -3,7 +3,7 @@
 The MCAP writer compresses and writes its chunks on one, the offline engine rates comfort on
 another beside the model: work whose order matters and whose caller must not lose a failure.
 A failure is kept and raised to the producer at its next hand-over and ``drain``; the jobs
-after it are not run.
+after it are not run, but handed to ``skipped`` with it (a job someone waits on must hear why).
 """
 
 from __future__ import annotations
@@ -16,8 +16,10 @@ from collections.abc import Callable
 class InOrderThread:
     """``submit`` queues a job for ``run`` (at most ``depth`` waiting); ``drain`` waits for all."""
 
-    def __init__(self, run: Callable[[object], None], depth: int, name: str) -> None:
+    def __init__(self, run: Callable[[object], None], depth: int, name: str,
+                 skipped: Callable[[object, BaseException], None] | None = None) -> None:
         self._run_job = run
+        self._skipped = skipped
         self._queue: queue.Queue = queue.Queue(depth)
         self._error: BaseException | None = None
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
@@ -46,6 +48,8 @@ class InOrderThread:
                     return
                 if self._error is None:
                     self._run_job(job)
+                elif self._skipped is not None:
+                    self._skipped(job, self._error)
             except BaseException as error:         # handed to the producer, not lost
                 self._error = error
             finally:

@@ -3,6 +3,10 @@ the command line and bad logs."""
 
 import hashlib
 import json
+import resource
+import signal
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -30,6 +34,12 @@ def reference():
 @pytest.fixture(scope='module')
 def log(tmp_path_factory):
     return imu_log(tmp_path_factory.mktemp('foreign') / 'drive', count=3000)
+
+
+@pytest.fixture(scope='module')
+def long_log(tmp_path_factory):
+    """20 s at 1 kHz: several of the replay's batches."""
+    return imu_log(tmp_path_factory.mktemp('long') / 'drive', count=20_000)
 
 
 def _digest(path) -> str:
@@ -88,6 +98,45 @@ def test_state_values_are_what_the_offline_driver_computes(log, tmp_path):
                    .iter_decoded_messages(topics=['/occupant/state'])]
     assert np.array_equal(np.array([m.acceleration for m in decoded]), expected)
     assert decoded[-1].sim_time == pytest.approx(2.999)
+
+
+def test_an_interrupted_replay_keeps_every_answered_batch_in_out(long_log, tmp_path):
+    """Ctrl-C during a replay: OUT is finalised with every batch the model answered, those
+    still waiting for OUT's thread (and their comfort figures) too."""
+    answered = []
+
+    def interrupt_at_the_second(_log_seconds):
+        if len(answered) == 2:
+            raise KeyboardInterrupt
+    out = tmp_path / 'out.mcap'
+    with pytest.raises(KeyboardInterrupt):
+        run_replay(long_log, PARAMS, INTEGRATION, axis='z', options=ReplayOptions(out=out),
+                   progress=interrupt_at_the_second,
+                   taps=[lambda r: answered.append(int(r.state_t_ns[-1]))])
+    with AnyReader([out]) as reader:                   # it opens: summary and footer written
+        states = [c for c in reader.connections if c.topic == '/occupant/state']
+        comfort = [reader.deserialize(raw, c.msgtype).header.stamp for c, _, raw
+                   in reader.messages() if c.topic == '/occupant/ride_comfort']
+        last_state = max(reader.deserialize(raw, c.msgtype).header.stamp.sec * 10**9
+                         + reader.deserialize(raw, c.msgtype).header.stamp.nanosec
+                         for c, _, raw in reader.messages(connections=states))
+    assert last_state == answered[-1] and states[0].msgcount < 20_000
+    in_last_batch = [s for s in comfort if answered[0] < s.sec * 10**9 + s.nanosec]
+    assert in_last_batch                          # the held batch's comfort messages too
+
+
+def test_out_that_cannot_grow_is_a_clear_error_not_a_hang(long_log, tmp_path):
+    """A write refused midway (a file size limit, refused as a full disk refuses): the replay
+    ends with the error, raised from OUT's thread on the main one, and the command says so."""
+    def limit_file_size():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)      # EFBIG instead of the signal
+        resource.setrlimit(resource.RLIMIT_FSIZE, (100_000, 100_000))
+    done = subprocess.run([sys.executable, '-m', 'seat_occupant_sim.cli', 'replay', str(long_log),
+                           '--out', str(tmp_path / 'out.mcap'), '--no-progress'],
+                          preexec_fn=limit_file_size, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 1, done.stderr
+    assert 'File too large' in done.stderr
 
 
 def test_summary_ratios_and_comfort(log, reference):

@@ -61,3 +61,38 @@ def test_an_error_on_the_thread_reaches_the_caller_and_stops_the_metering():
             background.update(np.zeros((100, 3)))
     finally:
         background.close()
+
+
+def test_figures_at_cuts_equal_the_meters_in_line_read_there():
+    """figures_at gives, for each cut inside a block, what the meters in line give read at
+    that row; the caller queues every block before it asks for the first figures."""
+    rows = substep_rows()
+    rng = np.random.default_rng(3)
+    in_line = SubstepComfort('Wk', DT, horizontal=False)
+    background = BackgroundComfort(SubstepComfort('Wk', DT, horizontal=False))
+    try:
+        later, expected = [], []
+        for block in blocks(rows):
+            cuts = sorted(set(rng.integers(0, len(block) + 1, size=3).tolist()))
+            done, seen = 0, []
+            for cut in cuts:
+                in_line.update(block[done:cut])
+                seen.append(in_line.figures())
+                done = cut
+            in_line.update(block[done:])
+            later.append(background.figures_at(block, cuts))
+            expected.append(seen)
+        assert [future.result(timeout=60) for future in later] == expected
+        assert background.wait().figures() == in_line.figures()
+    finally:
+        background.close()
+
+
+def test_a_failure_on_the_thread_reaches_the_figures_waited_for():
+    background = BackgroundComfort(SubstepComfort('Wk', DT, horizontal=False))
+    try:
+        failing = background.figures_at(np.full((100, 3), np.nan), [100])   # NaN: refused
+        with pytest.raises(ValueError, match='NaN'):
+            failing.result(timeout=60)
+    finally:
+        background.close()

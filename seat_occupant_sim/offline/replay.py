@@ -26,6 +26,7 @@ import math
 import os
 import time
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Future
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -46,11 +47,12 @@ from seat_occupant_sim.comfort.health import assess_meter_figures, message_field
 from seat_occupant_sim.comfort.report import ComfortReport, LocationFigures, build_report
 from seat_occupant_sim.comfort.seat_value import published_seat_values
 from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
+from seat_occupant_sim.in_order_thread import InOrderThread
 from seat_occupant_sim.model import BODY_NAMES, IntegrationParams, ModelParams, Simulator
 from seat_occupant_sim.model.running_ratios import RunningRatios
 from seat_occupant_sim.model.seats import seat_text
 from seat_occupant_sim.model.step import step_end_problems
-from seat_occupant_sim.offline.driver import simulate_samples
+from seat_occupant_sim.offline.driver import SampleResponse, simulate_samples
 from seat_occupant_sim.offline.replay_markers import MarkerStream
 from seat_occupant_sim.read_ahead import read_ahead
 from seat_occupant_sim.seat_motion import SeatFrame
@@ -58,6 +60,7 @@ from seat_occupant_sim.seat_motion.seat_position import SeatPosition, seat_posit
 from seat_occupant_sim.visual.marker_geometry import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
 READ_AHEAD_BLOCKS = 4     # blocks read ahead of the model (of the log's block_size samples)
+QUEUED_BATCHES = 2        # answered batches waiting for OUT's thread: memory stays flat
 
 
 @dataclass(frozen=True)
@@ -283,6 +286,29 @@ def run_replay(path: str | Path, params: ModelParams, integration: IntegrationPa
     return replay.summary(time.perf_counter() - started, startup_s)
 
 
+@dataclass
+class _Periodic:
+    """The ratio and comfort messages due in a batch, as (after row, channel, payload);
+    a comfort cut is (row, None, (stamp, cut)) until ``figures`` (a Future of the meters'
+    figures at each cut, worked out on the comfort thread) is in."""
+
+    before: list                  # due before the batch's first row, at ``before_log_time``
+    after: list
+    figures: Future
+    before_log_time: int | None
+
+
+@dataclass
+class _Batch:
+    """An answered batch (a SampleResponse) for OUT, with its input rows' log times and
+    payloads and the messages due in it."""
+
+    response: SampleResponse
+    payloads: list[bytes] | np.ndarray
+    log_times: np.ndarray
+    periodic: _Periodic
+
+
 class _Replay:
     """One pass: feeds the driver, pairs its answers with the input rows, writes and meters."""
 
@@ -309,6 +335,10 @@ class _Replay:
         self.origin: int | None = None
         self.first_log_time_ns: int | None = None
         self.last_row: tuple[int, int] | None = None     # (state stamp, log time) of last row
+        # OUT is written on a thread of its own (_write), batch after batch: the model steps
+        # on while a batch is encoded and framed and its comfort figures are waited for (the
+        # main thread waited for them at every comfort message)
+        self.writing: InOrderThread | None = None
 
     def run(self) -> None:
         run = simulate_samples(self.sim, self._feed(), frame=self.frame, position=self.position,
@@ -318,18 +348,22 @@ class _Replay:
                 self._answer(response)
         except _Stop:
             pass
-        finally:
+        finally:         # stopped, even by Ctrl-C, OUT keeps every batch the model answered
             if self.metering is not None:
                 self.metering.close()
+            if self.writing is not None:
+                self.writing.stop()
+        if self.writing is not None:
+            self.writing.drain()                      # its failure (a full disk) is raised
         self.driver_problems = list(run.problems) + self.driver_problems
         if self.last_row is not None:
             self._flush_periodic()
 
-    def _meter(self, rows: np.ndarray) -> None:
-        """Rows to the meters, rated on their thread while the model steps on."""
+    def _comfort_thread(self) -> BackgroundComfort:
+        """The meters on their thread, rating rows while the model steps on (from the first)."""
         if self.metering is None:
             self.metering = BackgroundComfort(self.meters)
-        self.metering.update(rows)
+        return self.metering
 
     def _metered(self) -> SubstepComfort:
         """The meters with every row so far in them."""
@@ -399,36 +433,29 @@ class _Replay:
             self.origin = int(r.state_t_ns[0])
         self.samples += len(r.t_ns)
         self.whole.update(r.ratio_seat, r.acceleration)
-        inserts = self._periodic(r, log_times)
+        periodic = self._periodic(r, log_times)
         for tap in self.taps:
             tap(r)
         self.last_row = (int(r.state_t_ns[-1]), int(log_times[-1]))
         if self.outputs is not None:
-            out = self.outputs
-            state = out.layout.encode(
-                r.state_t_ns, sim_time=(r.state_t_ns - self.origin) * 1e-9,
-                seat_displacement=r.seat_displacement, seat_velocity=r.seat_velocity,
-                seat_acceleration=r.seat_acceleration, displacement=r.displacement,
-                velocity=r.velocity, acceleration=r.acceleration,
-                relative_displacement=r.relative_displacement)
-            if out.markers is not None:
-                inserts += out.markers.inserts(r)
-            out.writer.write_rows([out.input_id, out.state_id], [payloads, state], log_times,
-                                  after=inserts)
+            if self.writing is None:
+                self.writing = InOrderThread(self._write, QUEUED_BATCHES, 'out')
+            self.writing.submit(_Batch(r, payloads, log_times, periodic))
         if self.progress is not None:
             self.progress((int(r.t_ns[-1]) - int(self.log.stats.first_t_ns or r.t_ns[0])) * 1e-9)
 
-    def _periodic(self, r, log_times: np.ndarray) -> list[tuple[int, int, bytes]]:
-        """Update ratios and comfort meters; messages due, as (after row, channel, payload)."""
+    def _periodic(self, r, log_times: np.ndarray) -> _Periodic | None:
+        """Update ratios and comfort meters; the messages due (None for a summary)."""
         comfort = r.substeps.rows[:, :self.meters.channels]  # no horizontals: not rated
         if self.outputs is None:        # a summary: no messages, so no periods to cut at
-            self._meter(comfort)
-            return []
+            self._comfort_thread().update(comfort)
+            return None
         # substep k ends at grid point k0 + k + 1; sample row i sits on grid point of state_t_ns
         sub_end_ns = int(r.state_t_ns[-1]) - (len(comfort) - 1 - np.arange(len(comfort))) \
             * round(self.sim.dt * 1e9)
         sub_lo, half_step = 0, round(self.sim.dt * 0.5e9)
-        inserts: list[tuple[int, int, bytes]] = []
+        inserts: list[tuple[int, int | None, object]] = []
+        cuts: list[int] = []                  # substep rows metered before each comfort cut
         for kind, cadence in (('ratios', self.ratio_cadence), ('comfort', self.comfort_cadence)):
             lo, due = 0, []
             for row in cadence.starts(r.t_ns).tolist() + [len(r.t_ns)]:
@@ -436,26 +463,51 @@ class _Replay:
                     if kind == 'ratios':
                         self.ratios.update((int(r.state_t_ns[row - 1]) - self.origin) * 1e-9,
                                            r.ratio_seat[lo:row], r.acceleration[lo:row])
-                    else:
-                        sub_hi = (len(comfort) if row == len(r.t_ns) else int(np.searchsorted(
-                            sub_end_ns, int(r.state_t_ns[row - 1]) + half_step, side='right')))
-                        self._meter(comfort[sub_lo:sub_hi])
-                        sub_lo = sub_hi
+                    elif row < len(r.t_ns):
+                        sub_lo = int(np.searchsorted(
+                            sub_end_ns, int(r.state_t_ns[row - 1]) + half_step, side='right'))
                     lo = row
                 if row < len(r.t_ns):
                     stamp = int(r.state_t_ns[row - 1]) if row else self.last_row[0]
                     if kind == 'ratios':                 # encoded together, below
                         due.append((row - 1, stamp, self._ratio_values()))
-                    else:
-                        inserts += [(row - 1, channel, payload)
-                                    for channel, payload in self._comfort_messages(stamp)]
+                    else:        # its messages once the figures there are in (_write)
+                        inserts.append((row - 1, None, (stamp, len(cuts))))
+                        cuts.append(sub_lo)
             if due:
                 inserts += [(row, self.outputs.ratios_id, payload) for (row, _, _), payload
                             in zip(due, self._ratio_messages([tick[1:] for tick in due]))]
-        before = [i for i in inserts if i[0] < 0]           # due before this batch's first row
-        for _, channel, payload in before:
-            self.outputs.writer.write(channel, payload, self.last_row[1])
-        return [i for i in inserts if i[0] >= 0]
+        return _Periodic(before=[i for i in inserts if i[0] < 0],     # due before the first row
+                         after=[i for i in inserts if i[0] >= 0],
+                         figures=self._comfort_thread().figures_at(comfort, cuts),
+                         before_log_time=self.last_row[1] if self.last_row else None)
+
+    def _write(self, batch: _Batch) -> None:
+        """A batch's messages into OUT (on OUT's thread): its input and state rows with the
+        ratio, comfort and marker messages due among them, in log time, as the node publishes
+        them."""
+        out, periodic, r = self.outputs, batch.periodic, batch.response
+        state = out.layout.encode(
+            r.state_t_ns, sim_time=(r.state_t_ns - self.origin) * 1e-9,
+            seat_displacement=r.seat_displacement, seat_velocity=r.seat_velocity,
+            seat_acceleration=r.seat_acceleration, displacement=r.displacement,
+            velocity=r.velocity, acceleration=r.acceleration,
+            relative_displacement=r.relative_displacement)
+        after = periodic.after + (out.markers.inserts(r) if out.markers is not None else [])
+        figures = periodic.figures.result()
+
+        def resolved(inserts):
+            for row, channel, payload in inserts:
+                if channel is None:                  # a comfort cut: (stamp, its figures)
+                    stamp, cut = payload
+                    yield from ((row, channel, message) for channel, message
+                                in self._comfort_payloads(stamp, figures[cut]))
+                else:
+                    yield row, channel, payload
+        for _, channel, payload in resolved(periodic.before):
+            out.writer.write(channel, payload, periodic.before_log_time)
+        out.writer.write_rows([out.input_id, out.state_id], [batch.payloads, state],
+                              batch.log_times, after=list(resolved(after)))
 
     def _ratio_values(self) -> tuple:
         """The running ratios now, as the message carries them."""
@@ -473,11 +525,11 @@ class _Replay:
             seat_rms=_published(seat_rms), sample_count=count)
         return [row.tobytes() for row in rows]
 
-    def _comfort_messages(self, stamp_ns: int) -> list[tuple[int, bytes]]:
-        """The comfort messages (one per location) and the health exposure at ``stamp_ns``."""
+    def _comfort_payloads(self, stamp_ns: int, every: dict) -> list[tuple[int, bytes]]:
+        """(channel, payload) of the comfort messages and health exposure of figures ``every``
+        (SubstepComfort.figures) at ``stamp_ns``."""
         out = self.outputs
         messages = []
-        every = self._metered().figures()
         seat_values = published_seat_values(every)
         for location, figures in every.items():
             layout = out.comfort_layout(location, figures.weighting, figures.comfort_text)
@@ -497,7 +549,8 @@ class _Replay:
         stamp, log_time = self.last_row
         messages = [(self.outputs.ratios_id, payload) for payload in
                     self._ratio_messages([(stamp, self._ratio_values())])]
-        for channel, payload in messages + self._comfort_messages(stamp):
+        for channel, payload in messages + self._comfort_payloads(stamp,
+                                                                  self._metered().figures()):
             self.outputs.writer.write(channel, payload, log_time)
 
     def summary(self, wall_s: float, startup_s: float) -> ReplaySummary:

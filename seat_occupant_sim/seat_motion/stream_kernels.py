@@ -1,7 +1,9 @@
 """Compiled interpolation of a SampleStream on a uniform grid (numba; AOT-exported in model/aot.py).
 
 np.interp searches the samples for every point; the model's grid is uniform and sorted,
-so one walk through both is enough. A module of its own so
+so one walk through both is enough, and each interval's slope (np.interp's own expression,
+so the same bits) is worked out once for the several grid points inside it: the division
+was most of a point's cost. A module of its own so
 that a process using the ahead-of-time build never imports numba.
 """
 
@@ -28,11 +30,13 @@ def interp_grid(t, a, k0, per, dt, out):
     while j < m - 2 and t[j + 1] < k0 * dt:     # samples before the grid do not count
         j += 1
     widest = 0.0
+    slope = (a[j + 1] - a[j]) / (t[j + 1] - t[j])
     for i in range(n):
         x = (k0 + per * i) * dt
-        while j < m - 2 and t[j + 1] < x:
-            widest = max(widest, t[j + 1] - t[j])
-            j += 1
-        slope = (a[j + 1] - a[j]) / (t[j + 1] - t[j])
+        if j < m - 2 and t[j + 1] < x:
+            while j < m - 2 and t[j + 1] < x:
+                widest = max(widest, t[j + 1] - t[j])
+                j += 1
+            slope = (a[j + 1] - a[j]) / (t[j + 1] - t[j])
         out[i] = slope * (x - t[j]) + a[j]
     return max(widest, t[j + 1] - t[j])
