@@ -1,8 +1,9 @@
-"""A log read on a thread of its own, a few blocks ahead of the engine that consumes them.
+"""Items made on a thread of their own, a few ahead of the engine that consumes them.
 
-Reading and decoding a log is a share of an offline replay that waits for nothing the model
-computes, and the compiled kernels let the GIL go while they step: on a second thread the
-next blocks are read while the model steps the current one. The blocks come out in their
+Reading and decoding a log, and making its readings seat motion (the offline driver's
+cleaning, seat position and levelling), are shares of an offline replay that wait for
+nothing the model computes, and the compiled kernels let the GIL go while they step: on
+other threads the next blocks are read and made ready while the model steps the current one. The blocks come out in their
 order and a failure of the reader where it happened (after the blocks read before it); a
 consumer that stops early stops the reader, and the reader's generator is closed on its own
 thread (the one that ran it).

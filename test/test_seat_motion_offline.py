@@ -8,7 +8,8 @@ import pytest
 
 from seat_occupant_sim.model import IntegrationParams, load_preset, run_sweep, Simulator
 from seat_occupant_sim.offline.driver import simulate_samples
-from seat_occupant_sim.seat_motion import SampleStream, SeatIntegrator, Sinusoid
+from seat_occupant_sim.seat_motion import SampleStream, SeatFrame, SeatIntegrator, Sinusoid
+from seat_occupant_sim.seat_motion.seat_position import SeatPosition
 
 T0 = 1_700_000_000_000_000_000
 MS = 1_000_000
@@ -199,3 +200,34 @@ def test_substeps_per_batch_are_bounded_at_a_low_input_rate(params, integration)
     assert sum(len(r.substeps.seat) for r in split) == steps
     for field in ('state_t_ns', 'acceleration', 'relative_displacement', 'seat_velocity'):
         assert np.array_equal(joined(split, field), joined(whole, field)), field
+
+
+def test_seat_motion_made_ahead_on_its_thread_gives_every_answer_bit_for_bit(params,
+                                                                             integration):
+    """prepare_ahead: the readings cleaned, moved to the seat and levelled on a thread of
+    their own, pieces ahead of the model, give what the driver gives in line: six-axis
+    readings with gravity (the vertical searched for), a bad sample, a gap that restarts."""
+    stamps, vertical = sampled(Sinusoid(4.0, 1.2), 40.0, jitter=0.3, seed=5)
+    stamps[25_000:] += 3_000_000_000                    # 3 s without samples: a restart
+    rng = np.random.default_rng(6)
+    readings = np.column_stack([0.3 * rng.standard_normal(stamps.size),
+                                0.2 * rng.standard_normal(stamps.size), vertical + 9.80665,
+                                0.05 * rng.standard_normal((stamps.size, 3))])
+    readings[1234, 2] = np.nan
+
+    def answers(ahead: int):
+        run = simulate_samples(Simulator(params, integration), chunked(stamps, readings, 7000),
+                               frame=SeatFrame('auto'),
+                               position=SeatPosition((0.4, 0.3, 0.0)),
+                               substeps=True, prepare_ahead=ahead)
+        responses = [(r, r.substeps.rows.copy()) for r in run]   # rows: the driver's buffer
+        return run, responses
+    (in_line, expected), (ahead, got) = answers(0), answers(3)
+    assert len(got) == len(expected) > 5
+    for (r, rows), (e, e_rows) in zip(got, expected):
+        for name in ('t_ns', 'row', 'state_t_ns', 'seat_acceleration', 'acceleration',
+                     'displacement', 'velocity', 'seat_displacement'):
+            np.testing.assert_array_equal(getattr(r, name), getattr(e, name))
+        np.testing.assert_array_equal(rows, e_rows)
+    assert ahead.problems == in_line.problems and any('gap' in p for p in ahead.problems)
+    assert ahead.frame.describe() == in_line.frame.describe()

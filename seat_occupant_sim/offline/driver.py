@@ -48,6 +48,7 @@ import numpy as np
 
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.substep_comfort import COMFORT_BODIES
+from seat_occupant_sim.read_ahead import read_ahead
 from seat_occupant_sim.seat_motion.sample_cleaner import SampleCleaner
 from seat_occupant_sim.seat_motion.sample_stream import SampleStream
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
@@ -118,13 +119,16 @@ def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
                      max_abs_accel_m_s2: float = contract.MAX_ABS_ACCEL_M_S2,
                      corner_hz: float = 0.1, gap_reset_s: float = DEFAULT_GAP_RESET_S,
                      reset: bool = True, substeps: bool = False,
-                     motion: bool = True) -> SampleSimulation:
+                     motion: bool = True, prepare_ahead: int = 0) -> SampleSimulation:
     """Iterable of SampleResponse batches for the log ``chunks``; its .problems fill as it runs.
 
     sim is a seat_occupant_sim.model.Simulator; reset=True starts it from rest; ``frame``
     turns (n, 3) readings into seat motion (a default SeatFrame, vertical auto, if None);
     ``position`` moves (n, 6) readings to the seat (a SeatPosition: where the seat is, what
     the angular part is; the seat at the sensor, angular velocity, if None).
+    ``prepare_ahead`` > 0: the chunks are read and made seat motion (cleaned, moved to the
+    seat, levelled: nothing the model computes) on a thread of their own, that many pieces
+    ahead of the model; ``chunks`` is then iterated on that thread.
     """
     frame = frame or SeatFrame(max_gap_s=stale_after_s)
     position = position or SeatPosition(max_gap_s=stale_after_s)
@@ -132,7 +136,7 @@ def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
                             stale_after_s=stale_after_s,
                             stale_policy=stale_policy, max_abs_accel_m_s2=max_abs_accel_m_s2,
                             corner_hz=corner_hz, gap_reset_s=gap_reset_s, reset=reset,
-                            substeps=substeps, motion=motion)
+                            substeps=substeps, motion=motion, prepare_ahead=prepare_ahead)
 
 
 class SampleSimulation:
@@ -142,7 +146,7 @@ class SampleSimulation:
                  frame: SeatFrame, position: SeatPosition, stale_after_s: float,
                  stale_policy: str,
                  max_abs_accel_m_s2: float, corner_hz: float, gap_reset_s: float, reset: bool,
-                 substeps: bool, motion: bool):
+                 substeps: bool, motion: bool, prepare_ahead: int = 0):
         if not gap_reset_s > stale_after_s:
             raise ValueError(f'gap_reset_s ({gap_reset_s!r}) must exceed stale_after_s '
                              f'({stale_after_s!r})')
@@ -156,6 +160,7 @@ class SampleSimulation:
         self.position = position
         self._substeps = substeps
         self._motion = motion
+        self._prepare_ahead = int(prepare_ahead)
         self._stream = SampleStream(_STREAM_CAPACITY, stale_after_s, stale_policy)
         self._horizontal: tuple[SampleStream, ...] | None = None     # set by the first chunk
         self._rotation: tuple[SampleStream, ...] | None = None       # (n, 6) input only
@@ -176,6 +181,25 @@ class SampleSimulation:
         if self._used:
             raise RuntimeError('a SampleSimulation runs once; call simulate_samples again')
         self._used = True
+        pieces = self._prepared()
+        if self._prepare_ahead > 0:
+            pieces = read_ahead(pieces, self._prepare_ahead, 'seat motion')
+        for kind, *piece in pieces:
+            if kind == 'columns':
+                self._open_streams(*piece)
+            elif kind == 'seat':
+                yield from self._take(*piece)
+            else:
+                self._turn(*piece)
+        yield from self._emit(flush=True)
+        self._finish()
+
+    def _prepared(self) -> Iterator[tuple]:
+        """The chunks made seat motion, in the order the model takes them: ('columns', n) at
+        each chunk, then ('seat', stamps, seat, input rows) and, for (n, 6) input, ('turn',
+        stamps, the seat's angular acceleration in its levelled axes). Nothing here reads the
+        model's state, so it may run ahead of it (prepare_ahead)."""
+        turning = False
         for t_ns, values in self._chunks:
             t_ns = np.asarray(t_ns, dtype=np.int64).reshape(-1)
             values = np.asarray(values, dtype=np.float64)
@@ -184,7 +208,8 @@ class SampleSimulation:
             if t_ns.size != values.shape[0] or values.shape[1] not in (1, 3, 6):
                 raise ValueError(f'chunk arrays do not match: {t_ns.size} stamps, values '
                                  f'{values.shape} (n, n x 3 or n x 6 expected)')
-            self._open_streams(values.shape[1])
+            yield ('columns', values.shape[1])
+            turning = turning or values.shape[1] == 6
             for start in range(0, t_ns.size, _SUBCHUNK):
                 stop = start + _SUBCHUNK
                 t_part, kept, rows = self._cleaner.clean(t_ns[start:stop], values[start:stop])
@@ -194,13 +219,9 @@ class SampleSimulation:
                 else:
                     yield from self._readings(t_part, kept, rows)
                 if self.frame.failure is not None:
-                    break
-            if self.frame.failure is not None:
-                break
-        if self._rotation is not None and self.frame.failure is None:
+                    return
+        if turning:
             yield from self._moved(*self.position.finish())
-        yield from self._emit(flush=True)
-        self._finish()
 
     def _open_streams(self, columns: int) -> None:
         """The horizontal (and angular) streams, at the first chunk that needs them."""
@@ -214,25 +235,29 @@ class SampleSimulation:
             for stream in self._rotation:
                 stream.origin_ns = self._stream.origin_ns
 
-    def _moved(self, seat, angular) -> Iterator[SampleResponse]:
+    def _moved(self, seat, angular) -> Iterator[tuple]:
         """Readings moved to the seat (SeatPosition), and the seat's angular acceleration."""
         yield from self._readings(seat.t_ns, seat.linear, seat.rows, seat.sensor)
         if self.frame.failure is not None or not angular.t_ns.size:
             return
-        alpha = angular.alpha @ seat_axes(self.frame.up, self.frame.forward_axis).T
-        origin = self._stream.origin_ns
-        keep = angular.t_ns >= origin if self._log_origin_ns is not None else \
-            np.zeros(angular.t_ns.size, dtype=bool)          # none before the segment's start
-        for column, stream in enumerate(self._rotation):
-            stream.extend(angular.t_ns[keep], alpha[keep, column])
+        yield ('turn', angular.t_ns,
+               angular.alpha @ seat_axes(self.frame.up, self.frame.forward_axis).T)
 
     def _readings(self, t_ns: np.ndarray, values: np.ndarray, rows: np.ndarray,
-                  sensor: np.ndarray | None = None) -> Iterator[SampleResponse]:
-        """Readings (n, 3) through the seat frame, or vertical values (n, 1), to the model;
+                  sensor: np.ndarray | None = None) -> Iterator[tuple]:
+        """Readings (n, 3) through the seat frame, or vertical values (n, 1), for the model;
         ``sensor``: the sensor's own readings where the seat's differ (gravity's)."""
         t_ns, seat, rows = self._seat(t_ns, values, rows, sensor)
-        if t_ns is not None:
-            yield from self._take(t_ns, seat, rows)
+        if t_ns is not None and t_ns.size:
+            yield ('seat', t_ns, seat, rows)
+
+    def _turn(self, t_ns: np.ndarray, alpha: np.ndarray) -> None:
+        """The seat's angular acceleration into its streams (none before the segment starts)."""
+        if self._log_origin_ns is None:
+            return
+        keep = t_ns >= self._stream.origin_ns
+        for column, stream in enumerate(self._rotation):
+            stream.extend(t_ns[keep], alpha[keep, column])
 
     def _seat(self, t_ns: np.ndarray, values: np.ndarray, rows: np.ndarray,
               sensor: np.ndarray | None = None):
@@ -253,8 +278,6 @@ class SampleSimulation:
     def _take(self, t_ns: np.ndarray, seat: np.ndarray,
               rows: np.ndarray) -> Iterator[SampleResponse]:
         """Queue accepted samples, restarting at long gaps, and emit what can be answered."""
-        if t_ns.size == 0:
-            return
         accel = seat[:, -1]
         if self._log_origin_ns is None:
             self._log_origin_ns = int(t_ns[0])

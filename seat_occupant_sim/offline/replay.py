@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future
@@ -60,6 +61,7 @@ from seat_occupant_sim.seat_motion.seat_position import SeatPosition, seat_posit
 from seat_occupant_sim.visual.marker_geometry import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
 READ_AHEAD_BLOCKS = 4     # blocks read ahead of the model (of the log's block_size samples)
+PREPARED_AHEAD = 4        # pieces of seat motion made ahead of the model (the driver's)
 QUEUED_BATCHES = 2        # answered batches waiting for OUT's thread: memory stays flat
 
 
@@ -320,7 +322,8 @@ class _Replay:
         self.position = SeatPosition(options.seat_position_m)
         self.taps = tuple(taps)
         self.outputs: _Outputs | None = None
-        self.pending: list[SeatBlock] = []
+        self.pending: list[SeatBlock] = []           # blocks fed whose rows are not all answered
+        self.pending_lock = threading.Lock()          # fed on the driver's thread (_feed)
         self.whole = _WholeLogRatios()
         self.ratios = RunningRatios(options.ratios_window_s)
         self.ratio_cadence = Cadence(contract.period_ns(options.ratios_rate_hz))
@@ -342,7 +345,8 @@ class _Replay:
 
     def run(self) -> None:
         run = simulate_samples(self.sim, self._feed(), frame=self.frame, position=self.position,
-                               substeps=True, motion=self.options.out is not None)
+                               substeps=True, motion=self.options.out is not None,
+                               prepare_ahead=PREPARED_AHEAD)
         try:
             for response in run:
                 self._answer(response)
@@ -370,17 +374,19 @@ class _Replay:
         return self.metering.wait() if self.metering is not None else self.meters
 
     def _feed(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-        """Blocks for the driver; their log times and payloads wait in ``pending``."""
+        """Blocks for the driver, iterated on its thread (prepare_ahead); their log times and
+        payloads wait in ``pending``, which the main thread takes from (_rows)."""
         keep = self.options.out is not None
-        for block in read_ahead(self.log.blocks(keep_payloads=keep), READ_AHEAD_BLOCKS,
-                                'log reader'):
+        for index, block in enumerate(read_ahead(self.log.blocks(keep_payloads=keep),
+                                                 READ_AHEAD_BLOCKS, 'log reader')):
             if keep and self.outputs is None:
                 self.outputs = _Outputs(self.options, self.log, self.sim.params)
-            if not self.pending and not self.rows_done:
+            if index == 0:
                 self._first_block(block)
             if self.first_log_time_ns is None and len(block.log_time_ns):
                 self.first_log_time_ns = int(block.log_time_ns[0])
-            self.pending.append(block)
+            with self.pending_lock:
+                self.pending.append(block)
             if self.meters.rotation:
                 yield block.t_ns, np.hstack((block.xyz, block.angular))
             else:
@@ -402,6 +408,10 @@ class _Replay:
     def _rows(self, rows: np.ndarray) -> tuple[np.ndarray, list[bytes] | np.ndarray | None]:
         """Log times and payloads of the input rows the driver answered (its row numbers);
         the rows it skipped (its cleaner dropped them) are counted and forgotten."""
+        with self.pending_lock:
+            return self._take_rows(rows)
+
+    def _take_rows(self, rows: np.ndarray) -> tuple[np.ndarray, list[bytes] | np.ndarray | None]:
         pending = self.pending
         index = rows - self.rows_done
         used = int(index[-1]) + 1
