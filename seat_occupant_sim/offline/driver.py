@@ -256,8 +256,10 @@ class SampleSimulation:
         if self._log_origin_ns is None:
             return
         keep = t_ns >= self._stream.origin_ns
+        if not keep.all():
+            t_ns, alpha = t_ns[keep], alpha[keep]
         for column, stream in enumerate(self._rotation):
-            stream.extend(t_ns[keep], alpha[keep, column])
+            stream.extend(t_ns, alpha[:, column])
 
     def _seat(self, t_ns: np.ndarray, values: np.ndarray, rows: np.ndarray,
               sensor: np.ndarray | None = None):
@@ -450,9 +452,11 @@ class SampleSimulation:
 
     def _substep_rows(self, count: int, width: int) -> np.ndarray:
         """The substep rows of a batch, in one buffer kept from batch to batch: fresh pages
-        for every batch cost a quarter of what the comfort decimation does with them."""
+        for every batch cost a quarter of what the comfort decimation does with them. Column
+        by column in memory (order F): each column is written whole (the seat, a body, an
+        interpolated stream), which strided rows made a cost of their own."""
         if self._rows.shape[0] < count or self._rows.shape[1] != width:
-            self._rows = np.empty((max(count, _MAX_BATCH_SUBSTEPS), width))
+            self._rows = np.empty((max(count, _MAX_BATCH_SUBSTEPS), width), order='F')
         return self._rows[:count]
 
     def _finish(self) -> None:
