@@ -3,8 +3,7 @@ the command line and bad logs."""
 
 import hashlib
 import json
-import resource
-import signal
+import shlex
 import subprocess
 import sys
 
@@ -128,13 +127,11 @@ def test_an_interrupted_replay_keeps_every_answered_batch_in_out(long_log, tmp_p
 def test_out_that_cannot_grow_is_a_clear_error_not_a_hang(long_log, tmp_path):
     """A write refused midway (a file size limit, refused as a full disk refuses): the replay
     ends with the error, raised from OUT's thread on the main one, and the command says so."""
-    def limit_file_size():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)      # EFBIG instead of the signal
-        resource.setrlimit(resource.RLIMIT_FSIZE, (100_000, 100_000))
-    done = subprocess.run([sys.executable, '-m', 'seat_occupant_sim.cli', 'replay', str(long_log),
-                           '--out', str(tmp_path / 'out.mcap'), '--no-progress'],
-                          preexec_fn=limit_file_size, capture_output=True, text=True,
-                          timeout=300)
+    command = shlex.join([sys.executable, '-m', 'seat_occupant_sim.cli', 'replay', str(long_log),
+                          '--out', str(tmp_path / 'out.mcap'), '--no-progress'])
+    # SIGXFSZ ignored (inherited through exec): a write past the limit fails with EFBIG
+    done = subprocess.run(['bash', '-c', f"trap '' XFSZ; ulimit -f 100; exec {command}"],
+                          capture_output=True, text=True, timeout=300)
     assert done.returncode == 1, done.stderr
     assert 'File too large' in done.stderr
 
