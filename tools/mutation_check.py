@@ -72,6 +72,18 @@ MUTATIONS = (
              'return _cross(a, self.r[None, :])',
              'return _cross(self.r[None, :], a)',
              ('test/test_seat_position.py',)),
+    Mutation("grid walk: an interval's slope kept past the interval",
+             'seat_occupant_sim/seat_motion/stream_kernels.py',
+             '                j += 1\n            slope = (a[j + 1] - a[j]) / (t[j + 1] - t[j])\n',
+             '                j += 1\n',
+             ('test/test_seat_motion_stream.py',)),
+    Mutation("replay: OUT's thread stopped only when the replay ends well (Ctrl-C loses batches)",
+             'seat_occupant_sim/offline/replay.py',
+             '                self.metering.close()\n            if self.writing is not None:\n'
+             '                self.writing.stop()\n        if self.writing is not None:\n',
+             '                self.metering.close()\n        if self.writing is not None:\n'
+             '            self.writing.stop()\n',
+             ('test/test_bag_replay.py',)),
 )
 
 
