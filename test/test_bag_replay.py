@@ -6,6 +6,7 @@ import json
 import shlex
 import subprocess
 import sys
+import threading
 
 import numpy as np
 import pytest
@@ -101,8 +102,10 @@ def test_state_values_are_what_the_offline_driver_computes(log, tmp_path):
 
 def test_an_interrupted_replay_keeps_every_answered_batch_in_out(long_log, tmp_path):
     """Ctrl-C during a replay: OUT is finalised with every batch the model answered, those
-    still waiting for OUT's thread (and their comfort figures) too."""
+    still waiting for OUT's thread (and their comfort figures) too, and no thread of the
+    replay is left running."""
     answered = []
+    before = set(threading.enumerate())
 
     def interrupt_at_the_second(_log_seconds):
         if len(answered) == 2:
@@ -112,6 +115,7 @@ def test_an_interrupted_replay_keeps_every_answered_batch_in_out(long_log, tmp_p
         run_replay(long_log, PARAMS, INTEGRATION, axis='z', options=ReplayOptions(out=out),
                    progress=interrupt_at_the_second,
                    taps=[lambda r: answered.append(int(r.state_t_ns[-1]))])
+    assert [t.name for t in set(threading.enumerate()) - before if t.is_alive()] == []
     with AnyReader([out]) as reader:                   # it opens: summary and footer written
         states = [c for c in reader.connections if c.topic == '/occupant/state']
         comfort = [reader.deserialize(raw, c.msgtype).header.stamp for c, _, raw
