@@ -206,9 +206,10 @@ def test_seat_motion_made_ahead_on_its_thread_gives_every_answer_bit_for_bit(par
                                                                              integration):
     """prepare_ahead: the readings cleaned, moved to the seat and levelled on a thread of
     their own, pieces ahead of the model, give what the driver gives in line: six-axis
-    readings with gravity (the vertical searched for), a bad sample, a gap that restarts."""
+    readings with gravity (the vertical searched for), a bad sample, a gap long enough to
+    restart the model (a new segment origin, which the seat's rotation streams follow)."""
     stamps, vertical = sampled(Sinusoid(4.0, 1.2), 40.0, jitter=0.3, seed=5)
-    stamps[25_000:] += 3_000_000_000                    # 3 s without samples: a restart
+    stamps[25_000:] += 12_000_000_000                   # 12 s without samples: a restart
     rng = np.random.default_rng(6)
     readings = np.column_stack([0.3 * rng.standard_normal(stamps.size),
                                 0.2 * rng.standard_normal(stamps.size), vertical + 9.80665,
@@ -229,5 +230,6 @@ def test_seat_motion_made_ahead_on_its_thread_gives_every_answer_bit_for_bit(par
                      'displacement', 'velocity', 'seat_displacement'):
             np.testing.assert_array_equal(getattr(r, name), getattr(e, name))
         np.testing.assert_array_equal(rows, e_rows)
-    assert ahead.problems == in_line.problems and any('gap' in p for p in ahead.problems)
+    assert ahead.problems == in_line.problems
+    assert any('model restarted' in p for p in ahead.problems)
     assert ahead.frame.describe() == in_line.frame.describe()
