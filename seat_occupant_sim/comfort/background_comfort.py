@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from concurrent.futures import Future
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -21,6 +22,15 @@ from seat_occupant_sim.comfort.substep_comfort import SubstepComfort
 from seat_occupant_sim.in_order_thread import InOrderThread
 
 QUEUED_BLOCKS = 4                   # jobs in flight at most: memory stays flat
+
+
+@dataclass(frozen=True)
+class _Cuts:
+    """A figures_at job: rows, the cuts to read the meters at, the Future of the figures."""
+
+    rows: np.ndarray
+    cuts: list[int]
+    figures: Future
 
 
 class BackgroundComfort:
@@ -37,7 +47,7 @@ class BackgroundComfort:
         """Queue ``rows`` and read the meters' figures after rows[:cut] for each of ``cuts``
         (ascending); a Future of the list, set on the thread (or with its failure)."""
         future: Future = Future()
-        self._thread.submit((np.array(rows), list(cuts), future))
+        self._thread.submit(_Cuts(np.array(rows), list(cuts), future))
         return future
 
     def wait(self) -> SubstepComfort:
@@ -49,25 +59,24 @@ class BackgroundComfort:
         """Meter what is queued and end the thread."""
         self._thread.stop()
 
-    def _run(self, job) -> None:
-        if isinstance(job, np.ndarray):
+    def _run(self, job: np.ndarray | _Cuts) -> None:
+        if not isinstance(job, _Cuts):
             self.meters.update(job)
             return
-        rows, cuts, future = job
         try:
             figures, done = [], 0
-            for cut in cuts:
-                self.meters.update(rows[done:cut])
+            for cut in job.cuts:
+                self.meters.update(job.rows[done:cut])
                 figures.append(self.meters.figures())
                 done = cut
-            self.meters.update(rows[done:])
+            self.meters.update(job.rows[done:])
         except BaseException as error:
-            future.set_exception(error)
+            job.figures.set_exception(error)
             raise
-        future.set_result(figures)
+        job.figures.set_result(figures)
 
 
-def _fail(job, error: BaseException) -> None:
-    """A job not run after a failure: its Future hears of the failure."""
-    if not isinstance(job, np.ndarray):
-        job[2].set_exception(error)
+def _fail(job: np.ndarray | _Cuts, error: BaseException) -> None:
+    """A job not run after a failure: a Future waited on hears of the failure."""
+    if isinstance(job, _Cuts):
+        job.figures.set_exception(error)

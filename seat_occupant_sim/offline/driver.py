@@ -451,10 +451,9 @@ class SampleSimulation:
                               floor_a if on_seat else None, travel if motion else None)
 
     def _substep_rows(self, count: int, width: int) -> np.ndarray:
-        """The substep rows of a batch, in one buffer kept from batch to batch: fresh pages
-        for every batch cost a quarter of what the comfort decimation does with them. Column
-        by column in memory (order F): each column is written whole (the seat, a body, an
-        interpolated stream), which strided rows made a cost of their own."""
+        """The substep rows of a batch, in one buffer kept from batch to batch (fresh pages
+        for every batch were a cost of their own), column by column in memory (order F):
+        each column is written whole (the seat, a body, an interpolated stream)."""
         if self._rows.shape[0] < count or self._rows.shape[1] != width:
             self._rows = np.empty((max(count, _MAX_BATCH_SUBSTEPS), width), order='F')
         return self._rows[:count]

@@ -1,10 +1,10 @@
 """Compiled interpolation of a SampleStream on a uniform grid (numba; AOT-exported in model/aot.py).
 
 np.interp searches the samples for every point; the model's grid is uniform and sorted,
-so one walk through both is enough, and each interval's slope (np.interp's own expression,
-so the same bits) is worked out once for the several grid points inside it: the division
-was most of a point's cost. A module of its own so
-that a process using the ahead-of-time build never imports numba.
+so one walk through both is enough, and each interval's slope is worked out once for the
+several grid points inside it (the same expression, so the same bits as at every point): a
+division a point was what the walk spent its time on (docs/performance.md). A module of its
+own so that a process using the ahead-of-time build never imports numba.
 """
 
 import math
