@@ -189,13 +189,13 @@ def test_memory_stays_flat_in_the_log_length(params, integration):
 def test_substeps_per_batch_are_bounded_at_a_low_input_rate(params, integration):
     """A 100 Hz chunk of 2000 samples spans 200 000 substeps: held at once, an hour's chunks
     made memory grow with the rate's gap; split, the batches give the unsplit states."""
-    from seat_occupant_sim.offline.driver import _MAX_BATCH_SUBSTEPS
+    from seat_occupant_sim.offline.seat_grid import MAX_BATCH_SUBSTEPS
     stamps, accel = sampled(Sinusoid(4.0, 1.0), 20.0, rate_hz=100.0)
     split = list(simulate_samples(Simulator(params, integration), [(stamps, accel)],
                                   substeps=True))
     whole = list(simulate_samples(Simulator(params, integration), [(stamps, accel)]))
     assert len(split) > 1
-    assert all(len(r.substeps.seat) <= _MAX_BATCH_SUBSTEPS for r in split)
+    assert all(len(r.substeps.seat) <= MAX_BATCH_SUBSTEPS for r in split)
     steps = round((stamps[-1] - stamps[0]) * 1e-9 / integration.dt)
     assert sum(len(r.substeps.seat) for r in split) == steps
     for field in ('state_t_ns', 'acceleration', 'relative_displacement', 'seat_velocity'):

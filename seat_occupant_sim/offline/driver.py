@@ -36,6 +36,11 @@ yet. How it proceeds, deterministically:
   the model and the seat integrator restart at rest and the grid restarts at the next
   sample (reported). Shorter gaps are stepped through in bounded blocks.
 
+Everything up to the seat on the model's grid (cleaning, the seat position, levelling, the
+streams, the segments and the batches) is SeatGrid's (offline/seat_grid.py): it reads only
+stamps and readings, so with prepare_ahead it runs on a thread of its own ahead of the model,
+and the stepping thread only steps, records and integrates the seat.
+
 The caller configures the Simulator (heart rate: sim.set_seat_frequency(None) for a log).
 """
 
@@ -48,19 +53,14 @@ import numpy as np
 
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.substep_comfort import COMFORT_BODIES
+from seat_occupant_sim.offline.seat_grid import (BLOCK_STEPS, MAX_BATCH_SUBSTEPS,
+                                                 MAX_LISTED_GAPS, SeatGrid)
 from seat_occupant_sim.read_ahead import read_ahead
-from seat_occupant_sim.seat_motion.sample_cleaner import SampleCleaner
-from seat_occupant_sim.seat_motion.sample_stream import SampleStream
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
 from seat_occupant_sim.seat_motion.seat_integrator import SeatIntegrator
-from seat_occupant_sim.seat_motion.seat_position import SeatPosition, seat_axes
+from seat_occupant_sim.seat_motion.seat_position import SeatPosition
 
 DEFAULT_GAP_RESET_S = contract.GAP_RESET_S
-MAX_LISTED_GAPS = 20
-_BLOCK_STEPS = 20_000            # grid steps evaluated at once (bounds memory in long gaps)
-_SUBCHUNK = 16_384               # samples taken from an input chunk at once
-_STREAM_CAPACITY = 4 * _SUBCHUNK
-_MAX_BATCH_SUBSTEPS = 65_536     # substeps of one batch (bounds its rows): memory flat at any rate
 
 
 @dataclass(frozen=True)
@@ -126,9 +126,9 @@ def simulate_samples(sim, chunks: Iterable[tuple[np.ndarray, np.ndarray]], *,
     turns (n, 3) readings into seat motion (a default SeatFrame, vertical auto, if None);
     ``position`` moves (n, 6) readings to the seat (a SeatPosition: where the seat is, what
     the angular part is; the seat at the sensor, angular velocity, if None).
-    ``prepare_ahead`` > 0: the chunks are read and made seat motion (cleaned, moved to the
-    seat, levelled: nothing the model computes) on a thread of their own, that many pieces
-    ahead of the model; ``chunks`` is then iterated on that thread.
+    ``prepare_ahead`` > 0: the chunks are read and made seat motion on the model's grid
+    (SeatGrid: nothing the model computes) on a thread of their own, that many pieces ahead
+    of the model; ``chunks`` is then iterated on that thread.
     """
     frame = frame or SeatFrame(max_gap_s=stale_after_s)
     position = position or SeatPosition(max_gap_s=stale_after_s)
@@ -154,26 +154,19 @@ class SampleSimulation:
         self._sim = sim
         self._chunks = chunks
         self._dt = float(sim.dt)
-        self._cleaner = SampleCleaner(max_abs_accel_m_s2)
-        self._gap_reset_s = float(gap_reset_s)
+        self._grid = SeatGrid(self._dt, frame=frame, position=position,
+                              stale_after_s=stale_after_s, stale_policy=stale_policy,
+                              max_abs_accel_m_s2=max_abs_accel_m_s2, gap_reset_s=gap_reset_s,
+                              reset=reset, substeps=substeps, problems=self.problems)
         self.frame = frame
         self.position = position
         self._substeps = substeps
         self._motion = motion
         self._prepare_ahead = int(prepare_ahead)
-        self._stream = SampleStream(_STREAM_CAPACITY, stale_after_s, stale_policy)
-        self._horizontal: tuple[SampleStream, ...] | None = None     # set by the first chunk
-        self._rotation: tuple[SampleStream, ...] | None = None       # (n, 6) input only
         self._integrator = SeatIntegrator(self._dt, corner_hz)
-        self._reset_model = reset
-        self._gaps = 0
-        self._log_origin_ns: int | None = None
-        self._last_stamp: int | None = None
-        self._pending_t = np.empty(0, dtype=np.int64)
-        self._pending_a = np.empty(0)
-        self._pending_row = np.empty(0, dtype=np.int64)
+        self._origin_ns = 0
         self._k = 0
-        self._current: tuple[float, float, float, np.ndarray] | None = None
+        self._current: tuple[float, float, float, np.ndarray, float] | None = None
         self._rows = np.empty((0, 0))
         self._used = False
 
@@ -181,201 +174,42 @@ class SampleSimulation:
         if self._used:
             raise RuntimeError('a SampleSimulation runs once; call simulate_samples again')
         self._used = True
-        pieces = self._prepared()
+        pieces = self._grid.pieces(self._chunks)
         if self._prepare_ahead > 0:
             pieces = read_ahead(pieces, self._prepare_ahead, 'seat motion')
+        pieces = iter(pieces)
         for kind, *piece in pieces:
-            if kind == 'columns':
-                self._open_streams(*piece)
-            elif kind == 'seat':
-                yield from self._take(*piece)
+            if kind == 'run':
+                yield self._run(*piece, blocks=pieces)
             else:
-                self._turn(*piece)
-        yield from self._emit(flush=True)
+                self._start_segment(*piece)
         self._finish()
-
-    def _prepared(self) -> Iterator[tuple]:
-        """The chunks made seat motion, in the order the model takes them: ('columns', n) at
-        each chunk, then ('seat', stamps, seat, input rows) and, for (n, 6) input, ('turn',
-        stamps, the seat's angular acceleration in its levelled axes). Nothing here reads the
-        model's state, so it may run ahead of it (prepare_ahead)."""
-        turning = False
-        for t_ns, values in self._chunks:
-            t_ns = np.asarray(t_ns, dtype=np.int64).reshape(-1)
-            values = np.asarray(values, dtype=np.float64)
-            values = values.reshape(t_ns.size, -1) if values.ndim == 2 \
-                else values.reshape(-1, 1)
-            if t_ns.size != values.shape[0] or values.shape[1] not in (1, 3, 6):
-                raise ValueError(f'chunk arrays do not match: {t_ns.size} stamps, values '
-                                 f'{values.shape} (n, n x 3 or n x 6 expected)')
-            yield ('columns', values.shape[1])
-            turning = turning or values.shape[1] == 6
-            for start in range(0, t_ns.size, _SUBCHUNK):
-                stop = start + _SUBCHUNK
-                t_part, kept, rows = self._cleaner.clean(t_ns[start:stop], values[start:stop])
-                if kept.shape[1] == 6:
-                    yield from self._moved(*self.position.push(t_part, kept[:, :3],
-                                                               kept[:, 3:], rows))
-                else:
-                    yield from self._readings(t_part, kept, rows)
-                if self.frame.failure is not None:
-                    return
-        if turning:
-            yield from self._moved(*self.position.finish())
-
-    def _open_streams(self, columns: int) -> None:
-        """The horizontal (and angular) streams, at the first chunk that needs them."""
-        def streams(count: int) -> tuple[SampleStream, ...]:
-            return tuple(SampleStream(_STREAM_CAPACITY, self._stream.stale_after_s,
-                                      self._stream.stale_policy) for _ in range(count))
-        if self._horizontal is None and columns >= 3:
-            self._horizontal = streams(2)
-        if self._rotation is None and columns == 6:
-            self._rotation = streams(3)
-            for stream in self._rotation:
-                stream.origin_ns = self._stream.origin_ns
-
-    def _moved(self, seat, angular) -> Iterator[tuple]:
-        """Readings moved to the seat (SeatPosition), and the seat's angular acceleration."""
-        yield from self._readings(seat.t_ns, seat.linear, seat.rows, seat.sensor)
-        if self.frame.failure is not None or not angular.t_ns.size:
-            return
-        yield ('turn', angular.t_ns,
-               angular.alpha @ seat_axes(self.frame.up, self.frame.forward_axis).T)
-
-    def _readings(self, t_ns: np.ndarray, values: np.ndarray, rows: np.ndarray,
-                  sensor: np.ndarray | None = None) -> Iterator[tuple]:
-        """Readings (n, 3) through the seat frame, or vertical values (n, 1), for the model;
-        ``sensor``: the sensor's own readings where the seat's differ (gravity's)."""
-        t_ns, seat, rows = self._seat(t_ns, values, rows, sensor)
-        if t_ns is not None and t_ns.size:
-            yield ('seat', t_ns, seat, rows)
-
-    def _turn(self, t_ns: np.ndarray, alpha: np.ndarray) -> None:
-        """The seat's angular acceleration into its streams (none before the segment starts)."""
-        if self._log_origin_ns is None:
-            return
-        keep = t_ns >= self._stream.origin_ns
-        if not keep.all():
-            t_ns, alpha = t_ns[keep], alpha[keep]
-        for column, stream in enumerate(self._rotation):
-            stream.extend(t_ns, alpha[:, column])
-
-    def _seat(self, t_ns: np.ndarray, values: np.ndarray, rows: np.ndarray,
-              sensor: np.ndarray | None = None):
-        """(stamps, seat (n, 3) fore-aft/lateral/vertical or (n, 1) vertical, input rows) of
-        the samples with seat motion (those read while the seat frame still searched for the
-        vertical are left out: it counts them), or Nones once the seat frame has no seat
-        axes for its settings (its failure is reported)."""
-        if values.shape[1] == 1 or not len(t_ns):
-            return t_ns, values, rows
-        seat = self.frame.transform(t_ns, values, sensor)
-        if seat is None:
-            return None, None, None
-        known = ~np.isnan(seat[:, 2])
-        if known.all():
-            return t_ns, seat, rows
-        return t_ns[known], seat[known], rows[known]
-
-    def _take(self, t_ns: np.ndarray, seat: np.ndarray,
-              rows: np.ndarray) -> Iterator[SampleResponse]:
-        """Queue accepted samples, restarting at long gaps, and emit what can be answered."""
-        accel = seat[:, -1]
-        if self._log_origin_ns is None:
-            self._log_origin_ns = int(t_ns[0])
-            self._start_segment(int(t_ns[0]), restart_model=self._reset_model)
-        previous = np.concatenate(([self._last_stamp if self._last_stamp is not None
-                                    else t_ns[0]], t_ns[:-1]))
-        gaps_s = (t_ns - previous) * 1e-9
-        self._report_gaps(previous, gaps_s)
-        restarts = set(np.flatnonzero(gaps_s > self._gap_reset_s).tolist())
-        edges = sorted({0, t_ns.size, *restarts})
-        for lo, hi in zip(edges, edges[1:]):
-            if lo in restarts:
-                yield from self._emit(flush=True)
-                self._start_segment(int(t_ns[lo]), restart_model=True)
-            self._stream.extend(t_ns[lo:hi], accel[lo:hi])
-            if self._horizontal is not None:
-                for column, stream in enumerate(self._horizontal):
-                    stream.extend(t_ns[lo:hi], seat[lo:hi, column])
-            self._pending_t = np.concatenate((self._pending_t, t_ns[lo:hi]))
-            self._pending_a = np.concatenate((self._pending_a, accel[lo:hi]))
-            self._pending_row = np.concatenate((self._pending_row, rows[lo:hi]))
-            self._last_stamp = int(t_ns[hi - 1])
-            yield from self._emit(flush=False)
-
-    def _report_gaps(self, previous: np.ndarray, gaps_s: np.ndarray) -> None:
-        stale = 'at rest' if self._stream.stale_policy == 'zero' else 'held (stale policy hold)'
-        for i in np.flatnonzero(gaps_s > self._stream.stale_after_s):
-            self._gaps += 1
-            if self._gaps > MAX_LISTED_GAPS:
-                continue
-            at = (int(previous[i]) - self._log_origin_ns) * 1e-9
-            if gaps_s[i] > self._gap_reset_s:
-                action = 'model restarted at rest at the next sample'
-            else:
-                action = f'seat held {self._stream.stale_after_s:g} s, then {stale}'
-            self.problems.append(f'gap of {gaps_s[i]:.3f} s after t = {at:.4f} s: {action}')
 
     def _start_segment(self, origin_ns: int, restart_model: bool) -> None:
         """Grid index 0 at origin_ns, with the model (optionally) and the seat at rest."""
         if restart_model:
             self._sim.reset()
         self._integrator.reset()
-        for stream in self._streams:
-            stream.clear()
-            stream.origin_ns = origin_ns
+        self._origin_ns = origin_ns
         self._k = 0
         self._current = None
 
-    def _emit(self, flush: bool) -> Iterator[SampleResponse]:
-        """Answer the queued samples whose grid point the known samples cover (all if flush)."""
-        if self._pending_t.size == 0:
-            return
-        since_origin_s = (self._pending_t - self._stream.origin_ns) * 1e-9
-        grid = np.rint(since_origin_s / self._dt).astype(np.int64)
-        if flush:
-            count = grid.size
-        else:      # every stream covers it (the angular one may lag a sample, SeatPosition)
-            newest = [stream.newest_time_s for stream in self._streams]
-            covered = (-np.inf if None in newest else min(newest)) + 1e-12
-            count = int(np.searchsorted(grid * self._dt, covered, side='right'))
-        while count:
-            take = count
-            if self._substeps:      # substeps held per batch bounded (100 Hz input: 100 each)
-                take = max(1, int(np.searchsorted(grid[:count], self._k + _MAX_BATCH_SUBSTEPS,
-                                                  side='right')))
-            response = self._run(self._pending_t[:take], self._pending_a[:take], grid[:take],
-                                 self._pending_row[:take])
-            self._pending_t = self._pending_t[take:]
-            self._pending_a = self._pending_a[take:]
-            self._pending_row = self._pending_row[take:]
-            grid, count = grid[take:], count - take
-            yield response
-
-    @property
-    def _streams(self) -> tuple[SampleStream, ...]:
-        return (self._stream,) + self._comfort_streams
-
-    @property
-    def _comfort_streams(self) -> tuple[SampleStream, ...]:
-        """What substep rows carry after the bodies: fore-aft, lateral, then angular."""
-        return (self._horizontal or ()) + (self._rotation or ())
-
-    def _seat_point(self) -> tuple[float, float, float, np.ndarray, float]:
-        """State at the current grid point when nothing has been stepped yet in this segment:
-        seat surface (acceleration, velocity, displacement), bodies, input."""
-        floor = float(self._stream.values_at(np.array([self._k * self._dt]))[0])
+    def _seat_point(self, floor: float) -> tuple[float, float, float, np.ndarray, float]:
+        """State at the current grid point when nothing has been stepped yet in this segment,
+        ``floor`` the input there: seat surface (acceleration, velocity, displacement),
+        bodies, input."""
         d, v, a = self._sim.pelvis_relative
         return (floor + a, self._integrator.velocity + v, self._integrator.displacement + d,
                 self._sim.relative_acceleration + floor + a, floor)
 
     def _run(self, t_ns: np.ndarray, accel: np.ndarray, grid: np.ndarray,
-             rows_in: np.ndarray) -> SampleResponse:
+             rows_in: np.ndarray, columns: int, start: float | None,
+             blocks: Iterator[tuple]) -> SampleResponse:
         """Step the model through the grid points of these samples, recording each state.
 
         One Simulator.advance per block of grid steps (a call per sample would cost more in
-        Python than the model does); each sample takes the state at the end of its step.
+        Python than the model does), the seat on it the next of ``blocks`` (SeatGrid's);
+        each sample takes the state at the end of its step.
         """
         count = t_ns.size
         motion = self._motion
@@ -387,12 +221,11 @@ class SampleSimulation:
             travel = np.empty((count, 2)) if on_seat else None
         sim, dt = self._sim, self._dt
         if self._current is None:
-            self._current = self._seat_point()
+            self._current = self._seat_point(start)
         rows = None
         if self._substeps:
             rows = self._substep_rows(max(0, int(grid[-1]) - self._k),
-                                      len(COMFORT_BODIES) + 1 + on_seat
-                                      + len(self._comfort_streams))
+                                      len(COMFORT_BODIES) + 1 + on_seat + columns)
         i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
         seat_a[:i], body_a[:i], floor_a[:i] = (self._current[0], self._current[3],
                                                self._current[4])
@@ -402,9 +235,9 @@ class SampleSimulation:
         done = 0
         while i < count:
             first = self._k
-            last = min(first + _BLOCK_STEPS, int(grid[-1]))
+            last = min(first + BLOCK_STEPS, int(grid[-1]))
             m = last - first
-            seat = self._stream.values_on_grid(first, 0.5, 2 * m + 1, dt)
+            _, seat, streams = next(blocks)
             j = int(np.searchsorted(grid, last, side='right'))
             steps = grid[i:j] - first                               # 1 .. last - first
             if motion:
@@ -420,8 +253,7 @@ class SampleSimulation:
                 if on_seat:
                     block[:, streams_at] = seat[2::2]
                     streams_at += 1
-                for column, stream in enumerate(self._comfort_streams, streams_at):
-                    stream.values_on_grid(first + 1, 1.0, m, dt, out=block[:, column])
+                block[:, streams_at:] = streams
                 done += m
             seat_a[i:j] = surface[steps - 1]
             floor_a[i:j] = seat[2 * steps]
@@ -438,10 +270,8 @@ class SampleSimulation:
             self._current = (float(surface[-1]), self._integrator.velocity + v,
                              self._integrator.displacement + d, body[-1].copy(),
                              float(seat[-1]))
-            for stream in self._streams:
-                stream.drop_before(last * dt)
             i = j
-        origin = self._stream.origin_ns
+        origin = self._origin_ns
         state_t_ns = origin + np.rint(grid * dt * 1e9).astype(np.int64)
         kinematics = ((seat_v, seat_d, rel_d + seat_d[:, None], rel_d, rel_v + seat_v[:, None])
                       if motion else (None,) * 5)
@@ -455,22 +285,23 @@ class SampleSimulation:
         for every batch were a cost of their own), column by column in memory (order F):
         each column is written whole (the seat, a body, an interpolated stream)."""
         if self._rows.shape[0] < count or self._rows.shape[1] != width:
-            self._rows = np.empty((max(count, _MAX_BATCH_SUBSTEPS), width), order='F')
+            self._rows = np.empty((max(count, MAX_BATCH_SUBSTEPS), width), order='F')
         return self._rows[:count]
 
     def _finish(self) -> None:
         """Summaries of what was dropped and how many gaps were not listed one by one."""
-        readings = self._horizontal is not None
+        grid = self._grid
+        readings = grid.horizontal is not None
         unresolved = self.frame.unresolved() if readings else None
         if unresolved is not None:
             self.problems.append(f'no seat motion: {unresolved}')
         if self.frame.notice:
             self.problems.append(self.frame.notice)
-        if self._log_origin_ns is None and unresolved is None:
+        if grid.log_origin_ns is None and unresolved is None:
             self.problems.append('no valid sample in the log')
-        if self._gaps > MAX_LISTED_GAPS:
-            self.problems.append(f'{self._gaps - MAX_LISTED_GAPS} more gaps longer than '
-                                 f'{self._stream.stale_after_s:g} s not listed')
-        self.problems.extend(self._cleaner.problems())
+        if grid.gaps > MAX_LISTED_GAPS:
+            self.problems.append(f'{grid.gaps - MAX_LISTED_GAPS} more gaps longer than '
+                                 f'{grid.stream.stale_after_s:g} s not listed')
+        self.problems.extend(grid.cleaner.problems())
         if not self._sim.is_finite():
             self.problems.append('the model state became non-finite')
