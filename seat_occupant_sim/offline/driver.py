@@ -57,7 +57,6 @@ from seat_occupant_sim.offline.seat_grid import (BLOCK_STEPS, MAX_BATCH_SUBSTEPS
                                                  MAX_LISTED_GAPS, SeatGrid)
 from seat_occupant_sim.read_ahead import read_ahead
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
-from seat_occupant_sim.seat_motion.seat_integrator import SeatIntegrator
 from seat_occupant_sim.seat_motion.seat_position import SeatPosition
 
 DEFAULT_GAP_RESET_S = contract.GAP_RESET_S
@@ -157,13 +156,13 @@ class SampleSimulation:
         self._grid = SeatGrid(self._dt, frame=frame, position=position,
                               stale_after_s=stale_after_s, stale_policy=stale_policy,
                               max_abs_accel_m_s2=max_abs_accel_m_s2, gap_reset_s=gap_reset_s,
-                              reset=reset, substeps=substeps, problems=self.problems)
+                              corner_hz=corner_hz, reset=reset, substeps=substeps,
+                              motion=motion, problems=self.problems)
         self.frame = frame
         self.position = position
         self._substeps = substeps
         self._motion = motion
         self._prepare_ahead = int(prepare_ahead)
-        self._integrator = SeatIntegrator(self._dt, corner_hz)
         self._origin_ns = 0
         self._k = 0
         self._current: tuple[float, float, float, np.ndarray, float] | None = None
@@ -189,17 +188,16 @@ class SampleSimulation:
         """Grid index 0 at origin_ns, with the model (optionally) and the seat at rest."""
         if restart_model:
             self._sim.reset()
-        self._integrator.reset()
         self._origin_ns = origin_ns
         self._k = 0
         self._current = None
 
     def _seat_point(self, floor: float) -> tuple[float, float, float, np.ndarray, float]:
         """State at the current grid point when nothing has been stepped yet in this segment,
-        ``floor`` the input there: seat surface (acceleration, velocity, displacement),
-        bodies, input."""
+        ``floor`` the input there (the seat integrator is at rest): seat surface
+        (acceleration, velocity, displacement), bodies, input."""
         d, v, a = self._sim.pelvis_relative
-        return (floor + a, self._integrator.velocity + v, self._integrator.displacement + d,
+        return (floor + a, 0.0 + v, 0.0 + d,
                 self._sim.relative_acceleration + floor + a, floor)
 
     def _run(self, t_ns: np.ndarray, accel: np.ndarray, grid: np.ndarray,
@@ -233,15 +231,16 @@ class SampleSimulation:
             seat_v[:i], seat_d[:i] = self._current[1], self._current[2]
             rel_d[:i], rel_v[:i] = sim.displacement, sim.velocity
         done = 0
+        floor_v = floor_d = 0.0        # the input's velocity and displacement (with motion)
         while i < count:
             first = self._k
             last = min(first + BLOCK_STEPS, int(grid[-1]))
             m = last - first
-            _, seat, streams = next(blocks)
+            _, seat, streams, seat_motion = next(blocks)
             j = int(np.searchsorted(grid, last, side='right'))
             steps = grid[i:j] - first                               # 1 .. last - first
             if motion:
-                seat_v[i:j], seat_d[i:j] = self._integrator.update(seat, at=2 * steps)
+                seat_v[i:j], seat_d[i:j], floor_v, floor_d = seat_motion
             body = sim.advance(seat)
             surface = sim.last_seat_accelerations[:, 0] if on_seat else seat[2::2]
             if rows is not None:
@@ -267,8 +266,7 @@ class SampleSimulation:
                     seat_v[i:j] += sim.last_seat_velocities[steps - 1, 0]
             self._k = last
             d, v, _ = sim.pelvis_relative
-            self._current = (float(surface[-1]), self._integrator.velocity + v,
-                             self._integrator.displacement + d, body[-1].copy(),
+            self._current = (float(surface[-1]), floor_v + v, floor_d + d, body[-1].copy(),
                              float(seat[-1]))
             i = j
         origin = self._origin_ns

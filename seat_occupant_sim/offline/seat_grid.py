@@ -15,10 +15,11 @@ model (simulate_samples' prepare_ahead), and the model's thread only steps and r
 - ('run', t_ns, accel, grid, rows, columns, start): a batch of samples to answer, their grid
   points, their input rows, how many comfort streams the substep rows carry and, for the
   first batch of a segment, the seat at its grid point 0 (else None); followed by one
-  ('block', seat, streams) for each block of at most BLOCK_STEPS steps the batch steps
-  through: the seat at the block's half steps (2m + 1 values, both ends included) and, with
-  substeps, the comfort streams at its m full steps (m, columns), fore-aft and lateral then
-  angular.
+  ('block', seat, streams, motion) for each block of at most BLOCK_STEPS steps the batch
+  steps through: the seat at the block's half steps (2m + 1 values, both ends included),
+  with substeps the comfort streams at its m full steps (m, columns), fore-aft and lateral
+  then angular, and with motion the seat's velocity and displacement (SeatIntegrator, from
+  rest at each segment's start) at the block's samples and at its end, (v, d, v_end, d_end).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import numpy as np
 from seat_occupant_sim.seat_motion.sample_cleaner import SampleCleaner
 from seat_occupant_sim.seat_motion.sample_stream import SampleStream
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
+from seat_occupant_sim.seat_motion.seat_integrator import SeatIntegrator
 from seat_occupant_sim.seat_motion.seat_position import SeatPosition, seat_axes
 
 MAX_LISTED_GAPS = 20
@@ -45,7 +47,8 @@ class SeatGrid:
 
     def __init__(self, dt: float, *, frame: SeatFrame, position: SeatPosition,
                  stale_after_s: float, stale_policy: str, max_abs_accel_m_s2: float,
-                 gap_reset_s: float, reset: bool, substeps: bool, problems: list[str]):
+                 gap_reset_s: float, corner_hz: float, reset: bool, substeps: bool,
+                 motion: bool, problems: list[str]):
         self.frame = frame
         self.position = position
         self.cleaner = SampleCleaner(max_abs_accel_m_s2)
@@ -54,6 +57,7 @@ class SeatGrid:
         self._gap_reset_s = float(gap_reset_s)
         self._reset_model = reset
         self._substeps = substeps
+        self._integrator = SeatIntegrator(self._dt, corner_hz) if motion else None
         self.stream = SampleStream(_STREAM_CAPACITY, stale_after_s, stale_policy)
         self.horizontal: tuple[SampleStream, ...] | None = None     # set by the first chunk
         self._rotation: tuple[SampleStream, ...] | None = None       # (n, 6) input only
@@ -194,6 +198,8 @@ class SeatGrid:
             stream.origin_ns = origin_ns
         self._k = 0
         self._fresh = True
+        if self._integrator is not None:
+            self._integrator.reset()
         return ('segment', origin_ns, restart_model)
 
     def _emit(self, flush: bool) -> Iterator[tuple]:
@@ -219,20 +225,28 @@ class SeatGrid:
                 self._fresh = False
             yield ('run', self._pending_t[:take], self._pending_a[:take], grid[:take],
                    self._pending_row[:take], len(self._comfort_streams), start)
-            yield from self._blocks(int(grid[take - 1]))
+            yield from self._blocks(grid[:take])
             self._pending_t = self._pending_t[take:]
             self._pending_a = self._pending_a[take:]
             self._pending_row = self._pending_row[take:]
             grid, count = grid[take:], count - take
 
-    def _blocks(self, target: int) -> Iterator[tuple]:
-        """('block', seat, streams) pieces from the current grid point to ``target``."""
-        dt = self._dt
+    def _blocks(self, grid: np.ndarray) -> Iterator[tuple]:
+        """('block', ...) pieces from the current grid point to the batch's last, ``grid``
+        its samples' grid points."""
+        dt, target = self._dt, int(grid[-1])
+        i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
         while self._k < target:
             first = self._k
             last = min(first + BLOCK_STEPS, target)
             m = last - first
             seat = self.stream.values_on_grid(first, 0.5, 2 * m + 1, dt)
+            motion = None
+            if self._integrator is not None:
+                j = int(np.searchsorted(grid, last, side='right'))
+                motion = (*self._integrator.update(seat, at=2 * (grid[i:j] - first)),
+                          self._integrator.velocity, self._integrator.displacement)
+                i = j
             columns = None
             if self._substeps:
                 columns = np.empty((m, len(self._comfort_streams)), order='F')
@@ -241,7 +255,7 @@ class SeatGrid:
             for stream in self._streams:
                 stream.drop_before(last * dt)
             self._k = last
-            yield ('block', seat, columns)
+            yield ('block', seat, columns, motion)
 
     @property
     def _streams(self) -> tuple[SampleStream, ...]:
