@@ -84,6 +84,16 @@ MUTATIONS = (
              '                self.metering.close()\n        if self.writing is not None:\n'
              '            self.writing.stop()\n',
              ('test/test_bag_replay.py',)),
+    Mutation("seat grid: the seat integrator not restarted at a new segment",
+             'seat_occupant_sim/offline/seat_grid.py',
+             '        if self._integrator is not None:\n            self._integrator.reset()\n',
+             '',
+             ('test/test_seat_grid.py',)),
+    Mutation("seat grid: samples dropped from the streams two steps too early",
+             'seat_occupant_sim/offline/seat_grid.py',
+             'stream.drop_before(last * dt)',
+             'stream.drop_before((last + 2) * dt)',
+             ('test/test_seat_grid.py',)),
 )
 
 
