@@ -13,7 +13,8 @@ average, CPU busy on all cores from /proc/stat, how much of it was not this benc
 the share of time runnable tasks waited for a CPU (/proc/pressure/cpu).
 
 Logs per second = cores the workers got / CPU per log, so the 2/1 speed-up splits into what
-the machine gave (cores) and what the product costs (CPU per log): the last lines print both.
+the machine gave (cores) and what the product costs (CPU per log): the last lines print both,
+after the fleet's logs per second per core over one replay's (1 worker: a log at a time).
 
     python benchmarks/bench_fleet.py [--logs 100] [--minutes 1] [--repeat 1] [--dir DIR]
 
@@ -204,7 +205,12 @@ def _print_machine(before: Machine, after: Machine, elapsed: float, ours: float,
 def compare(one: Run, two: Run) -> None:
     """The speed-up, split into what the machine gave and what a log cost."""
     cores, cost = two.cores / one.cores, one.cpu_per_log / two.cpu_per_log
-    print(f'2 workers / 1 worker: {two.speed / one.speed:.2f}x (target 1.7x) = cores the '
+    cpus = len(os.sched_getaffinity(0))
+    print(f'fleet per core / one replay: {two.speed / cpus:.2f} / {one.speed:.2f} logs/s = '
+          f'{two.speed / cpus / one.speed:.2f}x (target 1.5x: a core rates more logs in a '
+          'fleet than one replay at a time does; one replay already runs its reading, comfort '
+          'and OUT on threads beside its model, so 1 worker gets more than a core)')
+    print(f'2 workers / 1 worker: {two.speed / one.speed:.2f}x = cores the '
           f'workers got {two.cores:.2f} / {one.cores:.2f} = {cores:.2f}x (what the machine '
           f'gave; 2x with a core for each worker) x CPU per log {one.cpu_per_log:.3f} / '
           f'{two.cpu_per_log:.3f} s = {cost:.2f}x (what a log cost; 1x when a second worker '

@@ -44,6 +44,7 @@ SMALLEST = {
     'bench_fleet.py': (['--logs', '2', '--minutes', '0.05', '--dir', '{tmp}'], [
         rf'1 worker\(s\): .* {NUMBER} logs/s',
         rf'2 worker\(s\): .* {NUMBER} logs/s',
+        rf'fleet per core / one replay: {NUMBER} / {NUMBER} logs/s = {NUMBER}x',
         rf'2 workers / 1 worker: {NUMBER}x']),
     'bench_predict.py': (['--calls', '1', '--batch-calls', '1', '--seconds', '2'], [
         rf'core,  1 x 10 s at 100 Hz: best\s+{NUMBER} ms',
