@@ -46,7 +46,8 @@ def replay_summary(path: str, settings: FleetSettings) -> dict:
         if len(settings.csv.columns) == 1 and reading.get('axis', 'auto') == 'auto':
             reading['axis'] = 'z'              # one column is the vertical (csv_format)
     return run_replay(path, settings.params, settings.integration, topic=settings.topic,
-                      options=ReplayOptions(**dict(settings.seat)), **reading).to_dict()
+                      options=ReplayOptions(**dict(settings.seat), seat_motion_thread=False),
+                      **reading).to_dict()
 
 
 def rate_log(log: LogFile, settings: FleetSettings) -> dict:

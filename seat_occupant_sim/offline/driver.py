@@ -153,7 +153,7 @@ class SampleSimulation:
         self._sim = sim
         self._chunks = chunks
         self._dt = float(sim.dt)
-        self._grid = SeatGrid(self._dt, frame=frame, position=position,
+        self._seat_grid = SeatGrid(self._dt, frame=frame, position=position,
                               stale_after_s=stale_after_s, stale_policy=stale_policy,
                               max_abs_accel_m_s2=max_abs_accel_m_s2, gap_reset_s=gap_reset_s,
                               corner_hz=corner_hz, reset=reset, substeps=substeps,
@@ -173,7 +173,7 @@ class SampleSimulation:
         if self._used:
             raise RuntimeError('a SampleSimulation runs once; call simulate_samples again')
         self._used = True
-        pieces = self._grid.pieces(self._chunks)
+        pieces = self._seat_grid.pieces(self._chunks)
         if self._prepare_ahead > 0:
             pieces = read_ahead(pieces, self._prepare_ahead, 'seat motion')
         pieces = iter(pieces)
@@ -288,18 +288,18 @@ class SampleSimulation:
 
     def _finish(self) -> None:
         """Summaries of what was dropped and how many gaps were not listed one by one."""
-        grid = self._grid
-        readings = grid.horizontal is not None
+        seat_grid = self._seat_grid
+        readings = seat_grid.horizontal is not None
         unresolved = self.frame.unresolved() if readings else None
         if unresolved is not None:
             self.problems.append(f'no seat motion: {unresolved}')
         if self.frame.notice:
             self.problems.append(self.frame.notice)
-        if grid.log_origin_ns is None and unresolved is None:
+        if seat_grid.log_origin_ns is None and unresolved is None:
             self.problems.append('no valid sample in the log')
-        if grid.gaps > MAX_LISTED_GAPS:
-            self.problems.append(f'{grid.gaps - MAX_LISTED_GAPS} more gaps longer than '
-                                 f'{grid.stream.stale_after_s:g} s not listed')
-        self.problems.extend(grid.cleaner.problems())
+        if seat_grid.gaps > MAX_LISTED_GAPS:
+            self.problems.append(f'{seat_grid.gaps - MAX_LISTED_GAPS} more gaps longer than '
+                                 f'{seat_grid.stream.stale_after_s:g} s not listed')
+        self.problems.extend(seat_grid.cleaner.problems())
         if not self._sim.is_finite():
             self.problems.append('the model state became non-finite')

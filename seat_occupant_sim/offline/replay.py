@@ -84,6 +84,9 @@ class ReplayOptions:
     compression: str = DEFAULT_COMPRESSION
     chunk_size: int = DEFAULT_CHUNK_SIZE
     exposure_s: float | None = None     # health: the day's exposure time; None: the log's
+    #: the seat motion made on a thread of its own ahead of the model (a replay alone: the
+    #: second core makes it while the model steps); a fleet worker has no core to lend
+    seat_motion_thread: bool = True
 
     def __post_init__(self) -> None:
         if self.exposure_s is not None and not 0 < self.exposure_s < math.inf:
@@ -346,7 +349,8 @@ class _Replay:
     def run(self) -> None:
         run = simulate_samples(self.sim, self._feed(), frame=self.frame, position=self.position,
                                substeps=True, motion=self.options.out is not None,
-                               prepare_ahead=PREPARED_AHEAD)
+                               prepare_ahead=PREPARED_AHEAD
+                               if self.options.seat_motion_thread else 0)
         try:
             for response in run:
                 self._answer(response)
