@@ -338,11 +338,12 @@ def _payloads(buffer: bytes, start: np.ndarray, size: np.ndarray) -> list[bytes]
 
 
 def join_payloads(parts: list[list[bytes] | np.ndarray]) -> list[bytes] | np.ndarray:
-    """Blocks' payloads end to end, one array while they all have one size."""
+    """Blocks' payloads end to end, one array while they all have one size (the one part
+    itself, not a copy, when only one has any)."""
     arrays = [p for p in parts if len(p)]
     if arrays and all(isinstance(p, np.ndarray) and p.shape[1] == arrays[0].shape[1]
                       for p in arrays):
-        return np.concatenate(arrays)
+        return arrays[0] if len(arrays) == 1 else np.concatenate(arrays)
     return [bytes(p) for part in parts for p in part]
 
 

@@ -421,11 +421,13 @@ class _Replay:
         used = int(index[-1]) + 1
         ends = np.cumsum([len(b.t_ns) for b in pending])
         needed = pending[:int(np.searchsorted(ends, used)) + 1]     # the blocks rows reach
-        log_times = np.concatenate([b.log_time_ns for b in needed])[index]
+        # the rows answered are in order, so with none dropped they are one slice (a view)
+        picked = slice(int(index[0]), used) if used - int(index[0]) == len(index) else index
+        log_times = np.concatenate([b.log_time_ns for b in needed])[picked]
         payloads = None
         if pending[0].payloads is not None:
             every = join_payloads([b.payloads for b in needed])
-            payloads = (every[index] if isinstance(every, np.ndarray)
+            payloads = (every[picked] if isinstance(every, np.ndarray)
                         else [every[i] for i in index.tolist()])
         self.unanswered += used - len(rows)
         self.rows_done += used
