@@ -4,9 +4,11 @@ the command line and bad logs."""
 import hashlib
 import json
 import shlex
+import signal
 import subprocess
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -126,6 +128,37 @@ def test_an_interrupted_replay_keeps_every_answered_batch_in_out(long_log, tmp_p
     assert last_state == answered[-1] and states[0].msgcount < 20_000
     in_last_batch = [s for s in comfort if answered[0] < s.sec * 10**9 + s.nanosec]
     assert in_last_batch                          # the held batch's comfort messages too
+
+
+def test_sigterm_stops_an_offline_replay_as_ctrl_c_does(tmp_path):
+    """SIGTERM (timeout, systemd, docker stop) midway: the command exits 128 + 15 saying so,
+    and OUT is finalised (summary, footer) with the states replayed so far."""
+    rate_hz, seconds = 100.0, 7200.0           # two hours: far longer than the test waits
+    t = np.arange(int(rate_hz * seconds)) / rate_hz
+    csv = tmp_path / 'drive.csv'
+    np.savetxt(csv, np.column_stack((t, GRAVITY + np.sin(2 * np.pi * 3.0 * t))),
+               delimiter=',', header='t,az', comments='', fmt='%.6f')
+    out = tmp_path / 'out.mcap'
+    replay = subprocess.Popen([sys.executable, '-m', 'seat_occupant_sim.cli', 'replay',
+                               str(csv), '--column', 'az', '--rate', str(rate_hz), '--out',
+                               str(out), '--no-progress'],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        for _ in range(1200):                  # OUT exists once the replay runs (SIGTERM's
+            if out.exists() or replay.poll() is not None:          # handler is in place)
+                break
+            time.sleep(0.05)
+        assert out.exists(), replay.communicate()
+        time.sleep(0.5)                                        # some batches in
+        replay.send_signal(signal.SIGTERM)
+        _, stderr = replay.communicate(timeout=120)
+    finally:
+        replay.kill()
+    assert replay.returncode == 128 + signal.SIGTERM, stderr
+    assert 'stopped (SIGTERM)' in stderr
+    with AnyReader([out]) as reader:                   # it opens: summary and footer written
+        states = [c.msgcount for c in reader.connections if c.topic == '/occupant/state']
+    assert 0 < states[0] < t.size
 
 
 def test_out_that_cannot_grow_is_a_clear_error_not_a_hang(long_log, tmp_path):

@@ -2,12 +2,19 @@
 MCAP and sqlite3 bag folders, split files, loose .mcap and .db3 files): the table against
 ``replay --json`` of each log, failed logs as rows, re-runs that skip."""
 
+import fcntl
 import json
 import math
 import os
+import pty
+import select
 import shutil
+import signal
+import struct
 import subprocess
 import sys
+import termios
+import time
 
 import numpy as np
 import pyarrow.csv as pa_csv
@@ -180,3 +187,53 @@ def _nulls(row):
 def test_column_page_is_current():
     result = subprocess.run([sys.executable, 'tools/gen_fleet_docs.py', '--check'], cwd=REPO)
     assert result.returncode == 0, 'docs/fleet.md is stale: run tools/gen_fleet_docs.py'
+
+
+
+def _read_until(fd: int, marker: bytes, timeout_s: float) -> bytes:
+    """What a terminal shows up to ``marker`` (b'' if the writer is gone or time is up)."""
+    seen, deadline = b'', time.monotonic() + timeout_s
+    while marker not in seen and time.monotonic() < deadline:
+        ready, _, _ = select.select([fd], [], [], 0.5)
+        if ready:
+            try:
+                chunk = os.read(fd, 4096)
+            except OSError:                     # the other end closed: the command ended
+                break
+            if not chunk:
+                break
+            seen += chunk
+    return seen
+
+
+def test_sigterm_stops_the_fleet_with_the_logs_rated_so_far_in_the_table(tmp_path):
+    """SIGTERM once the first log is rated, while the second still is, one worker (timeout,
+    systemd, docker stop): the table is written with the row done, and the command exits
+    128 + 15 saying so. Its progress bar (stderr on a terminal) says when a log is done."""
+    paths = []
+    for name in ('drive_a', 'drive_b'):                 # 40 minutes at 100 Hz each
+        t = np.arange(240_000) / 100.0
+        paths.append(tmp_path / f'{name}.csv')
+        np.savetxt(paths[-1], np.column_stack((t, GRAVITY + np.sin(2 * np.pi * 3.0 * t))),
+                   delimiter=',', header='t,az', comments='', fmt='%.6f')
+    out = tmp_path / 'rows.parquet'
+    terminal, its_end = pty.openpty()
+    fcntl.ioctl(its_end, termios.TIOCSWINSZ, struct.pack('HHHH', 24, 100, 0, 0))  # tqdm draws
+    fleet_run = subprocess.Popen([sys.executable, '-m', 'seat_occupant_sim.cli', 'fleet',
+                                  *map(str, paths), '--out', str(out), '--column', 'az',
+                                  '--rate', '100', '--workers', '1'],
+                                 cwd=REPO, stdout=subprocess.DEVNULL, stderr=its_end)
+    os.close(its_end)
+    try:
+        shown = _read_until(terminal, b'1/2', 300)
+        assert b'1/2' in shown, shown[-500:]
+        fleet_run.send_signal(signal.SIGTERM)
+        shown += _read_until(terminal, b'rated so far are in', 120)
+        fleet_run.wait(timeout=120)
+    finally:
+        fleet_run.kill()
+        os.close(terminal)
+    assert fleet_run.returncode == 128 + signal.SIGTERM, shown[-1000:]
+    assert b'stopped (SIGTERM); the logs rated so far are in' in shown
+    rated = pq.read_table(out).column('path').to_pylist()
+    assert len(rated) == 1 and rated[0] in map(str, paths)

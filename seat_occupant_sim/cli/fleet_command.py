@@ -15,6 +15,7 @@ from pathlib import Path
 
 from seat_occupant_sim.cli.inputs import (add_csv_options, add_model_options, add_seat_options,
                                           csv_format, InputError, load_model, seat_options)
+from seat_occupant_sim.cli.terminate import sigterm_as_interrupt, Terminated
 
 PROG = 'seat-occupant fleet'
 
@@ -72,10 +73,12 @@ def run(args: argparse.Namespace) -> int:
                      f'{", CSV" if settings.csv else ""}) under '
                      f'{", ".join(map(str, args.paths))}', 2)
     try:
-        return _rate(args, settings, logs)
-    except KeyboardInterrupt:
-        print(f'{PROG}: interrupted; the logs rated so far are in {args.out}', file=sys.stderr)
-        return 130
+        with sigterm_as_interrupt():
+            return _rate(args, settings, logs)
+    except KeyboardInterrupt as stop:
+        how = 'stopped (SIGTERM)' if isinstance(stop, Terminated) else 'interrupted'
+        print(f'{PROG}: {how}; the logs rated so far are in {args.out}', file=sys.stderr)
+        return Terminated.status if isinstance(stop, Terminated) else 130
 
 
 def _settings(args: argparse.Namespace):

@@ -11,6 +11,7 @@ from seat_occupant_sim.bag.seat_cdr import SEAT_TYPES
 from seat_occupant_sim.cli.inputs import (add_csv_options, add_exposure_option, add_model_options,
                                           add_seat_options, exposure_s, InputError, load_model,
                                           log_reading, seat_options)
+from seat_occupant_sim.cli.terminate import sigterm_as_interrupt, Terminated
 from seat_occupant_sim.visual.marker_geometry import DEFAULT_RATE_HZ as DEFAULT_MARKERS_HZ
 
 DEFAULT_CLOCK_HZ = 100.0
@@ -83,7 +84,11 @@ def run(args: argparse.Namespace) -> int:
     except (FileExistsError, ValueError, OSError) as err:
         print(f'seat-occupant replay: {err}', file=sys.stderr)
         return 1
-    except KeyboardInterrupt:          # OUT, if any, is finalised with what was replayed
+    except Terminated:                 # OUT, if any, is finalised with what was replayed
+        print('seat-occupant replay: stopped (SIGTERM); OUT holds what was replayed',
+              file=sys.stderr)
+        return Terminated.status
+    except KeyboardInterrupt:          # the same
         print('seat-occupant replay: interrupted', file=sys.stderr)
         return 130
 
@@ -101,13 +106,14 @@ def _offline(args: argparse.Namespace) -> int:
     params, integration = load_model(args)
     bar = _progress_bar(args)
     try:
-        summary = run_replay(
-            args.log, params, integration, **log_reading(args, args.log),
-            options=ReplayOptions(out=args.out, overwrite=args.overwrite,
-                                  **seat_options(args),
-                                  markers_rate_hz=args.markers_rate,
-                                  exposure_s=exposure),
-            progress=bar.update_to if bar else None)
+        with sigterm_as_interrupt():
+            summary = run_replay(
+                args.log, params, integration, **log_reading(args, args.log),
+                options=ReplayOptions(out=args.out, overwrite=args.overwrite,
+                                      **seat_options(args),
+                                      markers_rate_hz=args.markers_rate,
+                                      exposure_s=exposure),
+                progress=bar.update_to if bar else None)
     finally:
         if bar:
             bar.close()
