@@ -1,6 +1,8 @@
 """occupant_node with recording on: node -> recorder child -> MCAP -> independent readers."""
 
 import os
+import signal
+import time
 
 import numpy as np
 import yaml
@@ -13,6 +15,7 @@ from test_bag_fixtures import occupant_msgs
 
 DOMAIN = int(os.environ['ROS_DOMAIN_ID'])  # this test run's own domain (conftest.py)
 RECORDED_STATES = 4000                  # four seconds of the node's 1 kHz
+HELD_UP_S = 0.3                         # a recorder stopped this long (the node's writer keeps 2 s)
 
 
 def recorder_received(arrays, topic: str) -> int:
@@ -23,6 +26,16 @@ def recorder_received(arrays, topic: str) -> int:
                 line = {kv.key: kv.value for kv in status.values}.get(f'topic {topic}', '')
                 return int(line.split(',')[0].split()[-1]) if line else 0
     return 0
+
+
+def recorder_pid(arrays) -> int | None:
+    """The recorder child's pid as the node last reported it."""
+    for array in reversed(arrays):
+        for status in array.status:
+            if status.name.endswith(': recorder process'):
+                pid = {kv.key: kv.value for kv in status.values}.get('pid', '')
+                return int(pid) if pid.isdigit() else None
+    return None
 
 
 def stamp_ns(stamp) -> int:
@@ -73,3 +86,47 @@ def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped
     custom = bag['custom_data']
     assert custom['recorder.dropped_queue_full'] == custom['recorder.dropped_write_error'] == '0'
     assert int(custom['recorder.written']) == sum(counts.values())
+
+
+def test_a_recorder_held_up_by_a_loaded_machine_loses_no_state(probe, tmp_path, monkeypatch):
+    """The recorder's process stopped for HELD_UP_S (as a loaded machine may stop it), then
+    let go: the node's reliable writer still holds what it missed, so every state heard here
+    up to the bag's last is in the bag (with the writer's history at state_qos_depth, 10, it
+    lost a quarter of a second of states)."""
+    from helpers.node_process import NodeProcess
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
+    path = tmp_path / 'drive.mcap'
+    received = probe.listen(occupant_msgs().OccupantState, '/occupant/state', depth=5000)
+    arrays = probe.listen(DiagnosticArray, '/diagnostics')
+    with NodeProcess(tmp_path, publish_rate_hz=1000.0, recording__enabled=True,
+                     recording__path=str(path)) as node:
+        probe.wait_for(lambda: (recorder_received(arrays, '/occupant/state') >= 1000
+                                and recorder_pid(arrays)) or not node.alive(), 120,
+                       'the recorder taking a second of states')
+        assert node.alive(), node.output()
+        recorder = recorder_pid(arrays)
+        os.kill(recorder, signal.SIGSTOP)
+        try:
+            held = len(received)
+            resume = time.monotonic() + HELD_UP_S
+            probe.wait_for(lambda: time.monotonic() > resume, 30, 'the hold-up')
+        finally:
+            os.kill(recorder, signal.SIGCONT)
+        published = len(received) - held
+        # then until the recorder has taken a second more than it had when let go
+        target = recorder_received(arrays, '/occupant/state') + published + 1000
+        probe.wait_for(lambda: recorder_received(arrays, '/occupant/state') >= target
+                       or not node.alive(), 120, 'the recorder catching up')
+        assert node.alive(), node.output()
+        status = node.stop()
+    assert status == 0, node.log_path.read_text()
+    assert published >= 100, f'the node published {published} states while the recorder was held'
+    with AnyReader([path]) as reader:
+        ns = np.array([stamp_ns(reader.deserialize(raw, c.msgtype).header.stamp)
+                       for c, _, raw in reader.messages() if c.topic == '/occupant/state'])
+    heard = np.array([stamp_ns(m.header.stamp) for m in received])
+    assert np.all(np.diff(ns) > 0)
+    assert heard[held] > ns[0], 'the bag began before the hold-up'
+    missing = np.setdiff1d(heard[(heard >= ns[0]) & (heard <= ns[-1])], ns)
+    assert not len(missing), (f'{len(missing)} states heard here not in the bag, from '
+                              f'{(missing[0] - ns[0]) / 1e9:.3f} s into it')

@@ -12,6 +12,7 @@ from seat_occupant_sim.model import Option
 from seat_occupant_sim.visual.marker_geometry import DEFAULT_RATE_HZ, DEFAULT_SCALE, MOTIONS
 
 SOURCES = ('sinusoid', 'sweep', 'random', 'topic')
+MAX_PUBLISH_RATE_HZ = 2000.0
 
 
 @dataclass(frozen=True)
@@ -29,13 +30,15 @@ def _opt(name, default, description, applies='runtime', **limits) -> NodeOption:
 
 NODE_OPTIONS: tuple[NodeOption, ...] = (
     _opt('publish_rate_hz', 200.0, 'Rate of the stepping loop and of occupant/state (unless '
-         'state.rate_hz), Hz.', minimum=1.0, maximum=2000.0),
+         'state.rate_hz), Hz.', minimum=1.0, maximum=MAX_PUBLISH_RATE_HZ),
     _opt('state.rate_hz', 0.0, 'Publish rate of occupant/state in model time, Hz: 0 every tick; '
          'else a rate that divides publish_rate_hz (a state every publish_rate_hz / '
          'state.rate_hz ticks), which saves the node most of a tick\'s cost at high stepping '
          'rates.', minimum=0.0, maximum=2000.0),
     _opt('frame_id', 'seat', 'frame_id stamped on the outputs.', applies='startup'),
-    _opt('state_qos_depth', 10, 'History depth of the reliable occupant/state publisher.',
+    _opt('state_qos_depth', 10, 'History depth of the reliable occupant/state publisher (with '
+         'recording.enabled at least a second of states at the fastest publish_rate_hz, so a '
+         'recorder held up that long loses none).',
          applies='startup', minimum=1, maximum=10000),
     _opt('stepping.max_catchup_s', 0.05,
          'Most model time one tick may advance; a longer backlog is dropped and counted, so a '

@@ -32,13 +32,14 @@ from seat_occupant_sim.ros.marker_publisher import MarkerOutput
 from seat_occupant_sim.ros.messages import fill_seat_imu, new_seat_imu, StateBytes
 from seat_occupant_sim.ros.model_rule import model_for
 from seat_occupant_sim.ros.node_diagnostics import NodeDiagnostics
-from seat_occupant_sim.ros.node_options import NODE_OPTIONS
+from seat_occupant_sim.ros.node_options import MAX_PUBLISH_RATE_HZ, NODE_OPTIONS
 from seat_occupant_sim.ros.node_outputs import COMFORT_FILTER_PERIOD_S, NodeOutputs
 from seat_occupant_sim.ros.node_parameters import APPLIES_NOTE, NodeParameters
 from seat_occupant_sim.ros.node_seat_motion import NodeSeatMotion
 from seat_occupant_sim.ros.output_schedule import OutputSchedule
 from seat_occupant_sim.ros.parameter_binding import current_values, declare_options
 from seat_occupant_sim.ros.prediction_service import PredictionService
+from seat_occupant_sim.ros.recorder_qos import recorded_depth
 from seat_occupant_sim.ros.recorder_supervisor import RecorderProcess
 from seat_occupant_sim.ros.seat_input import TopicSeatSubscriber
 from seat_occupant_sim.ros.seat_sources import build_source
@@ -88,7 +89,7 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         self.subscriber: TopicSeatSubscriber | None = None
         self._build_simulation()
 
-        qos = QoSProfile(depth=self.settings['state_qos_depth'],
+        qos = QoSProfile(depth=self.state_history_depth(),
                          reliability=ReliabilityPolicy.RELIABLE)
         self.state_pub = self.create_publisher(OccupantState, contract.STATE_TOPIC, qos)
         self.ratios_pub = self.create_publisher(AccelerationRatios, contract.RATIOS_TOPIC, 10)
@@ -121,6 +122,15 @@ class OccupantNode(NodeDiagnostics, NodeParameters, NodeOutputs, NodeSeatMotion,
         self._count_listeners()
         self.pacer = None
         self._start_timers()
+
+    def state_history_depth(self) -> int:
+        """History of the per-tick publishers (states, seat input): state_qos_depth, and with
+        recording on at least what a held-up recorder needs to catch up from, at the fastest
+        rate the node may be set to while it runs."""
+        depth = self.settings['state_qos_depth']
+        if self.settings['recording.enabled']:
+            return recorded_depth(depth, MAX_PUBLISH_RATE_HZ)
+        return depth
 
     def _refuse_rates_that_do_not_fit(self) -> None:
         """A params file's rate that is not whole ticks falls back to every tick (cross_check

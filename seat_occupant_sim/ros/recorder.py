@@ -61,13 +61,15 @@ def recorder_command(path: str | os.PathLike, topics: Sequence[str | tuple[str, 
                      queue_size: int = DEFAULT_CAPACITY, overwrite: bool = False,
                      max_file_size: int = 0, max_file_duration_s: float = 0.0,
                      resume: bool = False, standby: bool = False,
+                     subscription_depth: int = DEFAULT_DEPTH,
                      python: str = sys.executable) -> list[str]:
     """argv of a recorder child process. ``topics``: names (type taken from the graph) or
     (name, 'pkg/msg/Type') pairs; relative names resolve in ``namespace``. With
     ``exit_with_parent`` the child finalises and exits when the process that started it dies;
     an existing file is refused (reported as an error) unless ``overwrite``. A bag directory
     ``path`` splits at ``max_file_size`` bytes or ``max_file_duration_s`` (0: no limit); one
-    holding a bag is refused unless ``resume``. A ``standby`` child loads everything, says
+    holding a bag is refused unless ``resume``. ``subscription_depth``: each subscription's
+    history, what the child can fall behind by before DDS overwrites. A ``standby`` child loads everything, says
     ``ready`` on its stdout, then waits for a line on its stdin before it records (EOF: it
     exits).
     """
@@ -82,7 +84,8 @@ def recorder_command(path: str | os.PathLike, topics: Sequence[str | tuple[str, 
                         ('overwrite', bool(overwrite)), ('use_sim_time', bool(use_sim_time)),
                         ('max_file_size', int(max_file_size)),
                         ('max_file_duration_s', float(max_file_duration_s)),
-                        ('resume', bool(resume))):
+                        ('resume', bool(resume)),
+                        ('subscription_depth', int(subscription_depth))):
         command += ['-p', f'{name}:={json.dumps(value)}']   # JSON is YAML: strings stay strings
     return command
 

@@ -1,10 +1,26 @@
 """The QoS of the recorder's subscriptions and the offered QoS its file stores, from what the
-publishers of a topic offer (rosbag2's rules).
+publishers of a topic offer (rosbag2's rules), and how deep the histories of a recorded topic
+are.
 """
+
+import math
 
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from seat_occupant_sim.bag.qos import INFINITE, QosProfile as OfferedQos
+
+
+#: How long the recorder may be held up (a loaded machine stopping its process) without
+#: losing a message. A reliable writer resends what a reader missed only while its history
+#: still holds it: with a history of 10, a recorder stopped for 0.2 s lost a quarter of a
+#: second of the node's 1 kHz states (test_bag_node_recording.py).
+RECORDER_HOLDUP_S = 1.0
+
+
+def recorded_depth(depth: int, fastest_rate_hz: float) -> int:
+    """History depth of a publisher or subscription of a recorded topic that carries up to
+    ``fastest_rate_hz`` messages a second: ``depth``, or RECORDER_HOLDUP_S of them."""
+    return max(int(depth), math.ceil(RECORDER_HOLDUP_S * fastest_rate_hz))
 
 
 def subscription_qos(infos, depth: int) -> QoSProfile:

@@ -26,6 +26,8 @@ from pathlib import Path
 from seat_occupant_sim import contract
 from seat_occupant_sim.bag.bag_directory import is_bag_directory
 from seat_occupant_sim.ros import diagnostics as diag
+from seat_occupant_sim.ros.node_options import MAX_PUBLISH_RATE_HZ
+from seat_occupant_sim.ros.recorder_qos import recorded_depth
 
 STOP_TIMEOUT_S = 20.0
 READY_TIMEOUT_S = 10.0
@@ -77,6 +79,7 @@ class RecorderProcess:
         """Start the child when ``recording.enabled``; None otherwise or if it cannot start."""
         if not settings['recording.enabled']:
             return None
+        from seat_occupant_sim.ros.recorder import DEFAULT_DEPTH  # only when recording
         path = settings['recording.path'] or default_path()
         unknown = [t for t in settings['recording.topics'] if t not in contract.OUTPUT_TYPES]
         if unknown:
@@ -93,7 +96,8 @@ class RecorderProcess:
         options = {'chunk_size': settings['recording.chunk_size'],
                    'compression': settings['recording.compression'],
                    'max_file_size': round(settings['recording.max_file_size_mb'] * 1e6),
-                   'max_file_duration_s': float(settings['recording.max_file_duration_s'])}
+                   'max_file_duration_s': float(settings['recording.max_file_duration_s']),
+                   'subscription_depth': recorded_depth(DEFAULT_DEPTH, MAX_PUBLISH_RATE_HZ)}
         if not is_bag_directory(path) and (options['max_file_size']
                                            or options['max_file_duration_s']):
             node.get_logger().warning(f'recording.max_file_*: {path} is one file, which is not '
