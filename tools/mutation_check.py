@@ -94,6 +94,11 @@ MUTATIONS = (
              'stream.drop_before(last * dt)',
              'stream.drop_before((last + 2) * dt)',
              ('test/test_seat_grid.py',)),
+    Mutation("recording: the node's state history left at state_qos_depth (10)",
+             'seat_occupant_sim/ros/occupant_node.py',
+             '            return recorded_depth(depth, MAX_PUBLISH_RATE_HZ)\n',
+             '            return depth\n',
+             ('test/test_bag_node_recording.py',)),
 )
 
 
