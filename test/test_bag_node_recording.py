@@ -1,5 +1,6 @@
 """occupant_node with recording on: node -> recorder child -> MCAP -> independent readers."""
 
+import contextlib
 import os
 import signal
 import time
@@ -42,11 +43,10 @@ def stamp_ns(stamp) -> int:
     return stamp.sec * 10**9 + stamp.nanosec
 
 
-def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped(probe,
-                                                                                 tmp_path,
-                                                                                 monkeypatch):
-    """Recorded until the recorder's own count says it took four seconds of states (not a
-    wall-clock window): every state this test received up to the bag's last is in the bag."""
+@contextlib.contextmanager
+def recording_node(probe, tmp_path, monkeypatch):
+    """occupant_node at 1 kHz recording to one MCAP file, this test listening to its states
+    and /diagnostics: (node, path, states heard, diagnostics heard)."""
     from helpers.node_process import NodeProcess
     monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
     path = tmp_path / 'drive.mcap'
@@ -54,6 +54,15 @@ def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped
     arrays = probe.listen(DiagnosticArray, '/diagnostics')
     with NodeProcess(tmp_path, publish_rate_hz=1000.0, recording__enabled=True,
                      recording__path=str(path)) as node:
+        yield node, path, received, arrays
+
+
+def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped(probe,
+                                                                                 tmp_path,
+                                                                                 monkeypatch):
+    """Recorded until the recorder's own count says it took four seconds of states (not a
+    wall-clock window): every state this test received up to the bag's last is in the bag."""
+    with recording_node(probe, tmp_path, monkeypatch) as (node, path, received, arrays):
         probe.wait_for(lambda: recorder_received(arrays, '/occupant/state') >= RECORDED_STATES
                        or not node.alive(), 120, f'the recorder taking {RECORDED_STATES} states')
         assert node.alive(), node.output()
@@ -91,15 +100,9 @@ def test_node_recording_at_1khz_decodes_in_rosbags_and_mcap_with_nothing_dropped
 def test_a_recorder_held_up_by_a_loaded_machine_loses_no_state(probe, tmp_path, monkeypatch):
     """The recorder's process stopped for HELD_UP_S (as a loaded machine may stop it), then
     let go: the node's reliable writer still holds what it missed, so every state heard here
-    up to the bag's last is in the bag (with the writer's history at state_qos_depth, 10, it
-    lost a quarter of a second of states)."""
-    from helpers.node_process import NodeProcess
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
-    path = tmp_path / 'drive.mcap'
-    received = probe.listen(occupant_msgs().OccupantState, '/occupant/state', depth=5000)
-    arrays = probe.listen(DiagnosticArray, '/diagnostics')
-    with NodeProcess(tmp_path, publish_rate_hz=1000.0, recording__enabled=True,
-                     recording__path=str(path)) as node:
+    up to the bag's last is in the bag (with the writer's history at state_qos_depth, 10, 44
+    of them were lost)."""
+    with recording_node(probe, tmp_path, monkeypatch) as (node, path, received, arrays):
         probe.wait_for(lambda: (recorder_received(arrays, '/occupant/state') >= 1000
                                 and recorder_pid(arrays)) or not node.alive(), 120,
                        'the recorder taking a second of states')
