@@ -45,8 +45,12 @@ def test_shipped_preset_records_a_residual_it_has_and_the_command_that_made_it(t
     words[words.index('--out') + 1] = str(out)
     assert main(words[1:]) == 0
     again = yaml.safe_load(out.read_text())
-    assert again['elements'] == raw['elements']                         # reproducible
-    assert again['fit']['residual'] == record['residual']
+    # reproducible: to the fit's tolerance, since machines whose BLAS round differently move
+    # the optimum by ~2e-7 (the file keeps 7 significant digits)
+    assert again['elements'].keys() == raw['elements'].keys()
+    for element, values in raw['elements'].items():
+        assert again['elements'][element] == pytest.approx(values, rel=1e-5), element
+    assert again['fit']['residual'] == pytest.approx(record['residual'], abs=1e-5)
     f = np.union1d(np.geomspace(0.5, 20.0, 200), record['nonlinear_check']['frequencies_hz'])
     h = linearised_response(load_preset('iso5982_fit'), f)[:, HEAD]
     error = np.abs(h) / np.abs(seat_to_head(f)) - 1.0

@@ -44,8 +44,11 @@ PHASE_WEIGHT = 1.0          # a radian of phase error weighs as much as 100 % of
 STARTS = 8
 START_SPREAD = 3.0
 START_SEED = 5982
-UNIDENTIFIABLE = 1e-6       # a factor whose residual sensitivity is below this (relative to the
-                            # largest) does not change the curve: it stays at 1 and is named
+# A factor whose residual sensitivity is below UNIDENTIFIABLE of the largest does not change
+# the curve: it stays at 1 and is named. The finite-difference sensitivity of an element with
+# no effect is rounding noise of the linear solve, 0 to 2.5e-6 of the largest depending on the
+# machine's BLAS; the factors of the shipped fits and the tests' are 4e-3 or more.
+UNIDENTIFIABLE = 1e-4
 TARGET_POINTS = 200         # log-spaced over the band, plus the check's frequencies
 SIGNIFICANT_DIGITS = 7
 CHECK_FREQS_HZ = (0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0, 10.0,
