@@ -53,8 +53,7 @@ import numpy as np
 
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.substep_comfort import COMFORT_BODIES
-from seat_occupant_sim.offline.seat_grid import (BLOCK_STEPS, MAX_BATCH_SUBSTEPS,
-                                                 MAX_LISTED_GAPS, SeatGrid)
+from seat_occupant_sim.offline.seat_grid import MAX_BATCH_SUBSTEPS, SeatGrid
 from seat_occupant_sim.read_ahead import read_ahead
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
 from seat_occupant_sim.seat_motion.seat_position import SeatPosition
@@ -154,10 +153,10 @@ class SampleSimulation:
         self._chunks = chunks
         self._dt = float(sim.dt)
         self._seat_grid = SeatGrid(self._dt, frame=frame, position=position,
-                              stale_after_s=stale_after_s, stale_policy=stale_policy,
-                              max_abs_accel_m_s2=max_abs_accel_m_s2, gap_reset_s=gap_reset_s,
-                              corner_hz=corner_hz, reset=reset, substeps=substeps,
-                              motion=motion, problems=self.problems)
+                                   stale_after_s=stale_after_s, stale_policy=stale_policy,
+                                   max_abs_accel_m_s2=max_abs_accel_m_s2,
+                                   gap_reset_s=gap_reset_s, corner_hz=corner_hz, reset=reset,
+                                   substeps=substeps, motion=motion, problems=self.problems)
         self.frame = frame
         self.position = position
         self._substeps = substeps
@@ -233,10 +232,10 @@ class SampleSimulation:
         done = 0
         floor_v = floor_d = 0.0        # the input's velocity and displacement (with motion)
         while i < count:
-            first = self._k
-            last = min(first + BLOCK_STEPS, int(grid[-1]))
-            m = last - first
             _, seat, streams, seat_motion = next(blocks)
+            first = self._k
+            m = seat.size // 2                         # the block's steps (SeatGrid's bound)
+            last = first + m
             j = int(np.searchsorted(grid, last, side='right'))
             steps = grid[i:j] - first                               # 1 .. last - first
             if motion:
@@ -297,9 +296,9 @@ class SampleSimulation:
             self.problems.append(self.frame.notice)
         if seat_grid.log_origin_ns is None and unresolved is None:
             self.problems.append('no valid sample in the log')
-        if seat_grid.gaps > MAX_LISTED_GAPS:
-            self.problems.append(f'{seat_grid.gaps - MAX_LISTED_GAPS} more gaps longer than '
-                                 f'{seat_grid.stream.stale_after_s:g} s not listed')
+        unlisted = seat_grid.unlisted_gaps()
+        if unlisted:
+            self.problems.append(unlisted)
         self.problems.extend(seat_grid.cleaner.problems())
         if not self._sim.is_finite():
             self.problems.append('the model state became non-finite')

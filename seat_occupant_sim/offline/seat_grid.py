@@ -191,6 +191,13 @@ class SeatGrid:
                 action = f'seat held {self.stream.stale_after_s:g} s, then {stale}'
             self.problems.append(f'gap of {gaps_s[i]:.3f} s after t = {at:.4f} s: {action}')
 
+    def unlisted_gaps(self) -> str | None:
+        """The line that counts the gaps past the first MAX_LISTED_GAPS, None if none."""
+        if self.gaps <= MAX_LISTED_GAPS:
+            return None
+        return (f'{self.gaps - MAX_LISTED_GAPS} more gaps longer than '
+                f'{self.stream.stale_after_s:g} s not listed')
+
     def _start_segment(self, origin_ns: int, restart_model: bool) -> tuple:
         """Grid index 0 at origin_ns, the streams empty: the piece that tells the model."""
         for stream in self._streams:
