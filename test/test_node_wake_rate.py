@@ -2,15 +2,22 @@
 back to back, so the states and outputs are those of a node that woke for every tick, only
 leaving in bursts; a wake-up's ticks where nothing reads the model are stepped in one call."""
 
+import contextlib
+
 import numpy as np
 import pytest
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 
 from helpers.graph import newest_values
 from helpers.node_process import NodeProcess
-from helpers.state_replay import assert_states_follow_the_model, batch_seat_comfort
+from helpers.state_replay import (assert_state_is, assert_states_follow_the_model,
+                                  batch_seat_comfort)
 from seat_occupant_msgs.msg import OccupantState, RideComfort
+from seat_occupant_sim.model import load_config_file, Simulator
+from seat_occupant_sim.seat_motion import SteppedSweep
 from seat_occupant_sim.ros.tick_rates import ticks_per, wake_rate_problem
 
 STEPPING_HZ = 200.0
@@ -104,3 +111,59 @@ def test_a_wake_rate_that_does_not_fit_is_refused_with_the_reason(tmp_path, prob
         probe.wait_for(lambda: stepping_values(diagnostics).get('ticks_per_wake') == '4', 30,
                        'four ticks a wake-up')
         assert node.alive(), node.output()
+
+
+SWEEP = dict(start_hz=4.0, stop_hz=9.0, step_hz=1.0, dwell_s=0.1035)
+"""Five frequency steps in 0.6 s, each inside a 5 ms tick (0.1035 s, 0.207 s, ...: none at a
+tick's end); most of the ticks after them are ones that 8-tick wake-ups with states at 50 Hz
+merge with the ticks before (three of the five, as the node's first tick falls)."""
+
+
+def test_ticks_are_not_merged_across_a_change_of_seat_frequency(tmp_path, probe):
+    """The heart rate follows the seat frequency at the start of each step call, so a call
+    that merged the ticks on both sides of a sweep's frequency step would run the later ones
+    at the earlier heart rate. Under sim time, this test's /clock wakes the node one wake
+    period at a time, so its ticks are the clock's 5 ms: the states must be those of the model
+    stepped tick by tick, each tick at the heart rate of the frequency at its start."""
+    states = probe.listen(OccupantState, 'occupant/state')
+    clock_pub = probe.node.create_publisher(Clock, '/clock', 10)
+    wake_ns, now_ns = round(1e9 / WAKE_HZ), 1000 * 10**9
+    with NodeProcess(tmp_path, use_sim_time=True, publish_rate_hz=STEPPING_HZ,
+                     stepping__wake_rate_hz=WAKE_HZ, state__rate_hz=50.0,
+                     excitation__source='sweep',
+                     **{f'excitation__sweep__{name}': value for name, value in SWEEP.items()}
+                     ) as node:
+        probe.wait_for(lambda: clock_pub.get_subscription_count() and probe.node.count_publishers(
+            '/occupant/state'), 60, 'the node on /clock and occupant/state')
+        while not states or states[-1].sim_time < 0.6:
+            heard = len(states)
+            now_ns += wake_ns
+            clock_pub.publish(Clock(clock=Time(sec=now_ns // 10**9, nanosec=now_ns % 10**9)))
+            # a wake-up's 2 states; until the first, the next clock only once this one has
+            # long been taken (a clock that replaced an unread one would merge two wake-ups)
+            if heard:
+                probe.wait_for(lambda: len(states) >= heard + 2, 60, 'the states of a wake-up')
+            else:
+                with contextlib.suppress(AssertionError):
+                    probe.wait_for(lambda: states, 2.0)
+            assert node.alive(), node.output()
+    assert_states_follow_the_ticks(states, SteppedSweep(**SWEEP), 1.0 / STEPPING_HZ)
+
+
+def assert_states_follow_the_ticks(states: list, source, period_s: float) -> None:
+    """The model stepped one tick (``period_s``) per call from rest at time 0, the heart rate
+    set from the source's frequency at each tick's start: every state equals it."""
+    params, integration = load_config_file('config/occupant.yaml')
+    dt = integration.dt
+    per_tick = round(period_s / dt)
+    sim = Simulator(params, integration, backend='numba')
+    by_time = {round(msg.sim_time / period_s): msg for msg in states}
+    assert len(by_time) == len(states), 'two states at one tick'
+    for tick in range(max(by_time) + 1):
+        times = sim.time + 0.5 * dt * np.arange(2 * per_tick + 1)
+        sim.set_seat_frequency(source.frequency_hz(times[0]))
+        accel = sim.advance(source.kinematics(times)[2])
+        msg = by_time.get(tick + 1)
+        if msg is None:
+            continue
+        assert_state_is(msg, sim, accel[-1])

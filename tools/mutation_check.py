@@ -99,6 +99,11 @@ MUTATIONS = (
              '            return recorded_depth(depth, MAX_PUBLISH_RATE_HZ)\n',
              '            return depth\n',
              ('test/test_bag_node_recording.py',)),
+    Mutation('wake-ups: ticks merged across a change of seat frequency',
+             'seat_occupant_sim/ros/occupant_node.py',
+             '        if self.source is None or not self.started:\n            return True\n',
+             '        return True\n',
+             ('test/test_node_wake_rate.py',)),
 )
 
 

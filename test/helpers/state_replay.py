@@ -29,11 +29,24 @@ def assert_states_follow_the_model(states: list, backend: str) -> None:
         n = round((msg.sim_time - sim.time) / dt)
         times = sim.time + 0.5 * dt * np.arange(2 * n + 1)
         accel = sim.advance(source.kinematics(times)[2])
-        assert msg.sim_time == pytest.approx(sim.time, abs=1e-9)
-        for live, offline in ((msg.acceleration, accel[-1]),
-                              (msg.relative_displacement, sim.displacement)):
-            scale = np.abs(offline).max()
-            assert np.allclose(live, offline, rtol=1e-12, atol=1e-12 * scale), msg.sim_time
+        assert_state_is(msg, sim, accel[-1])
+
+
+STATE_RTOL = 1e-10
+"""How near a live state must be to the model stepped again. The node and the test split the
+steps into different calls, so their times and heart phases round differently: measured up to
+1.5e-12 of the largest value after 55 calls stepped again (a loaded machine splits them most),
+while one tick stepped at the wrong heart rate moves them by 1e-4 of it."""
+
+
+def assert_state_is(msg, sim, acceleration) -> None:
+    """The state ``msg`` is the model ``sim`` now, ``acceleration`` its last step's."""
+    assert msg.sim_time == pytest.approx(sim.time, abs=1e-9)
+    for live, offline in ((msg.acceleration, acceleration),
+                          (msg.relative_displacement, sim.displacement)):
+        scale = np.abs(offline).max()
+        assert np.allclose(live, offline, rtol=STATE_RTOL, atol=STATE_RTOL * scale), \
+            msg.sim_time
 
 
 def batch_seat_comfort(duration_s: float):
