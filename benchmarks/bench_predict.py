@@ -10,7 +10,9 @@ ticks while requests run.
    DDS from this process: the first request's round trip (the node starts its prediction
    worker then, which loads numba and the kernel, unless prediction.warm_up), then
    round-trip latency p50/p99/max of --calls one-candidate requests and of --batch-calls
-   requests of --batch-candidates (32), with the node's own compute_time_s.
+   requests of --batch-candidates (32), with the node's own compute_time_s, and the p99 over
+   the median of a plain 10 s advance timed here after each call (the kernel's speed on this
+   machine at that hour, so that the ratio carries over).
 3. The node's stepping during a burst (batch requests back to back for --seconds) against
    a quiet window of the same length before it and one beside a busy loop at nice 19 (any
    background work, at the worker's priority): overruns, p99/max period error and tick
@@ -69,20 +71,26 @@ def timed(work) -> tuple[float, float]:
     return time.perf_counter() - wall, time.process_time() - cpu
 
 
+def plain_advance():
+    """A plain Simulator.advance of 10 s of still seat: the kernel alone, as a yardstick."""
+    model = load_config_file(ROOT / 'config' / 'occupant.yaml')
+    sim, still = Simulator(*model), np.zeros(2 * round(SECONDS / model[1].dt) + 1)
+    return lambda: sim.advance(still)
+
+
 def core_figures() -> None:
     model = load_config_file(ROOT / 'config' / 'occupant.yaml')
     first, _ = timed(lambda: predict_comfort(candidates(2), RATE_HZ, *model))
     print(f'core, first call (imports numba, loads the compiled kernels): {first:.2f} s')
-    sim = Simulator(*model)
-    still = np.zeros(2 * round(SECONDS / model[1].dt) + 1)
+    plain = plain_advance()
     for count, repeats in ((1, 20), (32, 5)):
         seats = candidates(count)
-        runs, plain = [], []
+        runs, plains = [], []
         for _ in range(repeats):
             runs.append(timed(lambda: predict_comfort(seats, RATE_HZ, *model)))
-            plain.append(timed(lambda: sim.advance(still)))
+            plains.append(timed(plain))
         wall, cpu = np.array(runs).T * 1e3
-        plain_wall, plain_cpu = np.array(plain).T.min(axis=1) * 1e3
+        plain_wall, plain_cpu = np.array(plains).T.min(axis=1) * 1e3
         print(f'core, {count:2d} x 10 s at 100 Hz: best {wall.min():7.1f} ms, median '
               f'{np.median(wall):7.1f} ms, CPU (all threads) best {cpu.min():7.1f} ms; a plain '
               f'10 s advance meanwhile {plain_wall:5.1f} ms, CPU {plain_cpu:5.1f} ms: ratio '
@@ -202,7 +210,7 @@ def main() -> None:
         for priority in (0, args.realtime_priority):
             with running_node(client, args.rate, priority, args.nice) as scheduling:
                 print(f'node at {args.rate:g} Hz, stepping thread {scheduling}:')
-                latencies(client, one, batch, args)
+                latencies(client, one, batch, args, plain_advance())
                 print(f'  windows of {args.seconds:g} s (node\'s own counts; states = received '
                       'here per s):')
                 stepping_windows(client, batch, args.batch_candidates, args.seconds,
@@ -239,17 +247,26 @@ def running_node(client: Client, rate_hz: float, realtime_priority: int, nice: i
             node.wait()
 
 
-def latencies(client: Client, one, batch, args) -> None:
+def latencies(client: Client, one, batch, args, plain) -> None:
+    """Round trips of one-candidate and batch requests, each call followed by ``plain()`` (a
+    plain 10 s advance in this process): the p99 over that advance's median carries over to
+    a machine of another speed, the milliseconds do not."""
     first, _ = client.call(one)
     print(f'  over DDS, first request (the node starts its prediction worker, which loads '
           f'numba and the kernel; prediction.warm_up false): {first:.2f} s')
     for label, request, calls in (('1 candidate ', one, args.calls),
                                   (f'{args.batch_candidates} candidates', batch,
                                    args.batch_calls)):
-        results = [client.call(request) for _ in range(calls)]
+        results, advances = [], []
+        for _ in range(calls):
+            results.append(client.call(request))
+            advances.append(timed(plain)[0])
+        trips = [r[0] for r in results]
         print(f'  over DDS, {label} x 10 s at 100 Hz, {calls} calls: round trip '
-              f'{percentiles([r[0] for r in results])}; in the node '
-              f'{percentiles([r[1].compute_time_s for r in results])}')
+              f'{percentiles(trips)}; in the node '
+              f'{percentiles([r[1].compute_time_s for r in results])}; round-trip p99 = '
+              f'{np.percentile(trips, 99) / np.median(advances):.2f} x a plain 10 s advance '
+              f'here between the calls (median {np.median(advances) * 1e3:.1f} ms)')
 
 
 def stepping_windows(client: Client, batch, size: int, seconds: float, rate_hz: float,

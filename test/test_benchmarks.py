@@ -48,7 +48,8 @@ SMALLEST = {
         rf'2 workers / 1 worker: {NUMBER}x']),
     'bench_predict.py': (['--calls', '1', '--batch-calls', '1', '--seconds', '2'], [
         rf'core,  1 x 10 s at 100 Hz: best\s+{NUMBER} ms',
-        rf'over DDS, 1 candidate .* round trip p50\s+{NUMBER}',
+        rf'over DDS, 1 candidate .* round trip p50\s+{NUMBER}.* round-trip p99 = {NUMBER} x a '
+        r'plain 10 s advance',
         rf'burst\s+:\s+\d+ requests of 32, achieved\s+{NUMBER} Hz, overruns\s+\d+']),
     'stall_reference.py': (['200', '100', '0.5'], [r'^\d+ \d+$']),
     'bench_recorder_restart.py': (['--runs', '1'], [
