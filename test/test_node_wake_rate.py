@@ -17,8 +17,8 @@ from helpers.state_replay import (assert_state_is, assert_states_follow_the_mode
                                   batch_seat_comfort)
 from seat_occupant_msgs.msg import OccupantState, RideComfort
 from seat_occupant_sim.model import load_config_file, Simulator
-from seat_occupant_sim.seat_motion import SteppedSweep
 from seat_occupant_sim.ros.tick_rates import ticks_per, wake_rate_problem
+from seat_occupant_sim.seat_motion import SteppedSweep
 
 STEPPING_HZ = 200.0
 WAKE_HZ = 25.0                      # 8 ticks a wake-up
@@ -159,11 +159,9 @@ def assert_states_follow_the_ticks(states: list, source, period_s: float) -> Non
     sim = Simulator(params, integration, backend='numba')
     by_time = {round(msg.sim_time / period_s): msg for msg in states}
     assert len(by_time) == len(states), 'two states at one tick'
-    for tick in range(max(by_time) + 1):
+    for tick in range(1, max(by_time) + 1):
         times = sim.time + 0.5 * dt * np.arange(2 * per_tick + 1)
         sim.set_seat_frequency(source.frequency_hz(times[0]))
         accel = sim.advance(source.kinematics(times)[2])
-        msg = by_time.get(tick + 1)
-        if msg is None:
-            continue
-        assert_state_is(msg, sim, accel[-1])
+        if tick in by_time:
+            assert_state_is(by_time[tick], sim, accel[-1])
