@@ -46,7 +46,7 @@ def test_shipped_preset_records_a_residual_it_has_and_the_command_that_made_it(t
     assert main(words[1:]) == 0
     again = yaml.safe_load(out.read_text())
     # reproducible: to the fit's tolerance, since machines whose BLAS round differently move
-    # the optimum by ~2e-7 (the file keeps 7 significant digits)
+    # the optimum in the last of the file's 7 significant digits
     assert again['elements'].keys() == raw['elements'].keys()
     for element, values in raw['elements'].items():
         assert again['elements'][element] == pytest.approx(values, rel=1e-5), element

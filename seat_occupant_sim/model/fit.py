@@ -46,8 +46,8 @@ START_SPREAD = 3.0
 START_SEED = 5982
 # A factor whose residual sensitivity is below UNIDENTIFIABLE of the largest does not change
 # the curve: it stays at 1 and is named. The finite-difference sensitivity of an element with
-# no effect is rounding noise of the linear solve, 0 to 2.5e-6 of the largest depending on the
-# machine's BLAS; the factors of the shipped fits and the tests' are 4e-3 or more.
+# no effect is rounding noise of the linear solve, which depends on the machine's BLAS; the
+# threshold sits well above that noise and well below the real factors (docs/performance.md).
 UNIDENTIFIABLE = 1e-4
 TARGET_POINTS = 200         # log-spaced over the band, plus the check's frequencies
 SIGNIFICANT_DIGITS = 7

@@ -34,9 +34,9 @@ def assert_states_follow_the_model(states: list, backend: str) -> None:
 
 STATE_RTOL = 1e-10
 """How near a live state must be to the model stepped again. The node and the test split the
-steps into different calls, so their times and heart phases round differently: measured up to
-1.5e-12 of the largest value after 55 calls stepped again (a loaded machine splits them most),
-while one tick stepped at the wrong heart rate moves them by 1e-4 of it."""
+steps into different calls, so their times and heart phases round differently (a loaded
+machine splits them most); a tick stepped at the wrong heart rate moves the states by orders
+of magnitude more (both measured in docs/performance.md)."""
 
 
 def assert_state_is(msg, sim, acceleration) -> None:
