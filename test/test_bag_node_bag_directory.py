@@ -163,8 +163,8 @@ def test_a_recorder_killed_with_9_is_restarted_and_writes_the_next_file(node_pro
     assert len(lost) and np.all(np.diff(lost) == 1), 'one gap: the time without a recorder'
     gap_s = (received[lost[-1]] - received[lost[0]]) / 1e9
     # the node stepped on while nothing recorded: it published through the gap, no hole of
-    # half of it. A loaded machine merges ticks (a quarter of the rate was seen with the new
-    # recorder starting beside a busy loop), so the count asks a tenth
+    # half of it. A loaded machine merges ticks and delivers well under the node's rate while
+    # the new recorder starts (docs/performance.md), so the count asks a tenth
     holes_s = np.diff(received[lost]) / 1e9
     assert len(lost) >= 0.1 * gap_s * 1e9 / PERIOD_NS, (len(lost), gap_s)
     assert holes_s.max() < 0.5 * gap_s, (holes_s.max(), gap_s)
