@@ -222,12 +222,19 @@ def floor_derivative(w, src, floor, row, pulse_0, pulse_1, q, anchor, dst, lanes
     finish_seat(w, floor, row, dst, lanes)
 
 
-def derivative_of(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes):
-    """derivative() for the topology ``anchor`` (packing.Packed.anchor), its joins a constant;
-    floor_derivative() with a seat in q (input.mounting floor: ``seat`` is the floor)."""
-    if q[SEAT] != 0.0:
-        floor_derivative(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes)
-    elif anchor == 0:
+def body_derivative(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes):
+    """derivative() for the topology ``anchor`` (packing.Packed.anchor), its joins a constant,
+    with the pelvis on the seat."""
+    if anchor == 0:
         derivative(w, src, seat, row, pulse_0, pulse_1, q, JOINS_TORSO, dst, lanes)
     else:
         derivative(w, src, seat, row, pulse_0, pulse_1, q, JOINS_BACK, dst, lanes)
+
+
+def derivative_of(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes):
+    """body_derivative(); floor_derivative() with a seat in q (input.mounting floor: ``seat``
+    is the floor)."""
+    if q[SEAT] != 0.0:
+        floor_derivative(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes)
+    else:
+        body_derivative(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes)

@@ -41,6 +41,17 @@ def compile_functions(module: ModuleType, inlined: bool | tuple[str, ...] = (),
     return SimpleNamespace(**{name: namespace[name] for name in names})
 
 
+def with_globals(function: FunctionType, **names) -> FunctionType:
+    """A copy of ``function`` that finds ``names`` among its globals: one source compiled once
+    per callee, each copy's callee a constant the compiler inlines, where a callee chosen at
+    run time (a branch, or a function passed in) would stay a call in the inner loop."""
+    copy = FunctionType(function.__code__, {**function.__globals__, **names}, function.__name__,
+                        function.__defaults__, function.__closure__)
+    copy.__qualname__ = function.__qualname__
+    copy.__doc__ = function.__doc__
+    return copy
+
+
 @functools.cache
 def _imports_stamp(py_file: str) -> str:
     """Hash of the package files the module in ``py_file`` imports, itself included."""
