@@ -22,7 +22,8 @@ from seat_occupant_sim.model.packing import SEAT, TAB_A, TAB_B, TAB_C
 _COMPILED = compile_functions(equations, inlined=tuple(
     name for name in vars(equations) if name != 'floor_derivative'), error_model='numpy')
 pulse_forces = _COMPILED.pulse_forces
-derivative_of = _COMPILED.derivative_of   # also lane_kernels'
+derivative_of = _COMPILED.derivative_of   # either topology: the compiled equations whole, as tested
+body_derivative = _COMPILED.body_derivative   # also lane_kernels'
 
 
 @njit(cache=True, error_model='numpy', inline='always')
@@ -87,7 +88,7 @@ def _steps(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out):
 # put the kernel beyond the 1.1x of a C loop it is held to (docs/performance.md)
 BODY_STATES = WORK_SHAPE[1]
 _body_steps = njit(nogil=True, error_model='numpy')(with_globals(
-    _steps, STATES=BODY_STATES, DERIVATIVE=_COMPILED.body_derivative))
+    _steps, STATES=BODY_STATES, DERIVATIVE=body_derivative))
 _seat_steps = njit(nogil=True, error_model='numpy')(with_globals(
     _steps, STATES=SEAT_STATES, DERIVATIVE=_COMPILED.floor_derivative))
 

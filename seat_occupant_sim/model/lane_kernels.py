@@ -12,12 +12,14 @@ The equations are equations.py's, compiled inlined as for kernels.advance (so th
 the workspace rows are constants, and the compiler can tell the rows written from those read,
 which it must to vectorise) with ``lanes`` the number of candidates; the operations and
 their order are kernels.advance's, so every lane's results are kernels.advance's bit for bit
-(test/test_lane_kernels.py checks it for each friction law and topology).
+(test/test_lane_kernels.py checks it for each friction law and topology). The lanes carry
+the occupant on the seat surface only (12 states a lane, no seat under the pelvis): the
+prediction refuses a seat (prediction/predict.py).
 """
 
 from numba import njit
 
-from seat_occupant_sim.model.kernels import derivative_of, pulse_forces, step_coefficients
+from seat_occupant_sim.model.kernels import body_derivative, pulse_forces, step_coefficients
 
 
 @njit(cache=True, nogil=True, error_model='numpy')
@@ -36,29 +38,29 @@ def advance_lanes(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out):
     k0, k1, k2, k3, stage, y = w[0], w[1], w[2], w[3], w[4], w[5]
     beats_per_step = heart_hz * dt
     p0, p1 = pulse_forces(q, phase0, heart_hz)
-    derivative_of(w, 5, seat, 0, p0, p1, q, anchor, 0, lanes)
+    body_derivative(w, 5, seat, 0, p0, p1, q, anchor, 0, lanes)
     for s in range(n):
         phase = phase0 + beats_per_step * s
         p0, p1 = pulse_forces(q, phase + beats_per_step * c1, heart_hz)
         for i in range(12):
             for c in range(lanes):
                 stage[i, c] = y[i, c] + a10 * k0[i, c]
-        derivative_of(w, 4, seat, 2 * s + 1, p0, p1, q, anchor, 1, lanes)
+        body_derivative(w, 4, seat, 2 * s + 1, p0, p1, q, anchor, 1, lanes)
         if c2 != c1:
             p0, p1 = pulse_forces(q, phase + beats_per_step * c2, heart_hz)
         for i in range(12):
             for c in range(lanes):
                 stage[i, c] = y[i, c] + a20 * k0[i, c] + a21 * k1[i, c]
-        derivative_of(w, 4, seat, 2 * s + 1, p0, p1, q, anchor, 2, lanes)
+        body_derivative(w, 4, seat, 2 * s + 1, p0, p1, q, anchor, 2, lanes)
         p0, p1 = pulse_forces(q, phase + beats_per_step, heart_hz)
         for i in range(12):
             for c in range(lanes):
                 stage[i, c] = y[i, c] + a30 * k0[i, c] + a31 * k1[i, c] + a32 * k2[i, c]
-        derivative_of(w, 4, seat, 2 * s + 2, p0, p1, q, anchor, 3, lanes)
+        body_derivative(w, 4, seat, 2 * s + 2, p0, p1, q, anchor, 3, lanes)
         for i in range(12):
             for c in range(lanes):
                 y[i, c] += b0 * k0[i, c] + b1 * k1[i, c] + b2 * k2[i, c] + b3 * k3[i, c]
-        derivative_of(w, 5, seat, 2 * s + 2, p0, p1, q, anchor, 0, lanes)
+        body_derivative(w, 5, seat, 2 * s + 2, p0, p1, q, anchor, 0, lanes)
         for i in range(acc_out.shape[1]):
             for c in range(lanes):
                 acc_out[s, i, c] = k0[6 + i, c] + seat[2 * s + 2, c]
