@@ -31,13 +31,8 @@ def compile_functions(module: ModuleType, inlined: bool | tuple[str, ...] = (),
     names = [name for name, value in vars(module).items()
              if isinstance(value, FunctionType) and value.__module__ == module.__name__]
     for name in names:
-        function = namespace[name]
-        copy = FunctionType(function.__code__, namespace, name, function.__defaults__,
-                            function.__closure__)
-        copy.__qualname__ = function.__qualname__
-        copy.__doc__ = function.__doc__
         inline = 'always' if inlined is True or name in inlined else 'never'
-        namespace[name] = njit(inline=inline, **options)(copy)
+        namespace[name] = njit(inline=inline, **options)(_copy(namespace[name], namespace))
     return SimpleNamespace(**{name: namespace[name] for name in names})
 
 
@@ -45,8 +40,13 @@ def with_globals(function: FunctionType, **names) -> FunctionType:
     """A copy of ``function`` that finds ``names`` among its globals: one source compiled once
     per callee, each copy's callee a constant the compiler inlines, where a callee chosen at
     run time (a branch, or a function passed in) would stay a call in the inner loop."""
-    copy = FunctionType(function.__code__, {**function.__globals__, **names}, function.__name__,
-                        function.__defaults__, function.__closure__)
+    return _copy(function, {**function.__globals__, **names})
+
+
+def _copy(function: FunctionType, namespace: dict) -> FunctionType:
+    """``function`` looking its globals up in ``namespace``."""
+    copy = FunctionType(function.__code__, namespace, function.__name__, function.__defaults__,
+                        function.__closure__)
     copy.__qualname__ = function.__qualname__
     copy.__doc__ = function.__doc__
     return copy
