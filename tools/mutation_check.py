@@ -41,6 +41,11 @@ MUTATIONS = (
              '(slip / v_eps)\n                else:\n                    f_back = force if slip > 0.0 '
              'else (-force if slip < 0.0 else 0.0)\n                w[dst, back, c] -= f_back\n',
              MODEL_TESTS),
+    Mutation("kernel: the seat under the pelvis ignored (the body's steps for every model)",
+             'seat_occupant_sim/model/kernels.py',
+             '    if q[SEAT] != 0.0:\n        return _seat_steps(',
+             '    if False:\n        return _seat_steps(',
+             ('test/test_seat_mounting.py',)),
     Mutation('Wk a-v transition pole f4 moved 5 % (12.5 -> 13.125 Hz)',
              'seat_occupant_sim/comfort/weightings.py',
              "0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91),",
