@@ -43,7 +43,7 @@ MUTATIONS = (
              MODEL_TESTS),
     Mutation("kernel: the seat under the pelvis ignored (the body's steps for every model)",
              'seat_occupant_sim/model/kernels.py',
-             '    if q[SEAT] != 0.0:\n        return _seat_steps(',
+             '    if has_seat(q):\n        return _seat_steps(',
              '    if False:\n        return _seat_steps(',
              ('test/test_seat_mounting.py',)),
     Mutation('Wk a-v transition pole f4 moved 5 % (12.5 -> 13.125 Hz)',

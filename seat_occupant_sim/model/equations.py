@@ -231,10 +231,15 @@ def body_derivative(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes):
         derivative(w, src, seat, row, pulse_0, pulse_1, q, JOINS_BACK, dst, lanes)
 
 
+def has_seat(q):
+    """Whether q has a seat under the pelvis (input.mounting floor): which equations apply."""
+    return q[SEAT] != 0.0
+
+
 def derivative_of(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes):
     """body_derivative(); floor_derivative() with a seat in q (input.mounting floor: ``seat``
     is the floor)."""
-    if q[SEAT] != 0.0:
+    if has_seat(q):
         floor_derivative(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes)
     else:
         body_derivative(w, src, seat, row, pulse_0, pulse_1, q, anchor, dst, lanes)

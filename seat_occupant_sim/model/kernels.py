@@ -15,13 +15,14 @@ from seat_occupant_sim.model import equations
 from seat_occupant_sim.model.forcing import PHASE_WRAP_BEATS
 from seat_occupant_sim.model.integrators import SEAT_STATES, WORK_SHAPE
 from seat_occupant_sim.model.jit_module import compile_functions, with_globals
-from seat_occupant_sim.model.packing import SEAT, TAB_A, TAB_B, TAB_C
+from seat_occupant_sim.model.packing import TAB_A, TAB_B, TAB_C
 
 # floor_derivative is a call, not inlined: the seat-mounted path (the common one) then
 # compiles as it did without a seat, and the body's equations are not copied per call site
 _COMPILED = compile_functions(equations, inlined=tuple(
     name for name in vars(equations) if name != 'floor_derivative'), error_model='numpy')
 pulse_forces = _COMPILED.pulse_forces
+has_seat = _COMPILED.has_seat
 derivative_of = _COMPILED.derivative_of   # either topology: the compiled equations whole, as tested
 body_derivative = _COMPILED.body_derivative   # also lane_kernels'
 
@@ -106,7 +107,7 @@ def advance(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out)
     derivative at the end in w[0] (its [6:] is y''). Returns whether the final state and
     derivative are finite (checked here: it costs the caller a numpy call).
     """
-    if q[SEAT] != 0.0:
+    if has_seat(q):
         return _seat_steps(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out)
     return _body_steps(w, seat, phase0, heart_hz, dt, method, q, anchor, acc_out, disp_out)
 
