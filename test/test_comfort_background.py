@@ -1,6 +1,7 @@
 """BackgroundComfort: the meters on a thread of their own give what they give in line."""
 
 import dataclasses
+import threading
 
 import numpy as np
 import pytest
@@ -29,22 +30,28 @@ def blocks(rows: np.ndarray, seed: int = 1):
 
 
 def test_figures_equal_the_meters_in_line_whatever_is_read_between():
+    """The rows are made on the meters' thread (the caller hands over what makes them), in
+    the order handed over, and give the figures in line."""
     rows = substep_rows()
     in_line = SubstepComfort('Wk', DT, horizontal=False)
     background = BackgroundComfort(SubstepComfort('Wk', DT, horizontal=False))
+    made_on = set()
+
+    def maker(block):
+        def make():
+            made_on.add(threading.current_thread().name)
+            return block
+        return make
     try:
-        buffer = np.empty((5000, 3))
         for k, block in enumerate(blocks(rows)):
             in_line.update(block)
-            view = buffer[:len(block)]
-            view[:] = block
-            background.update(view)
-            view[:] = np.nan            # the driver reuses its buffer: the queued rows are copies
+            background.update(maker(block))
             if k % 7 == 0:              # read midway, as the replay's 1 Hz messages do
                 assert background.wait().figures() == in_line.figures()
         assert background.wait().figures() == in_line.figures()
     finally:
         background.close()
+    assert made_on == {'comfort'}
     figures = in_line.figures()
     assert figures['seat'].duration_s == pytest.approx(6.0, abs=0.01)
     assert all(np.isfinite(dataclasses.astuple(f)[1:5]).all() for f in figures.values())
@@ -53,12 +60,12 @@ def test_figures_equal_the_meters_in_line_whatever_is_read_between():
 def test_an_error_on_the_thread_reaches_the_caller_and_stops_the_metering():
     background = BackgroundComfort(SubstepComfort('Wk', DT, horizontal=False))
     try:
-        background.update(np.zeros((100, 3)))
-        background.update(np.full((100, 3), 'x'))     # no number: the meters refuse it
+        background.update(lambda: np.zeros((100, 3)))
+        background.update(lambda: np.full((100, 3), 'x'))     # no number: the meters refuse it
         with pytest.raises(ValueError):
             background.wait()
         with pytest.raises(ValueError):
-            background.update(np.zeros((100, 3)))
+            background.update(lambda: np.zeros((100, 3)))
     finally:
         background.close()
 
@@ -80,7 +87,7 @@ def test_figures_at_cuts_equal_the_meters_in_line_read_there():
                 seen.append(in_line.figures())
                 done = cut
             in_line.update(block[done:])
-            later.append(background.figures_at(block, cuts))
+            later.append(background.figures_at(lambda block=block: block, cuts))
             expected.append(seen)
         assert [future.result(timeout=60) for future in later] == expected
         assert background.wait().figures() == in_line.figures()
@@ -91,7 +98,7 @@ def test_figures_at_cuts_equal_the_meters_in_line_read_there():
 def test_a_failure_on_the_thread_reaches_the_figures_waited_for():
     background = BackgroundComfort(SubstepComfort('Wk', DT, horizontal=False))
     try:
-        failing = background.figures_at(np.full((100, 3), np.nan), [100])   # NaN: refused
+        failing = background.figures_at(lambda: np.full((100, 3), np.nan), [100])  # NaN: refused
         with pytest.raises(ValueError, match='NaN'):
             failing.result(timeout=60)
     finally:

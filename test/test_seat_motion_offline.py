@@ -221,7 +221,7 @@ def test_seat_motion_made_ahead_on_its_thread_gives_every_answer_bit_for_bit(par
                                frame=SeatFrame('auto'),
                                position=SeatPosition((0.4, 0.3, 0.0)),
                                substeps=True, prepare_ahead=ahead)
-        responses = [(r, r.substeps.rows.copy()) for r in run]   # rows: the driver's buffer
+        responses = [(r, r.substeps.rows()) for r in run]
         return run, responses
     (in_line, expected), (ahead, got) = answers(0), answers(3)
     assert len(got) == len(expected) > 5
@@ -233,3 +233,24 @@ def test_seat_motion_made_ahead_on_its_thread_gives_every_answer_bit_for_bit(par
     assert ahead.problems == in_line.problems
     assert any('model restarted' in p for p in ahead.problems)
     assert ahead.frame.describe() == in_line.frame.describe()
+
+
+def test_substep_rows_put_the_blocks_together_column_by_column():
+    """Substeps.rows: the seat, the rated bodies, the floor under a seat, then the streams,
+    block after block; ``columns`` keeps the first of them (what a replay rates)."""
+    from seat_occupant_sim.comfort.substep_comfort import COMFORT_BODIES
+    from seat_occupant_sim.offline.driver import SubstepBlock, Substeps
+    rng = np.random.default_rng(8)
+    blocks = [SubstepBlock(rng.standard_normal(m), rng.standard_normal((m, 6)),
+                           rng.standard_normal(m), np.asfortranarray(rng.standard_normal((m, 2))))
+              for m in (5, 3)]
+    width = 1 + len(COMFORT_BODIES) + 1 + 2
+    substeps = Substeps(tuple(blocks), width)
+    expected = np.vstack([np.column_stack([b.seat, b.bodies[:, list(COMFORT_BODIES)], b.floor,
+                                           b.streams]) for b in blocks])
+    assert len(substeps) == 8
+    assert np.array_equal(substeps.seat, expected[:, 0])
+    assert np.array_equal(substeps.rows(), expected)
+    assert substeps.rows().flags.f_contiguous
+    for columns in range(1, width + 1):
+        assert np.array_equal(substeps.rows(columns), expected[:, :columns]), columns

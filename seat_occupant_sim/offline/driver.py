@@ -22,7 +22,8 @@ yet. How it proceeds, deterministically:
 - With ``substeps``, each batch also carries the seat (vertical and, for readings, levelled
   horizontal) and body accelerations of every model substep it stepped: what comfort is
   rated from (comfort.substep_comfort), and for (n, 6) input the seat's angular acceleration
-  in its levelled axes; valid until the next batch (one buffer, reused).
+  in its levelled axes; kept as the model's blocks, each the batch's own, and put into
+  rows by whoever rates them (Substeps.rows: the comfort thread in a replay).
 - With a seat under the pelvis (sim.has_seat, input.mounting floor) the input is the floor:
   the seat in every answer is the seat surface (the pelvis: the floor's motion plus the
   pelvis's relative to it), the floor's acceleration beside it, and the substep rows carry
@@ -53,12 +54,25 @@ import numpy as np
 
 from seat_occupant_sim import contract
 from seat_occupant_sim.comfort.substep_comfort import COMFORT_BODIES
-from seat_occupant_sim.offline.seat_grid import MAX_BATCH_SUBSTEPS, SeatGrid
+from seat_occupant_sim.offline.seat_grid import SeatGrid
 from seat_occupant_sim.read_ahead import read_ahead
 from seat_occupant_sim.seat_motion.seat_frame import SeatFrame
 from seat_occupant_sim.seat_motion.seat_position import SeatPosition
 
 DEFAULT_GAP_RESET_S = contract.GAP_RESET_S
+
+
+@dataclass(frozen=True)
+class SubstepBlock:
+    """One model call's m substeps, each array the batch's own: the seat acceleration the
+    model saw (the seat surface with a seat under the pelvis), the absolute body
+    accelerations (m, 6), the floor under a seat (or None) and the interpolated streams
+    (m, k: fore-aft, lateral, then angular; k may be 0)."""
+
+    seat: np.ndarray
+    bodies: np.ndarray
+    floor: np.ndarray | None
+    streams: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -68,14 +82,41 @@ class Substeps:
     contract.COMFORT_BODY_NAMES (with a seat under the pelvis: the seat surface, the bodies,
     then the floor, one column more), and for readings (m, 5) the levelled fore-aft and lateral
     seat acceleration (m/s^2), with angular input (m, 8) the seat's angular acceleration
-    about fore-aft, lateral and vertical (rad/s^2). Filled in place by the driver, in a
-    buffer it reuses: valid until the next batch is asked for (copy them to keep them)."""
+    about fore-aft, lateral and vertical (rad/s^2).
 
-    rows: np.ndarray
+    Kept as the model's blocks and put into rows by whoever rates them (``rows``): in a
+    replay that is the comfort thread, so the stepping thread only copies the bodies out of
+    the model's buffer."""
+
+    blocks: tuple[SubstepBlock, ...]
+    width: int
+
+    def __len__(self) -> int:
+        return sum(block.seat.size for block in self.blocks)
 
     @property
     def seat(self) -> np.ndarray:
-        return self.rows[:, 0]
+        return np.concatenate([block.seat for block in self.blocks])
+
+    def rows(self, columns: int | None = None) -> np.ndarray:
+        """The first ``columns`` (all if None) of the rows (m, width), column by column in
+        memory (order F): each column is written whole."""
+        width = self.width if columns is None else min(columns, self.width)
+        rows = np.empty((len(self), width), order='F')
+        done = 0
+        for block in self.blocks:
+            part = rows[done:done + block.seat.size]
+            part[:, 0] = block.seat
+            for column, body in enumerate(COMFORT_BODIES[:width - 1], 1):
+                part[:, column] = block.bodies[:, body]
+            at = 1 + len(COMFORT_BODIES)
+            if block.floor is not None and at < width:
+                part[:, at] = block.floor
+                at += 1
+            if at < width:
+                part[:, at:] = block.streams[:, :width - at]
+            done += block.seat.size
+        return rows
 
 
 @dataclass(frozen=True)
@@ -165,7 +206,6 @@ class SampleSimulation:
         self._origin_ns = 0
         self._k = 0
         self._current: tuple[float, float, float, np.ndarray, float] | None = None
-        self._rows = np.empty((0, 0))
         self._used = False
 
     def __iter__(self) -> Iterator[SampleResponse]:
@@ -219,17 +259,13 @@ class SampleSimulation:
         sim, dt = self._sim, self._dt
         if self._current is None:
             self._current = self._seat_point(start)
-        rows = None
-        if self._substeps:
-            rows = self._substep_rows(max(0, int(grid[-1]) - self._k),
-                                      len(COMFORT_BODIES) + 1 + on_seat + columns)
+        substeps: list[SubstepBlock] | None = [] if self._substeps else None
         i = int(np.searchsorted(grid, self._k, side='right'))     # samples at the current point
         seat_a[:i], body_a[:i], floor_a[:i] = (self._current[0], self._current[3],
                                                self._current[4])
         if motion:
             seat_v[:i], seat_d[:i] = self._current[1], self._current[2]
             rel_d[:i], rel_v[:i] = sim.displacement, sim.velocity
-        done = 0
         floor_v = floor_d = 0.0        # the input's velocity and displacement (with motion)
         while i < count:
             _, seat, streams, seat_motion = next(blocks)
@@ -242,17 +278,10 @@ class SampleSimulation:
                 seat_v[i:j], seat_d[i:j], floor_v, floor_d = seat_motion
             body = sim.advance(seat)
             surface = sim.last_seat_accelerations[:, 0] if on_seat else seat[2::2]
-            if rows is not None:
-                block = rows[done:done + m]
-                block[:, 0] = surface
-                for column, body_index in enumerate(COMFORT_BODIES, 1):
-                    block[:, column] = body[:, body_index]
-                streams_at = 1 + len(COMFORT_BODIES)
-                if on_seat:
-                    block[:, streams_at] = seat[2::2]
-                    streams_at += 1
-                block[:, streams_at:] = streams
-                done += m
+            if substeps is not None:     # the model's buffers are rewritten by its next call
+                substeps.append(SubstepBlock(surface.copy() if on_seat else surface,
+                                             body.copy(), seat[2::2] if on_seat else None,
+                                             streams))
             seat_a[i:j] = surface[steps - 1]
             floor_a[i:j] = seat[2 * steps]
             body_a[i:j] = body[steps - 1]
@@ -274,16 +303,9 @@ class SampleSimulation:
                       if motion else (None,) * 5)
         return SampleResponse(t_ns.copy(), rows_in.copy(), state_t_ns, accel.copy(), seat_a,
                               *kinematics, body_a,
-                              None if rows is None else Substeps(rows[:done]),
+                              None if substeps is None else Substeps(
+                                  tuple(substeps), len(COMFORT_BODIES) + 1 + on_seat + columns),
                               floor_a if on_seat else None, travel if motion else None)
-
-    def _substep_rows(self, count: int, width: int) -> np.ndarray:
-        """The substep rows of a batch, in one buffer kept from batch to batch (fresh pages
-        for every batch were a cost of their own), column by column in memory (order F):
-        each column is written whole (the seat, a body, an interpolated stream)."""
-        if self._rows.shape[0] < count or self._rows.shape[1] != width:
-            self._rows = np.empty((max(count, MAX_BATCH_SUBSTEPS), width), order='F')
-        return self._rows[:count]
 
     def _finish(self) -> None:
         """Summaries of what was dropped and how many gaps were not listed one by one."""

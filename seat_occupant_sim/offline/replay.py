@@ -29,6 +29,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -462,12 +463,14 @@ class _Replay:
 
     def _periodic(self, r, log_times: np.ndarray) -> _Periodic | None:
         """Update ratios and comfort meters; the messages due (None for a summary)."""
-        comfort = r.substeps.rows[:, :self.meters.channels]  # no horizontals: not rated
+        # made on the comfort thread; no horizontals: not rated
+        comfort = partial(r.substeps.rows, self.meters.channels)
         if self.outputs is None:        # a summary: no messages, so no periods to cut at
             self._comfort_thread().update(comfort)
             return None
         # substep k ends at grid point k0 + k + 1; sample row i sits on grid point of state_t_ns
-        sub_end_ns = int(r.state_t_ns[-1]) - (len(comfort) - 1 - np.arange(len(comfort))) \
+        substeps = len(r.substeps)
+        sub_end_ns = int(r.state_t_ns[-1]) - (substeps - 1 - np.arange(substeps)) \
             * round(self.sim.dt * 1e9)
         sub_lo, half_step = 0, round(self.sim.dt * 0.5e9)
         inserts: list[tuple[int, int | None, object]] = []

@@ -30,7 +30,7 @@ def rate_samples(chunks: Iterable[tuple[np.ndarray, np.ndarray]], params, integr
                            motion=False)
     meters = None
     for response in run:
-        rows = response.substeps.rows
+        rows = response.substeps.rows()
         if meters is None:   # the seat, the bodies, the floor under a seat, then the axes
             axes = rows.shape[1] - 1 - len(contract.COMFORT_BODY_NAMES) - sim.has_seat
             meters = SubstepComfort(weighting, sim.dt, horizontal=axes > 0, rotation=axes > 2,
