@@ -48,6 +48,10 @@ MAGIC = b'\x89MCAP0\r\n'
 COMPRESSIONS = ('none', 'lz4', 'zstd')
 DEFAULT_CHUNK_SIZE = 768 * 1024          # the mcap C++ library's default, which rosbag2 uses
 DEFAULT_COMPRESSION = 'zstd'
+# The mcap library's "Fast" level (rosbag2's zstd_fast preset takes "Fastest", -5): on our
+# state rows half the CPU of level 1 for 6 % larger chunks, which also decompress 2.5x faster
+# (docs/performance.md); recording and replay --out are CPU-bound, not disk-bound.
+ZSTD_LEVEL = -3
 LIBRARY = 'seat_occupant_sim (rosbag2 storage_mcap layout, mcap-python records)'
 _MESSAGE_HEAD = struct.Struct('<BQHIQQ')  # opcode, length, channel, sequence, log, publish
 _HEAD_DTYPE = np.dtype([('opcode', 'u1'), ('length', '<u8'), ('channel', '<u2'),
@@ -630,9 +634,7 @@ def _message_index(channel_id: int, t: np.ndarray, o: np.ndarray) -> bytes:
 def _compressor(name: str):
     if name == 'zstd':
         import zstandard
-        # Level 1 (rosbag2's zstd_fast preset uses the fastest level too): about half the CPU
-        # of the default level 3 for slightly larger chunks; recording is CPU-bound, not disk.
-        return zstandard.ZstdCompressor(level=1).compress
+        return zstandard.ZstdCompressor(level=ZSTD_LEVEL).compress
     if name == 'lz4':
         import lz4.frame
         return lz4.frame.compress
