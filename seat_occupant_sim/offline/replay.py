@@ -85,8 +85,9 @@ class ReplayOptions:
     compression: str = DEFAULT_COMPRESSION
     chunk_size: int = DEFAULT_CHUNK_SIZE
     exposure_s: float | None = None     # health: the day's exposure time; None: the log's
-    #: the seat motion made on a thread of its own ahead of the model (a replay alone: the
-    #: second core makes it while the model steps); a fleet worker has no core to lend
+    #: the log read and made seat motion on a thread of its own ahead of the model (a replay
+    #: alone: the second core does it while the model steps); a fleet worker has no core to
+    #: lend, and reads the log on a thread beside the model instead
     seat_motion_thread: bool = True
 
     def __post_init__(self) -> None:
@@ -380,10 +381,17 @@ class _Replay:
 
     def _feed(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
         """Blocks for the driver, iterated on its thread (prepare_ahead); their log times and
-        payloads wait in ``pending``, which the main thread takes from (_rows)."""
+        payloads wait in ``pending``, which the main thread takes from (_rows).
+
+        The log is read on the seat motion's thread when it has one, else on its own: a
+        thread more than the cores can run beside the model takes the model's core in turns
+        (on two cores the stepping thread waited for a CPU a sixth of the time beside a
+        reader, a seat-motion and a comfort thread; docs/performance.md)."""
         keep = self.options.out is not None
-        for index, block in enumerate(read_ahead(self.log.blocks(keep_payloads=keep),
-                                                 READ_AHEAD_BLOCKS, 'log reader')):
+        blocks = self.log.blocks(keep_payloads=keep)
+        if not self.options.seat_motion_thread:
+            blocks = read_ahead(blocks, READ_AHEAD_BLOCKS, 'log reader')
+        for index, block in enumerate(blocks):
             if keep and self.outputs is None:
                 self.outputs = _Outputs(self.options, self.log, self.sim.params)
             if index == 0:
