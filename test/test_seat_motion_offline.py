@@ -195,9 +195,9 @@ def test_substeps_per_batch_are_bounded_at_a_low_input_rate(params, integration)
                                   substeps=True))
     whole = list(simulate_samples(Simulator(params, integration), [(stamps, accel)]))
     assert len(split) > 1
-    assert all(len(r.substeps.seat) <= MAX_BATCH_SUBSTEPS for r in split)
+    assert all(len(r.substeps) <= MAX_BATCH_SUBSTEPS for r in split)
     steps = round((stamps[-1] - stamps[0]) * 1e-9 / integration.dt)
-    assert sum(len(r.substeps.seat) for r in split) == steps
+    assert sum(len(r.substeps) for r in split) == steps
     for field in ('state_t_ns', 'acceleration', 'relative_displacement', 'seat_velocity'):
         assert np.array_equal(joined(split, field), joined(whole, field)), field
 
@@ -249,7 +249,6 @@ def test_substep_rows_put_the_blocks_together_column_by_column():
     expected = np.vstack([np.column_stack([b.seat, b.bodies[:, list(COMFORT_BODIES)], b.floor,
                                            b.streams]) for b in blocks])
     assert len(substeps) == 8
-    assert np.array_equal(substeps.seat, expected[:, 0])
     assert np.array_equal(substeps.rows(), expected)
     assert substeps.rows().flags.f_contiguous
     for columns in range(1, width + 1):

@@ -7,9 +7,9 @@ meters see the same rows in the same order as in line, so every figure is the on
 give there, and whatever reads the meters (``wait``) first lets the queued rows through. The
 caller hands over what makes the rows, not the rows: they are put together on the thread
 too (the offline driver's Substeps.rows), so the stepping thread only hands over arrays it
-will not write again. ``figures_at`` reads them on
-the thread instead, at points inside a block, so the caller need not wait: the replay's OUT
-takes a batch's comfort messages once the model has stepped the next batch.
+will not write again. ``figures_at`` reads the meters on the thread instead, at points
+inside a block, so the caller need not wait: the replay's OUT takes a batch's comfort
+messages once the model has stepped the next batch.
 """
 
 from __future__ import annotations
@@ -48,8 +48,9 @@ class BackgroundComfort:
         self._thread.submit(rows)
 
     def figures_at(self, rows: Rows, cuts: Sequence[int]) -> Future:
-        """Queue the rows ``rows()`` makes and read the meters' figures after rows[:cut] for each of ``cuts``
-        (ascending); a Future of the list, set on the thread (or with its failure)."""
+        """Queue the rows ``rows()`` makes and read the meters' figures after rows[:cut] for
+        each of ``cuts`` (ascending); a Future of the list, set on the thread (or with its
+        failure)."""
         future: Future = Future()
         self._thread.submit(_Cuts(rows, list(cuts), future))
         return future

@@ -94,10 +94,6 @@ class Substeps:
     def __len__(self) -> int:
         return sum(block.seat.size for block in self.blocks)
 
-    @property
-    def seat(self) -> np.ndarray:
-        return np.concatenate([block.seat for block in self.blocks])
-
     def rows(self, columns: int | None = None) -> np.ndarray:
         """The first ``columns`` (all if None) of the rows (m, width), column by column in
         memory (order F): each column is written whole."""
