@@ -138,7 +138,8 @@ def test_the_ratio_accumulation_kernels_agree_with_the_jit_ones():
 
 
 def test_the_filter_kernels_agree_with_the_jit_ones():
-    """sosfilt (comfort weighting, exponential running RMS) and first_order (seat integrator)."""
+    """sosfilt (comfort weighting, exponential running RMS), window_sums (linear running RMS)
+    and first_order (seat integrator)."""
     from seat_occupant_sim.comfort import design_sos
     rng = np.random.default_rng(4)
     sos, x = design_sos('Wk', 10000.0), rng.normal(size=(300, 3))
@@ -150,7 +151,10 @@ def test_the_filter_kernels_agree_with_the_jit_ones():
         modes = np.empty(101, dtype=complex)
         last = get('first_order')(complex(1e-4, 2e-5), complex(-3e-5, 1e-6),
                                   complex(0.999, 0.01), u[::1], z0, modes)
-        outputs.append((out, zi, modes, np.array([last])))
+        squares, ring, total = x ** 2, np.ones((7, 3)), np.full(3, 7.0)
+        means = np.empty((300, 3), order='F')
+        get('window_sums')(squares, ring, 5, total, means)
+        outputs.append((out, zi, modes, np.array([last]), means, ring, total))
     for a, j in zip(*outputs):
         assert np.allclose(a, j, rtol=1e-12, atol=0)
 

@@ -51,6 +51,10 @@ def sosfilt(sos, x, zi, out):
     return filter_kernels.sosfilt(sos, x, zi, out)
 
 
+def window_sums(squares, ring, count, total, out):
+    return filter_kernels.window_sums(squares, ring, count, total, out)
+
+
 def first_order(b0, b1, pole_step, u, state, out):
     return integrator_kernels.first_order(b0, b1, pole_step, u, state, out)
 
@@ -60,8 +64,8 @@ def interp_grid(t, a, k0, per, dt, out):
 
 
 CALLERS = {function.__name__: function for function in (
-    advance, settle_periodic, push_tick, first_in_window, push_ticks, sosfilt, first_order,
-    interp_grid)}
+    advance, settle_periodic, push_tick, first_in_window, push_ticks, sosfilt, window_sums,
+    first_order, interp_grid)}
 
 
 def _with_build_flags(flags_class):

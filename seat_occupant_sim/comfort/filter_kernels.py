@@ -22,3 +22,26 @@ def sosfilt(sos, x, zi, out):
                 zi[s, 1, j] = sos[s, 2] * value - sos[s, 5] * y
                 value = y
             out[k, j] = value
+
+
+@njit(cache=True, nogil=True, error_model='numpy')
+def window_sums(squares, ring, count, total, out):
+    """The running sums of the last N = len(ring) samples of ``squares`` (n, channels), from
+    the carried ``total`` (channels,) and the ring of the last N samples (slot of sample k:
+    (count + k) mod N), both brought up to date; out[k] = max(sum, 0) / N, column by column
+    (out in order F, as squares come from the meters). Each sum is the
+    carried total plus the cumulative sum of (new − leaving) within the block, in numpy's
+    order (running.LinearRunningMeanSquare did this with numpy), so the figures are unchanged."""
+    size = ring.shape[0]
+    for j in range(squares.shape[1]):
+        within, slot, base = 0.0, count % size, total[j]
+        for k in range(squares.shape[0]):
+            leaving = ring[slot, j] if k < size else squares[k - size, j]
+            within += squares[k, j] - leaving
+            ring[slot, j] = squares[k, j]
+            value = base + within
+            out[k, j] = (0.0 if value < 0.0 else value) / size      # np.maximum's, NaN kept
+            slot += 1
+            if slot == size:
+                slot = 0
+        total[j] = base + within

@@ -21,8 +21,9 @@ class LinearRunningMeanSquare:
     """(1/τ)·∫_{t−τ}^{t} a² dt: mean of the squares over the last N = round(τ·fs) samples.
 
     The window sum is carried from block to block (add the new squares, subtract those
-    leaving the window, kept in a ring buffer of N). The carried sum is recomputed from the
-    ring once every N samples so that rounding cannot build up over hours of input.
+    leaving the window, kept in a ring buffer of N), by one compiled pass a block
+    (filter_kernels.window_sums). The carried sum is recomputed from the ring once every N
+    samples so that rounding cannot build up over hours of input.
     """
 
     def __init__(self, tau_s: float, fs: float, channels: int = 1) -> None:
@@ -32,6 +33,7 @@ class LinearRunningMeanSquare:
         self._sum = np.zeros(channels)
         self._count = 0
         self._since_resync = 0
+        self._window_sums = aot.kernel('window_sums')
 
     def reset(self) -> None:
         """Back to a zero history."""
@@ -42,21 +44,17 @@ class LinearRunningMeanSquare:
 
     def update(self, squares: np.ndarray) -> np.ndarray:
         """Take the squares of one (n, channels) block; return the running mean squares."""
-        n, size = squares.shape[0], self.window
-        slots = (self._count + np.arange(n)) % size
-        kept = min(n, size)
-        # Sample k pushes out sample k − N: for the first N new samples that is the ring
-        # slot k overwrites, after them an earlier sample of this same block.
-        leaving = np.concatenate([self._ring[slots[:kept]], squares[:n - kept]])
-        sums = self._sum + np.cumsum(squares - leaving, axis=0)
-        self._ring[slots[n - kept:]] = squares[n - kept:]
+        n = squares.shape[0]
+        out = np.empty(squares.shape, order='F')
+        # sample k pushes out sample k − N: the ring slot it overwrites for the first N new
+        # samples, after them an earlier sample of this same block
+        self._window_sums(squares, self._ring, self._count % self.window, self._sum, out)
         self._count += n
-        self._sum = sums[-1].copy()
         self._since_resync += n
-        if self._since_resync >= size:
+        if self._since_resync >= self.window:
             self._sum = self._ring.sum(axis=0)
             self._since_resync = 0
-        return np.maximum(sums, 0.0) / size
+        return out
 
 
 class ExponentialRunningMeanSquare:

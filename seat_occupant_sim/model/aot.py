@@ -51,6 +51,8 @@ EXPORTS = {
                    f'{_W})'),
     'sosfilt': ('seat_occupant_sim.comfort.filter_kernels',
                 f'void({_W}, {_M}, f8[:, :, ::1], {_W})'),
+    'window_sums': ('seat_occupant_sim.comfort.filter_kernels',
+                    f'void({_M}, {_W}, i8, {_V}, f8[::1, :])'),
     'first_order': ('seat_occupant_sim.seat_motion.integrator_kernels',
                     'c16(c16, c16, c16, f8[:], c16, c16[::1])'),
     'interp_grid': ('seat_occupant_sim.seat_motion.stream_kernels',
