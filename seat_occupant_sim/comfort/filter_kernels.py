@@ -29,9 +29,9 @@ def window_sums(squares, ring, count, total, out):
     """The running sums of the last N = len(ring) samples of ``squares`` (n, channels), from
     the carried ``total`` (channels,) and the ring of the last N samples (slot of sample k:
     (count + k) mod N), both brought up to date; out[k] = max(sum, 0) / N, column by column
-    (out in order F, as squares come from the meters). Each sum is the
-    carried total plus the cumulative sum of (new − leaving) within the block, in numpy's
-    order (running.LinearRunningMeanSquare did this with numpy), so the figures are unchanged."""
+    (out in order F, as squares come from the meters). Each sum is the carried total plus
+    the cumulative sum of (new − leaving) within the block, numpy's order (running.py did
+    this with numpy calls), so the figures did not change by a bit."""
     size = ring.shape[0]
     for j in range(squares.shape[1]):
         within, slot, base = 0.0, count % size, total[j]
