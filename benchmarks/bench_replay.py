@@ -16,7 +16,9 @@
 Each replay runs in a fresh process (peak RSS from wait4); the machine may be shared, so
 figures vary from run to run. The in-run ratios divide by the time the replay itself spent in
 ``Simulator.advance``, so a load that changes between the model's measurement and the replay
-does not move them; the main thread's CPU leaves out the OUT writer's chunk thread.
+does not move them; the main thread's CPU leaves out the OUT writer's chunk thread. Beside
+them the main thread's time runnable but off a CPU (another thread had its core: Linux's
+schedstat) and asleep (waiting on a queue or the GIL).
 """
 
 from __future__ import annotations
@@ -95,9 +97,17 @@ def timed_advance(self, *args, **kwargs):   # the model's share of this very run
         in_model[0] += time.perf_counter() - wall
         in_model[1] += time.thread_time() - cpu
 Simulator.advance = timed_advance
-main_cpu = time.thread_time()
+def waits():                  # this thread's time runnable but off a CPU (s), if Linux says
+    try:
+        import threading
+        with open(f'/proc/self/task/{threading.get_native_id()}/schedstat') as f:
+            return int(f.read().split()[1]) * 1e-9
+    except OSError:
+        return float('nan')
+main_wall, main_cpu, waited = time.perf_counter(), time.thread_time(), waits()
 summary = run_replay(log, params, integration, options=ReplayOptions(out=out, overwrite=True))
-main_cpu = time.thread_time() - main_cpu
+main_wall, main_cpu = time.perf_counter() - main_wall, time.thread_time() - main_cpu
+waited = waits() - waited
 Simulator.advance = advance
 driver_s = None
 if out is None:                    # the offline driver alone, on the samples held in memory
@@ -113,7 +123,8 @@ if out is None:                    # the offline driver alone, on the samples he
     driver_s = time.perf_counter() - started
 print(json.dumps({'read_s': read_s, 'driver_s': driver_s, 'samples': samples,
                   'model_in_run_s': in_model[0], 'model_in_run_cpu_s': in_model[1],
-                  'main_cpu_s': main_cpu, **summary.to_dict()}))
+                  'main_cpu_s': main_cpu, 'main_waited_s': waited,
+                  'main_wall_s': main_wall, **summary.to_dict()}))
 '''
 
 
@@ -167,7 +178,9 @@ def _in_run(r: dict) -> str:
         return 'in-run: the model took too little time in this replay to compare with'
     return ('in-run (the model\'s time inside this replay, robust to the load changing '
             f'between runs): wall {r["wall_s"] / r["model_in_run_s"]:.2f}x, main-thread CPU '
-            f'{r["main_cpu_s"] / r["model_in_run_cpu_s"]:.2f}x the model')
+            f'{r["main_cpu_s"] / r["model_in_run_cpu_s"]:.2f}x the model; the main thread '
+            f'waited {r["main_waited_s"]:.2f} s for a CPU (runnable, its core taken) and slept '
+            f'{r["main_wall_s"] - r["main_cpu_s"] - r["main_waited_s"]:.2f} s (queues, GIL)')
 
 
 def bench_replay(minutes: float, directory: Path) -> None:
