@@ -76,7 +76,7 @@ def make_log(path: Path, seconds: float, rate_hz: float = 1000.0, seed: int = 0,
 
 
 REPLAY_SCRIPT = '''
-import json, sys, time, warnings
+import json, sys, threading, time, warnings
 warnings.simplefilter('ignore')
 from pathlib import Path
 from seat_occupant_sim.offline.replay import ReplayOptions, run_replay
@@ -99,7 +99,6 @@ def timed_advance(self, *args, **kwargs):   # the model's share of this very run
 Simulator.advance = timed_advance
 def waits():                  # this thread's time runnable but off a CPU (s), if Linux says
     try:
-        import threading
         with open(f'/proc/self/task/{threading.get_native_id()}/schedstat') as f:
             return int(f.read().split()[1]) * 1e-9
     except OSError:

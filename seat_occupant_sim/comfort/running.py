@@ -48,7 +48,7 @@ class LinearRunningMeanSquare:
         out = np.empty(squares.shape, order='F')
         # sample k pushes out sample k − N: the ring slot it overwrites for the first N new
         # samples, after them an earlier sample of this same block
-        self._window_sums(squares, self._ring, self._count % self.window, self._sum, out)
+        self._window_sums(squares, self._ring, self._count, self._sum, out)
         self._count += n
         self._since_resync += n
         if self._since_resync >= self.window:
