@@ -125,12 +125,14 @@ def test_the_ratio_accumulation_kernels_agree_with_the_jit_ones():
             seat = local.normal(size=21)[2::2]
             body = local.normal(size=(10, channels - 1))
             lo = push(t_end, n, peak, sumsq, lo, hi, 0.01 * (hi + 1), seat, body, 0.035)
-        window_peak = np.empty((3, channels))
+        window_peak, window_sumsq = np.empty((3, channels)), np.empty((3, channels))
+        window_n = np.empty(3, dtype=np.int64)
         bounds = np.array([0, 4, 5, 12])
         lo = pushes(t_end, n, peak, sumsq, lo, rows - 4, 0.01 * np.arange(5, 8),
                     bounds, local.normal(size=12), local.normal(size=(12, channels - 1)),
-                    0.035, window_peak)
-        results.append((lo, first(t_end, 0, rows - 1, 0.02), peak, sumsq, n, window_peak))
+                    0.035, window_peak, window_sumsq, window_n)
+        results.append((lo, first(t_end, 0, rows - 1, 0.02), peak, sumsq, n, window_peak,
+                        window_sumsq, window_n))
     (lo_a, first_a, *arrays_a), (lo_j, first_j, *arrays_j) = results
     assert (lo_a, first_a) == (lo_j, first_j)
     for a, j in zip(arrays_a, arrays_j):

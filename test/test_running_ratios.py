@@ -91,9 +91,10 @@ def test_model_reset_time_going_back_starts_the_history_afresh():
     assert ratios.sample_count == 0
 
 
-def test_ticks_at_once_give_what_tick_by_tick_updates_and_peaks_give():
-    """update_peaks (the offline samplers' one compiled call per block) against update() and
-    peak() per tick: uneven ticks, a seat at rest (NaN), buffer growth, time going back."""
+def test_ticks_at_once_give_what_tick_by_tick_updates_and_figures_give():
+    """update_ticks (the offline engine's one compiled call per block) against update() and
+    the figures per tick, to the bit: uneven ticks, a seat at rest (NaN), buffer growth,
+    time going back."""
     rng = np.random.default_rng(5)
     lengths = rng.integers(1, 40, size=300)
     bounds = np.concatenate(([0], np.cumsum(lengths)))
@@ -101,17 +102,22 @@ def test_ticks_at_once_give_what_tick_by_tick_updates_and_peaks_give():
     t_ends[200:] -= 0.5 * t_ends[200]                # a model reset: time goes back
     seat = rng.normal(size=bounds[-1])
     seat[bounds[40]:bounds[60]] = 0.0                # seat at rest over a whole window
-    body = rng.normal(size=(bounds[-1], 6))
+    body = rng.normal(scale=rng.uniform(0.1, 10.0, size=6), size=(bounds[-1], 6))
     one, many = RunningRatios(window_s=0.01), RunningRatios(window_s=0.01)
-    expected = []
+    expected = {name: [] for name in ('peak', 'rms', 'seat_peak', 'seat_rms', 'sample_count')}
     for i in range(t_ends.size):
         one.update(t_ends[i], seat[bounds[i]:bounds[i + 1]], body[bounds[i]:bounds[i + 1]])
-        expected.append(one.peak())
-    got = np.concatenate([many.update_peaks(t_ends[a:b], bounds[a:b + 1] - bounds[a],
-                                            seat[bounds[a]:bounds[b]], body[bounds[a]:bounds[b]])
-                          for a, b in ((0, 150), (150, 151), (151, 300))])
-    assert np.isnan(got[59]).all()
-    np.testing.assert_array_equal(got, np.array(expected))
+        for name, values in expected.items():
+            values.append(getattr(one, name)() if name in ('peak', 'rms')
+                          else getattr(one, name))
+    parts = [many.update_ticks(t_ends[a:b], bounds[a:b + 1] - bounds[a],
+                               seat[bounds[a]:bounds[b]], body[bounds[a]:bounds[b]])
+             for a, b in ((0, 150), (150, 151), (151, 300))]
+    got = {name: np.concatenate([getattr(part, name) for part in parts]) for name in expected}
+    assert np.isnan(got['peak'][59]).all() and np.isnan(got['rms'][59]).all()
+    assert got['sample_count'][100] > lengths[100]       # windows of several ticks
+    for name, values in expected.items():
+        np.testing.assert_array_equal(got[name], np.array(values), err_msg=name)
     np.testing.assert_array_equal(many.rms(), one.rms())
     assert many.sample_count == one.sample_count
 
@@ -123,7 +129,7 @@ def test_refuses_mismatched_shapes_and_bad_windows():
     with pytest.raises(ValueError, match='window_s'):
         ratios.set_window(0.0)
     with pytest.raises(ValueError, match='bounds'):
-        ratios.update_peaks(np.array([0.1, 0.2]), np.array([0, 3, 3]), np.zeros(3),
+        ratios.update_ticks(np.array([0.1, 0.2]), np.array([0, 3, 3]), np.zeros(3),
                             np.zeros((3, 6)))
 
 

@@ -42,9 +42,9 @@ def first_in_window(t_end, lo, hi, window_s):
 
 
 def push_ticks(t_end, n, peak, sumsq, lo, hi, tick_ends, bounds, seat, body, window_s,
-               window_peak):
+               window_peak, window_sumsq, window_n):
     return ratio_kernels.push_ticks(t_end, n, peak, sumsq, lo, hi, tick_ends, bounds, seat,
-                                    body, window_s, window_peak)
+                                    body, window_s, window_peak, window_sumsq, window_n)
 
 
 def sosfilt(sos, x, zi, out):

@@ -48,7 +48,7 @@ EXPORTS = {
     'first_in_window': ('seat_occupant_sim.model.ratio_kernels', f'i8({_V}, i8, i8, f8)'),
     'push_ticks': ('seat_occupant_sim.model.ratio_kernels',
                    f'i8({_V}, i8[::1], {_W}, {_W}, i8, i8, {_V}, i8[::1], f8[:], {_M}, f8, '
-                   f'{_W})'),
+                   f'{_W}, {_W}, i8[::1])'),
     'sosfilt': ('seat_occupant_sim.comfort.filter_kernels',
                 f'void({_W}, {_M}, f8[:, :, ::1], {_W})'),
     'window_sums': ('seat_occupant_sim.comfort.filter_kernels',

@@ -46,20 +46,29 @@ def _larger(peak, a):
 
 @njit(cache=True, nogil=True)
 def push_ticks(t_end, n, peak, sumsq, lo, hi, tick_ends, bounds, seat, body, window_s,
-               window_peak):
+               window_peak, window_sumsq, window_n):
     """push_tick for consecutive ticks, tick i the samples bounds[i]:bounds[i + 1] stored in
-    row hi + i; window_peak[i] = the window's peak per channel after tick i (numpy's max:
-    a NaN stays). Returns the window's first row after the last tick."""
+    row hi + i; after tick i, the window's peak per channel (numpy's max: a NaN stays), its
+    sum of squares per channel (added row after row, as numpy sums the rows) and its sample
+    count go to window_peak[i], window_sumsq[i] and window_n[i]. Returns the window's first
+    row after the last tick."""
     for i in range(tick_ends.shape[0]):
         row = hi + i
         a, b = bounds[i], bounds[i + 1]
         lo = push_tick(t_end, n, peak, sumsq, lo, row, tick_ends[i], seat[a:b], body[a:b],
                        window_s)
+        count = 0
+        for r in range(lo, row + 1):
+            count += n[r]
+        window_n[i] = count
         for channel in range(peak.shape[1]):
             best = peak[lo, channel]
+            total = sumsq[lo, channel]
             for r in range(lo + 1, row + 1):
                 m = peak[r, channel]
                 if best == best and (m > best or m != m):
                     best = m
+                total += sumsq[r, channel]
             window_peak[i, channel] = best
+            window_sumsq[i, channel] = total
     return lo

@@ -18,11 +18,38 @@ data, or the seat at rest) is NaN: it is undefined, not 0 or 1.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from seat_occupant_sim.model import aot
 
 from seat_occupant_sim import contract
+
+
+@dataclass(frozen=True)
+class TickFigures:
+    """The window's figures after each of several ticks (RunningRatios.update_ticks): row i
+    what peak(), rms(), seat_peak, seat_rms and sample_count give after tick i."""
+
+    peak: np.ndarray            # (ticks, bodies) peak ratios
+    rms: np.ndarray             # (ticks, bodies) RMS ratios
+    seat_peak: np.ndarray       # (ticks,) m/s^2
+    seat_rms: np.ndarray        # (ticks,) m/s^2
+    sample_count: np.ndarray    # (ticks,) substeps in the window
+
+    @classmethod
+    def of(cls, peak: np.ndarray, rms: np.ndarray, count: np.ndarray) -> TickFigures:
+        """From the window's peak and RMS per channel (channel 0: the seat) after each
+        tick."""
+        return cls(_ratios(peak), _ratios(rms), peak[:, 0].copy(), rms[:, 0].copy(),
+                   np.asarray(count, dtype=np.int64))
+
+
+def _ratios(figures: np.ndarray) -> np.ndarray:
+    """Each row's bodies over its seat (channel 0); NaN where the seat figure is not > 0."""
+    seat = figures[:, :1]
+    with np.errstate(divide='ignore', invalid='ignore'):
+        return np.where(seat > 0.0, figures[:, 1:] / seat, np.nan)
 
 
 class RunningRatios:
@@ -83,13 +110,15 @@ class RunningRatios:
         self._hi += 1
         self._cache = None
 
-    def update_peaks(self, t_ends: np.ndarray, bounds: np.ndarray, seat_acc: np.ndarray,
-                     body_acc: np.ndarray) -> np.ndarray:
+    def update_ticks(self, t_ends: np.ndarray, bounds: np.ndarray, seat_acc: np.ndarray,
+                     body_acc: np.ndarray) -> TickFigures:
         """Several ticks at once, tick i the samples bounds[i]:bounds[i + 1] ending at
-        t_ends[i]; (ticks, bodies) peak ratios, row i what peak() gives after tick i.
+        t_ends[i]; row i of each figure is what peak(), rms(), seat_peak, seat_rms and
+        sample_count give after tick i.
 
-        The same as update() and peak() tick by tick, in one compiled call: an offline drive
-        read at 10 Hz spent more in those two Python calls than in the ticks' samples.
+        The same as update() and the figures tick by tick, to the bit, in one compiled call:
+        an offline drive read at 10 Hz spent more in those Python calls than in the ticks'
+        samples.
         """
         seat = np.asarray(seat_acc, dtype=np.float64).reshape(-1)
         body = np.asarray(body_acc, dtype=np.float64)
@@ -103,22 +132,24 @@ class RunningRatios:
         count = t_ends.size
         previous = self._t_end[self._hi - 1] if self._hi > self._lo else -np.inf
         if count and (t_ends[0] < previous or (np.diff(t_ends) < 0).any()):
-            out = np.empty((count, self.body_count))   # a reset inside: tick by tick
+            ticks = []                                 # a reset inside: tick by tick
             for i in range(count):
                 self.update(t_ends[i], seat[bounds[i]:bounds[i + 1]],
                             body[bounds[i]:bounds[i + 1]])
-                out[i] = self.peak()
-            return out
+                peak, rms, n = self._figures()
+                ticks.append((peak, rms, n))
+            peak, rms, n = (np.array(column) for column in zip(*ticks))
+            return TickFigures.of(peak.reshape(count, -1), rms.reshape(count, -1), n)
         self._make_room(count)
-        window_peak = np.empty((count, self.body_count + 1))
+        channels = self.body_count + 1
+        peak, sumsq = np.empty((count, channels)), np.empty((count, channels))
+        n = np.empty(count, dtype=np.int64)
         self._lo = self._push_ticks(self._t_end, self._n, self._peak, self._sumsq, self._lo,
                                     self._hi, t_ends, bounds, seat, body, self._window_s,
-                                    window_peak)
+                                    peak, sumsq, n)
         self._hi += count
         self._cache = None
-        seat_peak = window_peak[:, :1]
-        with np.errstate(divide='ignore', invalid='ignore'):
-            return np.where(seat_peak > 0.0, window_peak[:, 1:] / seat_peak, np.nan)
+        return TickFigures.of(peak, np.sqrt(sumsq / n[:, None]), n)
 
     def _make_room(self, count: int = 1) -> None:
         """Room for ``count`` more ticks: compact the live rows to the front or grow the

@@ -481,29 +481,16 @@ class _Replay:
         sub_end_ns = int(r.state_t_ns[-1]) - (substeps - 1 - np.arange(substeps)) \
             * round(self.sim.dt * 1e9)
         sub_lo, half_step = 0, round(self.sim.dt * 0.5e9)
-        inserts: list[tuple[int, int | None, object]] = []
+        inserts = self._ratio_inserts(r)
         cuts: list[int] = []                  # substep rows metered before each comfort cut
-        for kind, cadence in (('ratios', self.ratio_cadence), ('comfort', self.comfort_cadence)):
-            lo, due = 0, []
-            for row in cadence.starts(r.t_ns).tolist() + [len(r.t_ns)]:
-                if row > lo:
-                    if kind == 'ratios':
-                        self.ratios.update((int(r.state_t_ns[row - 1]) - self.origin) * 1e-9,
-                                           r.ratio_seat[lo:row], r.acceleration[lo:row])
-                    elif row < len(r.t_ns):
-                        sub_lo = int(np.searchsorted(
-                            sub_end_ns, int(r.state_t_ns[row - 1]) + half_step, side='right'))
-                    lo = row
-                if row < len(r.t_ns):
-                    stamp = int(r.state_t_ns[row - 1]) if row else self.last_row[0]
-                    if kind == 'ratios':                 # encoded together, below
-                        due.append((row - 1, stamp, self._ratio_values()))
-                    else:        # its messages once the figures there are in (_write)
-                        inserts.append((row - 1, None, (stamp, len(cuts))))
-                        cuts.append(sub_lo)
-            if due:
-                inserts += [(row, self.outputs.ratios_id, payload) for (row, _, _), payload
-                            in zip(due, self._ratio_messages([tick[1:] for tick in due]))]
+        for row in self.comfort_cadence.starts(r.t_ns).tolist():
+            if row:
+                sub_lo = int(np.searchsorted(sub_end_ns, int(r.state_t_ns[row - 1]) + half_step,
+                                             side='right'))
+            stamp = int(r.state_t_ns[row - 1]) if row else self.last_row[0]
+            # its messages once the figures there are in (_write)
+            inserts.append((row - 1, None, (stamp, len(cuts))))
+            cuts.append(sub_lo)
         return _Periodic(before=[i for i in inserts if i[0] < 0],     # due before the first row
                          after=[i for i in inserts if i[0] >= 0],
                          figures=self._comfort_thread().figures_at(comfort, cuts),
@@ -536,18 +523,42 @@ class _Replay:
         out.writer.write_rows([out.input_id, out.state_id], [batch.payloads, state],
                               batch.log_times, after=list(resolved(after)))
 
+    def _ratio_inserts(self, r) -> list[tuple[int, int, bytes]]:
+        """The running ratios through the batch, a tick ending where each ratio message is
+        due (and one at its end): those messages, as (row, channel, payload) inserts."""
+        rows = len(r.t_ns)
+        starts = self.ratio_cadence.starts(r.t_ns)
+        ends = np.append(starts[starts > 0], rows)
+        before = ([np.array([value]) for value in self._ratio_values()]
+                  if len(starts) and starts[0] == 0 else None)      # due before the batch's rows
+        ticks = self.ratios.update_ticks((r.state_t_ns[ends - 1] - self.origin) * 1e-9,
+                                         np.concatenate(([0], ends)), r.ratio_seat,
+                                         r.acceleration)
+        if not len(starts):
+            return []
+        due = len(ends) - 1
+        columns = [figure[:due] for figure in (ticks.peak, ticks.rms, ticks.seat_peak,
+                                               ticks.seat_rms, ticks.sample_count)]
+        if before is not None:
+            columns = [np.concatenate((first, rest)) for first, rest in zip(before, columns)]
+        stamps = [int(r.state_t_ns[row - 1]) if row else self.last_row[0]
+                  for row in starts.tolist()]
+        return [(row, self.outputs.ratios_id, payload) for row, payload
+                in zip((starts - 1).tolist(), self._ratio_messages(stamps, *columns))]
+
     def _ratio_values(self) -> tuple:
         """The running ratios now, as the message carries them."""
         ratios = self.ratios
         return (ratios.peak(), ratios.rms(), ratios.seat_peak, ratios.seat_rms,
                 ratios.sample_count)
 
-    def _ratio_messages(self, ticks: list[tuple[int, tuple]]) -> list[bytes]:
-        """AccelerationRatios payloads of (stamp, _ratio_values()) ticks, one encode for all."""
-        peak, rms, seat_peak, seat_rms, count = (np.array(column) for column in
-                                                 zip(*(values for _, values in ticks)))
+    def _ratio_messages(self, stamps: list[int], peak: np.ndarray, rms: np.ndarray,
+                        seat_peak: np.ndarray, seat_rms: np.ndarray,
+                        count: np.ndarray) -> list[bytes]:
+        """AccelerationRatios payloads of the ticks stamped ``stamps`` (figures as
+        _ratio_values gives them, a row a tick), one encode for all."""
         rows = self.outputs.ratios_layout.encode(
-            [stamp for stamp, _ in ticks], window_s=np.full(len(ticks), self.ratios.window_s),
+            stamps, window_s=np.full(len(stamps), self.ratios.window_s),
             peak=_published(peak), rms=_published(rms), seat_peak=_published(seat_peak),
             seat_rms=_published(seat_rms), sample_count=count)
         return [row.tobytes() for row in rows]
@@ -574,8 +585,8 @@ class _Replay:
         if self.outputs is None:
             return
         stamp, log_time = self.last_row
-        messages = [(self.outputs.ratios_id, payload) for payload in
-                    self._ratio_messages([(stamp, self._ratio_values())])]
+        messages = [(self.outputs.ratios_id, payload) for payload in self._ratio_messages(
+            [stamp], *(np.array([value]) for value in self._ratio_values()))]
         for channel, payload in messages + self._comfort_payloads(stamp,
                                                                   self._metered().figures()):
             self.outputs.writer.write(channel, payload, log_time)

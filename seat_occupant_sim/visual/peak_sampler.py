@@ -39,5 +39,5 @@ class PeakSampler:
         if bounds[-1] < len(t_ns):
             bounds = np.append(bounds, len(t_ns))          # and the rest of the block
         ends = (t_ns[bounds[1:] - 1] - self.origin) * 1e-9
-        peaks = self.ratios.update_peaks(ends, bounds, seat, body)
+        peaks = self.ratios.update_ticks(ends, bounds, seat, body).peak
         return rows, peaks[:len(rows)]
