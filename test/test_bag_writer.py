@@ -270,9 +270,11 @@ def test_ride_comfort_layout_encodes_like_mcap_ros2(location, weighting, comfort
     row = layout.encode([7 * 10**9 + 11], **{k: [v] for k, v in values.items()})
     name = 'seat_occupant_msgs/msg/RideComfort'
     encode = serialize_dynamic(name, DefinitionSource().get(name).text)[name]
-    assert row[0].tobytes() == bytes(encode({
+    theirs = bytes(encode({
         'header': {'stamp': {'sec': 7, 'nanosec': 11}, 'frame_id': 'seat'},
         'location': location, 'weighting': weighting, 'comfort': comfort, **values}))
+    assert row[0].tobytes() == theirs
+    assert layout.message(7 * 10**9 + 11, **values) == theirs      # one at a time, struct
 
 
 def test_fixed_layout_encodes_the_bytes_of_mcap_ros2_and_rosbags():
@@ -280,8 +282,12 @@ def test_fixed_layout_encodes_the_bytes_of_mcap_ros2_and_rosbags():
     rng = np.random.default_rng(1)
     columns = {name: rng.normal(size=(4, count) if count > 1 else 4)
                for name, _, count in OCCUPANT_STATE_FIELDS}
+    columns['sim_time'][1] = np.nan                 # NaN bits through both encoders
     stamps = np.array([0, 1, 10**9 + 7, 1_700_000_000_123_456_789])
     rows = layout.encode(stamps, **columns)
+    for k in range(4):
+        assert layout.message(int(stamps[k]), **{name: values[k] for name, values
+                                                 in columns.items()}) == rows[k].tobytes()
     text = DefinitionSource().get(STATE).text
     encode = serialize_dynamic(STATE, text)[STATE]
     for k in range(4):

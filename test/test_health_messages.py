@@ -31,8 +31,9 @@ def test_replay_rows_are_the_bytes_of_the_nodes_message(axes, exposure_s, zone):
     fields = health.message_fields(health.assess(axes, exposure_s))
     assert fields['zone'] == zone
     layout = HeaderedLayout('seat', health_exposure_fields(*(fields[s] for s in HEALTH_STRINGS)))
-    row = layout.encode([STAMP_NS], **{k: [v] for k, v in fields.items()
-                                      if k not in HEALTH_STRINGS})[0].tobytes()
+    numbers = {k: v for k, v in fields.items() if k not in HEALTH_STRINGS}
+    row = layout.encode([STAMP_NS], **{k: [v] for k, v in numbers.items()})[0].tobytes()
+    assert layout.message(STAMP_NS, **numbers) == row            # one at a time, struct
     msg = HealthExposure()
     msg.header.frame_id = 'seat'
     fill_health(msg, STAMP_NS, fields)

@@ -11,6 +11,7 @@ with mcap_ros2's encoder and with rclpy's serialiser.
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Sequence
 
 import numpy as np
@@ -80,6 +81,8 @@ class HeaderedLayout:
         self.dtype = np.dtype({'names': names, 'formats': formats, 'offsets': offsets,
                                'itemsize': self.size})
         self._template = np.frombuffer(bytes(template), np.uint8)
+        self._packer, self._plan = _packing(bytes(template), names, formats, offsets)
+        self._numbers = set(names[2:])
 
     def blank(self, rows: int) -> np.ndarray:
         """(rows, size) uint8 messages with every number 0 (strings and padding set); a
@@ -100,3 +103,42 @@ class HeaderedLayout:
         for field, values in columns.items():
             table[field] = values
         return raw
+
+    def message(self, stamp_ns: int, **values) -> bytes:
+        """One message's bytes, as ``encode`` gives its row, packed by one struct: for
+        messages that come one at a time, where a table's numpy calls cost more than the
+        message."""
+        if values.keys() != self._numbers:
+            raise ValueError(f'fields {sorted(values)}, expected {sorted(self._numbers)}')
+        values['sec'], values['nanosec'] = divmod(int(stamp_ns), 1_000_000_000)
+        args = []
+        for item, kind, count in self._plan:
+            if kind is None:
+                args.append(item)
+            elif count == 1:
+                args.append(kind(values[item]))
+            else:
+                args.extend(map(kind, np.asarray(values[item]).reshape(count).tolist()))
+        return self._packer.pack(*args)
+
+
+_STRUCT_CODES = {'f8': ('d', float), 'i4': ('i', int), 'u4': ('I', int), 'u1': ('B', int)}
+
+
+def _packing(template: bytes, names: list, formats: list, offsets: list) -> tuple:
+    """A little-endian struct of the whole message and its plan: (constant bytes, None, 0)
+    for the template's strings and padding, (field, conversion, count) for each number."""
+    codes, plan, at = ['<'], [], 0
+    for name, kind, offset in zip(names, formats, offsets):
+        dtype, (count,) = kind if isinstance(kind, tuple) else (kind, (1,))
+        code, convert = _STRUCT_CODES[np.dtype(dtype).str.lstrip('<|')]
+        if offset > at:
+            codes.append(f'{offset - at}s')
+            plan.append((template[at:offset], None, 0))
+        codes.append(f'{count}{code}')
+        plan.append((name, convert, count))
+        at = offset + np.dtype(dtype).itemsize * count
+    if at < len(template):
+        codes.append(f'{len(template) - at}s')
+        plan.append((template[at:], None, 0))
+    return struct.Struct(''.join(codes)), plan

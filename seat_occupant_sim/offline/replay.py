@@ -258,8 +258,8 @@ class _Outputs:
         if strings not in self._health_layouts:
             self._health_layouts[strings] = HeaderedLayout(self.frame_id,
                                                            health_exposure_fields(*strings))
-        numbers = {k: [v] for k, v in fields.items() if k not in HEALTH_STRINGS}
-        return self._health_layouts[strings].encode([stamp_ns], **numbers)[0].tobytes()
+        numbers = {k: v for k, v in fields.items() if k not in HEALTH_STRINGS}
+        return self._health_layouts[strings].message(stamp_ns, **numbers)
 
 
 def run_replay(path: str | Path, params: ModelParams, integration: IntegrationParams, *,
@@ -571,10 +571,10 @@ class _Replay:
         seat_values = published_seat_values(every)
         for location, figures in every.items():
             layout = out.comfort_layout(location, figures.weighting, figures.comfort_text)
-            row = layout.encode([stamp_ns], **{name: [contract.published(getattr(figures, name))]
-                                               for name in contract.COMFORT_FIELDS},
-                                **{contract.SEAT_FIELD: [seat_values[location]]})
-            messages.append((out.comfort_id, row[0].tobytes()))
+            messages.append((out.comfort_id, layout.message(
+                stamp_ns, **{name: contract.published(getattr(figures, name))
+                             for name in contract.COMFORT_FIELDS},
+                **{contract.SEAT_FIELD: seat_values[location]})))
         health = assess_meter_figures(every)
         if health is not None:
             messages.append((out.health_id, out.health_message(stamp_ns, message_fields(health))))
