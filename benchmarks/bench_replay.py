@@ -177,9 +177,11 @@ def _in_run(r: dict) -> str:
         return 'in-run: the model took too little time in this replay to compare with'
     return ('in-run (the model\'s time inside this replay, robust to the load changing '
             f'between runs): wall {r["wall_s"] / r["model_in_run_s"]:.2f}x, main-thread CPU '
-            f'{r["main_cpu_s"] / r["model_in_run_cpu_s"]:.2f}x the model; the main thread '
-            f'waited {r["main_waited_s"]:.2f} s for a CPU (runnable, its core taken) and slept '
-            f'{r["main_wall_s"] - r["main_cpu_s"] - r["main_waited_s"]:.2f} s (queues, GIL)')
+            f'{r["main_cpu_s"] / r["model_in_run_cpu_s"]:.2f}x the model (in it: '
+            f'{r["model_in_run_cpu_s"]:.2f} s of CPU, {r["model_in_run_s"]:.2f} s of wall); the '
+            f'main thread waited {r["main_waited_s"]:.2f} s for a CPU (runnable, its core taken) '
+            f'and slept {r["main_wall_s"] - r["main_cpu_s"] - r["main_waited_s"]:.2f} s '
+            '(queues, GIL)')
 
 
 def bench_replay(minutes: float, directory: Path) -> None:
