@@ -186,20 +186,13 @@ class RunningRatios:
                                np.sqrt(self._sumsq[live].sum(axis=0) / count), count)
         return self._cache
 
-    @staticmethod
-    def _ratio(figures: np.ndarray) -> np.ndarray:
-        seat = figures[0]
-        if not seat > 0.0:
-            return np.full(figures.size - 1, np.nan)
-        return figures[1:] / seat
-
     def peak(self) -> np.ndarray:
         """max|a_body| / max|a_seat| over the window, per body (the paper's AR)."""
-        return self._ratio(self._figures()[0])
+        return _ratios(self._figures()[0][None])[0]
 
     def rms(self) -> np.ndarray:
         """rms(a_body) / rms(a_seat) over the window, per body."""
-        return self._ratio(self._figures()[1])
+        return _ratios(self._figures()[1][None])[0]
 
     @property
     def seat_peak(self) -> float:
