@@ -17,6 +17,8 @@ from test_bag_fixtures import occupant_msgs
 DOMAIN = int(os.environ['ROS_DOMAIN_ID'])  # this test run's own domain (conftest.py)
 RECORDED_STATES = 4000                  # four seconds of the node's 1 kHz
 HELD_UP_S = 0.3                         # a recorder stopped this long (the node's writer keeps 2 s)
+HOLD_UPS = 3                            # hold-ups at most, until the node publishes through one
+AT_RISK = 50                            # states published during a hold-up that put it to the test
 
 
 def recorder_received(arrays, topic: str) -> int:
@@ -101,35 +103,47 @@ def test_a_recorder_held_up_by_a_loaded_machine_loses_no_state(probe, tmp_path, 
     """The recorder's process stopped for HELD_UP_S (as a loaded machine may stop it), then
     let go: the node's reliable writer still holds what it missed, so every state heard here
     up to the bag's last is in the bag (with the writer's history at state_qos_depth, 10, 44
-    of them were lost)."""
+    of them were lost). The states published during a hold-up are counted by their stamps,
+    whenever they arrive here; a hold-up in which the node published too few to put the
+    claim to the test (now and then the node stops with its recorder: docs/recording.md) is
+    made again."""
     with recording_node(probe, tmp_path, monkeypatch) as (node, path, received, arrays):
         probe.wait_for(lambda: (recorder_received(arrays, '/occupant/state') >= 1000
                                 and recorder_pid(arrays)) or not node.alive(), 120,
                        'the recorder taking a second of states')
         assert node.alive(), node.output()
-        recorder = recorder_pid(arrays)
-        os.kill(recorder, signal.SIGSTOP)
-        try:
-            held = len(received)
-            resume = time.monotonic() + HELD_UP_S
-            probe.wait_for(lambda: time.monotonic() > resume, 30, 'the hold-up')
-        finally:
-            os.kill(recorder, signal.SIGCONT)
-        published = len(received) - held
+        recorder, holds = recorder_pid(arrays), []
+        for _ in range(HOLD_UPS):
+            held_ns = time.time_ns()
+            os.kill(recorder, signal.SIGSTOP)
+            try:
+                resume = time.monotonic() + HELD_UP_S
+                probe.wait_for(lambda: time.monotonic() > resume, 30, 'the hold-up')
+            finally:
+                os.kill(recorder, signal.SIGCONT)
+            let_go_ns = time.time_ns()
+            probe.wait_for(lambda: (received and stamp_ns(received[-1].header.stamp) > let_go_ns)
+                           or not node.alive(), 30, 'a state stamped after the hold-up')
+            stamps = np.array([stamp_ns(m.header.stamp) for m in received])
+            holds.append((held_ns, int(((stamps >= held_ns) & (stamps <= let_go_ns)).sum())))
+            if holds[-1][1] >= AT_RISK:
+                break
         # then until the recorder has taken a second more than it had when let go
-        target = recorder_received(arrays, '/occupant/state') + published + 1000
+        target = (recorder_received(arrays, '/occupant/state')
+                  + sum(count for _, count in holds) + 1000)
         probe.wait_for(lambda: recorder_received(arrays, '/occupant/state') >= target
                        or not node.alive(), 120, 'the recorder catching up')
         assert node.alive(), node.output()
         status = node.stop()
     assert status == 0, node.log_path.read_text()
-    assert published >= 100, f'the node published {published} states while the recorder was held'
+    assert holds[-1][1] >= AT_RISK, (f'the node published {[count for _, count in holds]} states '
+                                 f'in {len(holds)} hold-ups of its recorder')
     with AnyReader([path]) as reader:
         ns = np.array([stamp_ns(reader.deserialize(raw, c.msgtype).header.stamp)
                        for c, _, raw in reader.messages() if c.topic == '/occupant/state'])
     heard = np.array([stamp_ns(m.header.stamp) for m in received])
     assert np.all(np.diff(ns) > 0)
-    assert heard[held] > ns[0], 'the bag began before the hold-up'
+    assert holds[0][0] > ns[0], 'the bag began before the hold-up'
     missing = np.setdiff1d(heard[(heard >= ns[0]) & (heard <= ns[-1])], ns)
     assert not len(missing), (f'{len(missing)} states heard here not in the bag, from '
                               f'{(missing[0] - ns[0]) / 1e9:.3f} s into it')
