@@ -46,8 +46,6 @@ class LinearRunningMeanSquare:
         """Take the squares of one (n, channels) block; return the running mean squares."""
         n = squares.shape[0]
         out = np.empty(squares.shape, order='F')
-        # sample k pushes out sample k − N: the ring slot it overwrites for the first N new
-        # samples, after them an earlier sample of this same block
         self._window_sums(squares, self._ring, self._count, self._sum, out)
         self._count += n
         self._since_resync += n

@@ -136,10 +136,8 @@ class RunningRatios:
             for i in range(count):
                 self.update(t_ends[i], seat[bounds[i]:bounds[i + 1]],
                             body[bounds[i]:bounds[i + 1]])
-                peak, rms, n = self._figures()
-                ticks.append((peak, rms, n))
-            peak, rms, n = (np.array(column) for column in zip(*ticks))
-            return TickFigures.of(peak.reshape(count, -1), rms.reshape(count, -1), n)
+                ticks.append(self._figures())
+            return TickFigures.of(*(np.array(column) for column in zip(*ticks)))
         self._make_room(count)
         channels = self.body_count + 1
         peak, sumsq = np.empty((count, channels)), np.empty((count, channels))

@@ -523,14 +523,14 @@ class _Replay:
         out.writer.write_rows([out.input_id, out.state_id], [batch.payloads, state],
                               batch.log_times, after=list(resolved(after)))
 
-    def _ratio_inserts(self, r) -> list[tuple[int, int, bytes]]:
+    def _ratio_inserts(self, r) -> list[tuple[int, int | None, object]]:
         """The running ratios through the batch, a tick ending where each ratio message is
         due (and one at its end): those messages, as (row, channel, payload) inserts."""
         rows = len(r.t_ns)
         starts = self.ratio_cadence.starts(r.t_ns)
         ends = np.append(starts[starts > 0], rows)
-        before = ([np.array([value]) for value in self._ratio_values()]
-                  if len(starts) and starts[0] == 0 else None)      # due before the batch's rows
+        before = (self._ratio_row() if len(starts) and starts[0] == 0
+                  else None)                                    # due before the batch's rows
         ticks = self.ratios.update_ticks((r.state_t_ns[ends - 1] - self.origin) * 1e-9,
                                          np.concatenate(([0], ends)), r.ratio_seat,
                                          r.acceleration)
@@ -546,17 +546,18 @@ class _Replay:
         return [(row, self.outputs.ratios_id, payload) for row, payload
                 in zip((starts - 1).tolist(), self._ratio_messages(stamps, *columns))]
 
-    def _ratio_values(self) -> tuple:
-        """The running ratios now, as the message carries them."""
+    def _ratio_row(self) -> list[np.ndarray]:
+        """The running ratios now, as the message carries them: one row of each column
+        _ratio_messages takes."""
         ratios = self.ratios
-        return (ratios.peak(), ratios.rms(), ratios.seat_peak, ratios.seat_rms,
-                ratios.sample_count)
+        return [np.array([value]) for value in (ratios.peak(), ratios.rms(), ratios.seat_peak,
+                                                ratios.seat_rms, ratios.sample_count)]
 
     def _ratio_messages(self, stamps: list[int], peak: np.ndarray, rms: np.ndarray,
                         seat_peak: np.ndarray, seat_rms: np.ndarray,
                         count: np.ndarray) -> list[bytes]:
-        """AccelerationRatios payloads of the ticks stamped ``stamps`` (figures as
-        _ratio_values gives them, a row a tick), one encode for all."""
+        """AccelerationRatios payloads of the ticks stamped ``stamps`` (a row a tick of each
+        figure), one encode for all."""
         rows = self.outputs.ratios_layout.encode(
             stamps, window_s=np.full(len(stamps), self.ratios.window_s),
             peak=_published(peak), rms=_published(rms), seat_peak=_published(seat_peak),
@@ -585,8 +586,8 @@ class _Replay:
         if self.outputs is None:
             return
         stamp, log_time = self.last_row
-        messages = [(self.outputs.ratios_id, payload) for payload in self._ratio_messages(
-            [stamp], *(np.array([value]) for value in self._ratio_values()))]
+        messages = [(self.outputs.ratios_id, payload) for payload in
+                    self._ratio_messages([stamp], *self._ratio_row())]
         for channel, payload in messages + self._comfort_payloads(stamp,
                                                                   self._metered().figures()):
             self.outputs.writer.write(channel, payload, log_time)
